@@ -1,0 +1,36 @@
+#pragma once
+// The contract between the renderer core (common), k10-render, the ray-tracer clients and the
+// image server: a tile job carries everything needed to render it, so clients stay stateless.
+#include <cstdint>
+#include <vector>
+
+namespace k10 {
+
+enum class RenderMode : uint8_t { Blend = 0, Union = 1 };
+
+// --view AZ,EL,DIST: degrees, degrees, distance in bounding-sphere radii, orbiting the centre
+// of the model grid's bounding box (z is up).
+struct ViewSpec {
+    double azimuthDeg = 30.0;
+    double elevationDeg = 20.0;
+    double distance = 3.0;
+};
+
+struct FrameSettings {
+    int width = 512;
+    int height = 512;
+    ViewSpec view;
+    int level = 0;
+    RenderMode mode = RenderMode::Blend;
+    bool mask = false; // flat white object on black, no lights (comparable with POV-Ray pov-mask)
+};
+
+struct TileRect {
+    int x0 = 0, y0 = 0; // top-left pixel in the frame
+    int width = 0, height = 0;
+};
+
+// Pixels are RGB8, rows top to bottom, stride = 3 * width of the tile.
+using Pixels = std::vector<uint8_t>;
+
+} // namespace k10

@@ -1,0 +1,1 @@
+# deploy: see DESIGN.md; filled in by its issue.

@@ -1,0 +1,1 @@
+# display_driver: see DESIGN.md; filled in by its issue.

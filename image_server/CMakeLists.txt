@@ -1,0 +1,1 @@
+# image_server: see DESIGN.md; filled in by its issue.

@@ -1,0 +1,79 @@
+@0xf80de522e92ac889;
+# The K10 model file: one Cap'n Proto message holding every level of detail of an object.
+# Levels are stored once (paper §3-4): each ball carries the level at which it is removed and the
+# survivor it maps to; each level adds only its edges and the primitives relaxation changed.
+
+$import "/capnp/c++.capnp".namespace("k10::proto");
+
+const modelFormatVersion :UInt32 = 1;
+
+struct Grid {
+  dims    @0 :List(UInt32);    # x, y, z voxel counts
+  spacing @1 :List(Float64);   # physical size of a voxel along x, y, z
+  origin  @2 :List(Float64);   # physical centre of voxel (0,0,0)
+}
+
+struct BlendKernel {
+  # f_i(p) = s_i (1 - d^2/R_i^2)^2 for d < R_i with R_i = radiusFactor * r_i; surface f = threshold.
+  radiusFactor @0 :Float64 = 1.3;
+  threshold    @1 :Float64 = 0.5;
+  fitted       @2 :Bool;       # true when the preprocess fitted (k, eps) to the object
+}
+
+struct Balls {
+  # Structure of arrays, physical units; index i is ball i everywhere in the model.
+  x        @0 :List(Float32);
+  y        @1 :List(Float32);
+  z        @2 :List(Float32);
+  radius   @3 :List(Float32);
+  strength @4 :List(Float32);  # s_i of the blob kernel (1 unless relaxation changed it)
+  removedAtLevel @5 :List(UInt16);  # ball i belongs to levels 0 .. removedAtLevel-1
+  parent   @6 :List(UInt32);   # survivor that a removed ball maps to (itself while alive)
+}
+
+struct ChangedBall {
+  index    @0 :UInt32;
+  x        @1 :Float32;
+  y        @2 :Float32;
+  z        @3 :Float32;
+  radius   @4 :Float32;
+  strength @5 :Float32;
+}
+
+struct LevelStats {
+  primitives     @0 :UInt32;
+  coverage       @1 :Float64;
+  iou            @2 :Float64;
+  hausdorffVox   @3 :Float64;
+  hausdorffRel   @4 :Float64;
+  b0             @5 :Int32;
+  b1             @6 :Int32;
+  iouBeforeRelax @7 :Float64;
+  measured       @8 :Bool;     # false while no error figures were computed for this level
+}
+
+struct Level {
+  stats   @0 :LevelStats;
+  edgeA   @1 :List(UInt32);    # overlap-graph edges of this level, as index pairs
+  edgeB   @2 :List(UInt32);
+  changed @3 :List(ChangedBall);  # primitives whose relaxed values differ from the base arrays
+}
+
+struct Topology {
+  b0 @0 :Int32;
+  b1 @1 :Int32;
+  b2 @2 :Int32;
+}
+
+struct Model {
+  formatVersion @0 :UInt32;
+  source        @1 :Text;       # input path or synth: name
+  grid          @2 :Grid;
+  kernel        @3 :BlendKernel;
+  balls         @4 :Balls;
+  levels        @5 :List(Level);
+  topology      @6 :Topology;   # of the input object
+  voxelsInside  @7 :UInt64;
+  contentHash   @8 :Text;       # hex XXH3-64 of everything above, see common/model_hash
+  createdBy     @9 :Text;
+}

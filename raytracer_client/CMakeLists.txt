@@ -1,0 +1,1 @@
+# raytracer_client: see DESIGN.md; filled in by its issue.

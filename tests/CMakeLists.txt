@@ -1,0 +1,27 @@
+# Unit tests (doctest), one file per concept under unit/, gathered into one runner.
+file(GLOB K10_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
+add_executable(k10-unit-tests ${K10_UNIT_TESTS})
+target_link_libraries(k10-unit-tests PRIVATE k10_preprocess k10_common doctest::doctest
+                      nlohmann_json::nlohmann_json)
+target_compile_definitions(k10-unit-tests PRIVATE K10_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+                           K10_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+include(${doctest_DIR}/doctest.cmake)
+doctest_discover_tests(k10-unit-tests)
+
+# Command-line and multi-process tests (real processes), one script per scenario.
+file(GLOB K10_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+foreach(script ${K10_CLI_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME cli.${name} COMMAND bash ${script} ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties(cli.${name} PROPERTIES TIMEOUT 300)
+endforeach()
+file(GLOB K10_MP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/*.sh)
+foreach(script ${K10_MP_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME multiprocess.${name} COMMAND bash ${script} ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties(multiprocess.${name} PROPERTIES TIMEOUT 300)
+endforeach()
+
+if(K10_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
