@@ -29,7 +29,8 @@ void writeFileAtomically(const std::string& path, const std::function<void(std::
     const std::string tmp = temporaryNameFor(path);
     {
         std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) throw std::runtime_error(path + ": cannot open for writing");
+        if (!out)
+            throw std::runtime_error(path + ": cannot open for writing");
         try {
             write(out);
             out.flush();
@@ -50,7 +51,8 @@ void writeFileAtomically(const std::string& path, const std::function<void(std::
 void writeFdAtomically(const std::string& path, const std::function<bool(int fd)>& write) {
     const std::string tmp = temporaryNameFor(path);
     int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd < 0) throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
+    if (fd < 0)
+        throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
     bool ok = false;
     try {
         ok = write(fd);
@@ -59,7 +61,8 @@ void writeFdAtomically(const std::string& path, const std::function<bool(int fd)
         std::remove(tmp.c_str());
         throw;
     }
-    if (::close(fd) != 0) ok = false;
+    if (::close(fd) != 0)
+        ok = false;
     if (!ok) {
         std::remove(tmp.c_str());
         throw std::runtime_error(path + ": write failed");

@@ -11,7 +11,8 @@ void setupLogging(const char* programName, bool quiet, bool verbose) {
     spdlog::set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
     spdlog::level::level_enum level =
         quiet ? spdlog::level::warn : (verbose ? spdlog::level::debug : spdlog::level::info);
-    if (const char* env = std::getenv("K10_LOG_LEVEL")) level = spdlog::level::from_str(env);
+    if (const char* env = std::getenv("K10_LOG_LEVEL"))
+        level = spdlog::level::from_str(env);
     spdlog::set_level(level);
 }
 

@@ -26,7 +26,8 @@ class Hasher {
     template <class T> void add(const T& v) { XXH3_64bits_update(state_, &v, sizeof(T)); }
     template <class T> void addVector(const std::vector<T>& v) {
         add(uint64_t(v.size()));
-        if (!v.empty()) XXH3_64bits_update(state_, v.data(), v.size() * sizeof(T));
+        if (!v.empty())
+            XXH3_64bits_update(state_, v.data(), v.size() * sizeof(T));
     }
     void addString(const std::string& s) {
         add(uint64_t(s.size()));
@@ -39,12 +40,14 @@ class Hasher {
 };
 
 template <class T, class L> void fillList(L builder, const std::vector<T>& values) {
-    for (size_t i = 0; i < values.size(); ++i) builder.set(unsigned(i), values[i]);
+    for (size_t i = 0; i < values.size(); ++i)
+        builder.set(unsigned(i), values[i]);
 }
 
 template <class T, class L> std::vector<T> toVector(L reader) {
     std::vector<T> out(reader.size());
-    for (unsigned i = 0; i < reader.size(); ++i) out[i] = reader[i];
+    for (unsigned i = 0; i < reader.size(); ++i)
+        out[i] = reader[i];
     return out;
 }
 
@@ -52,7 +55,8 @@ class MappedFile {
   public:
     explicit MappedFile(const std::string& path) {
         fd_ = ::open(path.c_str(), O_RDONLY);
-        if (fd_ < 0) throw InputError(path, std::string("cannot open: ") + std::strerror(errno));
+        if (fd_ < 0)
+            throw InputError(path, std::string("cannot open: ") + std::strerror(errno));
         struct stat st {};
         if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
             ::close(fd_);
@@ -108,7 +112,12 @@ std::string computeContentHash(const Model& m) {
         h.addVector(l.edgeB);
         h.add(uint64_t(l.changed.size()));
         for (const ChangedBall& c : l.changed) {
-            h.add(c.index); h.add(c.x); h.add(c.y); h.add(c.z); h.add(c.radius); h.add(c.strength);
+            h.add(c.index);
+            h.add(c.x);
+            h.add(c.y);
+            h.add(c.z);
+            h.add(c.radius);
+            h.add(c.strength);
         }
     }
     return fmt::format("{:016x}", h.digest());
@@ -184,7 +193,8 @@ void writeModel(Model& m, const std::string& path) {
 Model readModel(const std::string& path) {
     MappedFile file(path);
     if (file.size() % sizeof(capnp::word) != 0)
-        throw InputError(path, "truncated or corrupt model file (size is not a whole number of words)");
+        throw InputError(path,
+                         "truncated or corrupt model file (size is not a whole number of words)");
     kj::ArrayPtr<const capnp::word> words(reinterpret_cast<const capnp::word*>(file.data()),
                                           file.size() / sizeof(capnp::word));
     Model m;
@@ -197,10 +207,10 @@ Model readModel(const std::string& path) {
             throw InputError(path, "trailing bytes after the model message");
         auto root = message.getRoot<proto::Model>();
         if (root.getFormatVersion() != proto::MODEL_FORMAT_VERSION)
-            throw InputError(path, fmt::format("model format version {} is not supported (this "
-                                               "build reads version {})",
-                                               root.getFormatVersion(),
-                                               proto::MODEL_FORMAT_VERSION));
+            throw InputError(path,
+                             fmt::format("model format version {} is not supported (this "
+                                         "build reads version {})",
+                                         root.getFormatVersion(), proto::MODEL_FORMAT_VERSION));
         m.source = root.getSource();
         m.createdBy = root.getCreatedBy();
         auto grid = root.getGrid();
@@ -228,7 +238,8 @@ Model readModel(const std::string& path) {
             m.balls.strength.size() != n || m.removedAtLevel.size() != n || m.parent.size() != n)
             throw InputError(path, "ball arrays have different lengths");
         for (size_t i = 0; i < n; ++i)
-            if (m.parent[i] >= n) throw InputError(path, "ball parent index out of range");
+            if (m.parent[i] >= n)
+                throw InputError(path, "ball parent index out of range");
         for (auto lr : root.getLevels()) {
             Level l;
             auto st = lr.getStats();
@@ -249,14 +260,17 @@ Model readModel(const std::string& path) {
                 if (l.edgeA[e] >= n || l.edgeB[e] >= n)
                     throw InputError(path, "level edge index out of range");
             for (auto c : lr.getChanged()) {
-                if (c.getIndex() >= n) throw InputError(path, "changed ball index out of range");
-                l.changed.push_back({c.getIndex(), c.getX(), c.getY(), c.getZ(), c.getRadius(),
-                                     c.getStrength()});
+                if (c.getIndex() >= n)
+                    throw InputError(path, "changed ball index out of range");
+                l.changed.push_back(
+                    {c.getIndex(), c.getX(), c.getY(), c.getZ(), c.getRadius(), c.getStrength()});
             }
             m.levels.push_back(std::move(l));
         }
-        if (m.levels.empty()) throw InputError(path, "model has no levels");
-        if (m.levels.size() > 65535) throw InputError(path, "too many levels");
+        if (m.levels.empty())
+            throw InputError(path, "model has no levels");
+        if (m.levels.size() > 65535)
+            throw InputError(path, "too many levels");
         auto topo = root.getTopology();
         m.topology = {topo.getB0(), topo.getB1(), topo.getB2()};
         m.voxelsInside = root.getVoxelsInside();

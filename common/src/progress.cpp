@@ -16,15 +16,19 @@ Progress::Progress(std::string stage, size_t total, bool enabled)
       enabled_(enabled && spdlog::default_logger()->level() <= spdlog::level::info),
       terminal_(::isatty(STDERR_FILENO) != 0), start_(std::chrono::steady_clock::now()) {}
 
-Progress::~Progress() { finish(); }
+Progress::~Progress() {
+    finish();
+}
 
 void Progress::advance(size_t n) {
     size_t done = done_.fetch_add(n) + n;
-    if (!enabled_) return;
+    if (!enabled_)
+        return;
     // A bar redraws at every percent; plain logs only every quarter, to stay readable.
     int step = terminal_ ? int(100 * done / total_) : int(4 * done / total_) * 25;
     int last = lastShown_.load();
-    if (step > last && lastShown_.compare_exchange_strong(last, step)) draw(done);
+    if (step > last && lastShown_.compare_exchange_strong(last, step))
+        draw(done);
 }
 
 void Progress::draw(size_t done) {
@@ -42,12 +46,13 @@ void Progress::draw(size_t done) {
 }
 
 void Progress::finish() {
-    if (finished_) return;
+    if (finished_)
+        return;
     finished_ = true;
-    if (!enabled_) return;
-    double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_)
-            .count();
+    if (!enabled_)
+        return;
+    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_)
+                    .count();
     if (terminal_) {
         std::lock_guard lock(drawMutex);
         std::fprintf(stderr, "\r%*s\r", 60, "");

@@ -19,7 +19,9 @@ Model sampleModel() {
     b.push(2, 2, 3, 1.0f);
     return Model::singleLevel("synth:test", g, b);
 }
-std::string tmpPath(const char* name) { return "/tmp/k10_test_" + std::to_string(getpid()) + name; }
+std::string tmpPath(const char* name) {
+    return "/tmp/k10_test_" + std::to_string(getpid()) + name;
+}
 } // namespace
 
 TEST_CASE("model round-trips through the file with its hash") {
@@ -49,9 +51,13 @@ TEST_CASE("truncated and corrupted model files are rejected") {
         out.write(bytes.data(), std::streamsize(bytes.size() / 2 / 8 * 8));
     }
     CHECK_THROWS_AS(readModel(path), InputError);
-    // Flip a byte inside the ball data: the hash check must catch it.
+    // Change the stored radius 1.5 into 1.75: the hash check must catch it.
     std::string flipped = bytes;
-    flipped[flipped.size() - 40] ^= 0x5a;
+    const float original = 1.5f, changed = 1.75f;
+    const std::string needle(reinterpret_cast<const char*>(&original), sizeof original);
+    const size_t at = flipped.find(needle);
+    REQUIRE(at != std::string::npos);
+    flipped.replace(at, sizeof changed, reinterpret_cast<const char*>(&changed), sizeof changed);
     {
         std::ofstream out(path, std::ios::binary | std::ios::trunc);
         out.write(flipped.data(), std::streamsize(flipped.size()));

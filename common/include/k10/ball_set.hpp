@@ -12,10 +12,17 @@ struct BallSet {
     size_t size() const { return x.size(); }
     bool empty() const { return x.empty(); }
     void reserve(size_t n) {
-        x.reserve(n); y.reserve(n); z.reserve(n); radius.reserve(n); strength.reserve(n);
+        x.reserve(n);
+        y.reserve(n);
+        z.reserve(n);
+        radius.reserve(n);
+        strength.reserve(n);
     }
     void push(float cx, float cy, float cz, float r, float s = 1.0f) {
-        x.push_back(cx); y.push_back(cy); z.push_back(cz); radius.push_back(r);
+        x.push_back(cx);
+        y.push_back(cy);
+        z.push_back(cz);
+        radius.push_back(r);
         strength.push_back(s);
     }
 };

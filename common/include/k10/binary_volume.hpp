@@ -17,7 +17,8 @@ struct BinaryVolume {
     uint8_t& at(int64_t i, int64_t j, int64_t k) { return inside[grid.index(i, j, k)]; }
     size_t countInside() const {
         size_t n = 0;
-        for (uint8_t v : inside) n += v != 0;
+        for (uint8_t v : inside)
+            n += v != 0;
         return n;
     }
 };

@@ -41,7 +41,7 @@ struct Model {
     std::string source;
     GridGeometry grid;
     BlendKernel kernel;
-    BallSet balls;                       // every ball of level 0, base values
+    BallSet balls;                        // every ball of level 0, base values
     std::vector<uint16_t> removedAtLevel; // ball i is in levels [0, removedAtLevel[i])
     std::vector<uint32_t> parent;         // survivor a removed ball maps to
     std::vector<Level> levels;            // at least one (level 0)

@@ -1,0 +1,24 @@
+#pragma once
+// Betti numbers of a binary object with the (26, 6) adjacency pair: b0 counts 26-connected object
+// components, b2 the cavities (6-connected background components other than the outside; the
+// grid is surrounded by background), b1 the tunnels, from the Euler characteristic of the union
+// of closed voxel cubes: chi = b0 - b1 + b2.
+#include <cstdint>
+
+#include "k10/binary_volume.hpp"
+#include "k10/model.hpp"
+
+namespace k10 {
+
+Topology bettiNumbers(const BinaryVolume& object);
+
+// Euler characteristic V - E + F - C of the union of the object's closed unit cubes.
+int64_t eulerCharacteristic(const BinaryVolume& object);
+
+// Number of 26-connected object components.
+int countObjectComponents(const BinaryVolume& object);
+
+// Number of 6-connected background components, counting the outside of the grid as background.
+int countBackgroundComponents(const BinaryVolume& object);
+
+} // namespace k10

@@ -1,0 +1,107 @@
+#include <doctest/doctest.h>
+
+#include <random>
+
+#include "k10/preprocess/ball_rasterizer.hpp"
+#include "k10/preprocess/distance_transform.hpp"
+#include "k10/preprocess/medial_axis.hpp"
+#include "k10/preprocess/minimal_ball_cover.hpp"
+#include "k10/preprocess/skeleton.hpp"
+#include "test_volumes.hpp"
+
+using namespace k10;
+
+namespace {
+
+// Union of the discrete balls (integer centres, squared radii from the EDT).
+BinaryVolume unionOf(const GridGeometry& g, const MedialBalls& m,
+                     const std::vector<uint32_t>& ids) {
+    BinaryVolume v(g);
+    for (uint32_t b : ids) {
+        const uint32_t c = m.centre[b];
+        const int64_t nx = g.dims[0], ny = g.dims[1];
+        forEachBallSpan(g, double(c % nx), double((c / nx) % ny), double(c / (nx * ny)),
+                        m.squaredRadius[b], 0, g.dims[2],
+                        [&](int64_t k, int64_t j, int64_t i0, int64_t i1) {
+                            for (int64_t i = i0; i < i1; ++i)
+                                v.at(i, j, k) = 1;
+                        });
+    }
+    return v;
+}
+
+// Every kept ball must own a voxel that no other kept ball covers (paper's minimality).
+bool everyBallHasPrivateVoxel(const GridGeometry& g, const MedialBalls& m,
+                              const std::vector<uint32_t>& ids) {
+    std::vector<int> count(g.voxelCount(), 0);
+    auto each = [&](uint32_t b, auto&& f) {
+        const uint32_t c = m.centre[b];
+        const int64_t nx = g.dims[0], ny = g.dims[1];
+        forEachBallSpan(g, double(c % nx), double((c / nx) % ny), double(c / (nx * ny)),
+                        m.squaredRadius[b], 0, g.dims[2],
+                        [&](int64_t k, int64_t j, int64_t i0, int64_t i1) {
+                            for (int64_t i = i0; i < i1; ++i)
+                                f(g.index(i, j, k));
+                        });
+    };
+    for (uint32_t b : ids)
+        each(b, [&](size_t q) { ++count[q]; });
+    for (uint32_t b : ids) {
+        bool owns = false;
+        each(b, [&](size_t q) { owns = owns || count[q] == 1; });
+        if (!owns)
+            return false;
+    }
+    return true;
+}
+
+void checkExactSkeleton(const BinaryVolume& v) {
+    const auto dt = squaredDistanceTransform(v);
+    const MedialBalls m = reducedMedialAxis(v.grid, dt);
+    std::vector<uint32_t> all(m.centre.size());
+    for (size_t i = 0; i < all.size(); ++i)
+        all[i] = uint32_t(i);
+    CHECK(countMismatches(unionOf(v.grid, m, all), v) == 0);
+    const auto kept = minimalBallCover(v.grid, m);
+    CHECK(kept.size() <= m.centre.size());
+    CHECK(countMismatches(unionOf(v.grid, m, kept), v) == 0);
+    CHECK(everyBallHasPrivateVoxel(v.grid, m, kept));
+    const SkeletonResult r = computeSkeleton(v, false);
+    CHECK(r.reconstructionMismatchVoxels == 0);
+    CHECK(r.minimal == kept.size());
+}
+
+} // namespace
+
+TEST_CASE("medial axis and minimal set reconstruct random volumes exactly") {
+    std::mt19937 rng(4242);
+    for (int trial = 0; trial < 8; ++trial)
+        checkExactSkeleton(testvol::randomVolume(rng, {9, 8, 7}, {1, 1, 1}, 0.5 + 0.05 * trial));
+    for (int trial = 0; trial < 6; ++trial)
+        checkExactSkeleton(testvol::randomBlobs(rng, {24, 20, 18}, {1, 1, 1}, 3 + trial));
+}
+
+TEST_CASE("medial axis and minimal set reconstruct anisotropic volumes exactly") {
+    std::mt19937 rng(99);
+    for (int trial = 0; trial < 6; ++trial)
+        checkExactSkeleton(testvol::randomBlobs(rng, {20, 22, 16}, {0.617, 0.617, 1.333}, 4));
+    for (int trial = 0; trial < 6; ++trial)
+        checkExactSkeleton(testvol::randomVolume(rng, {8, 9, 7}, {1, 2.5, 0.5}, 0.6));
+}
+
+TEST_CASE("a solid ball is mostly represented by few balls") {
+    GridGeometry g;
+    g.dims = {31, 31, 31};
+    BinaryVolume v(g);
+    for (int64_t k = 0; k < 31; ++k)
+        for (int64_t j = 0; j < 31; ++j)
+            for (int64_t i = 0; i < 31; ++i) {
+                const double d2 =
+                    double((i - 15) * (i - 15) + (j - 15) * (j - 15) + (k - 15) * (k - 15));
+                v.at(i, j, k) = d2 < 144.0;
+            }
+    const SkeletonResult r = computeSkeleton(v, false);
+    CHECK(r.reconstructionMismatchVoxels == 0);
+    CHECK(r.minimal >= 1);
+    CHECK(r.minimal < r.cmb);
+}
