@@ -1,0 +1,72 @@
+#include "k10/preprocess/spanning_graph.hpp"
+
+#include <algorithm>
+#include <numeric>
+
+#include "k10/logging.hpp"
+#include "k10/preprocess/hole_loops.hpp"
+
+namespace k10 {
+namespace {
+
+struct UnionFind {
+    std::vector<uint32_t> parent;
+    explicit UnionFind(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
+    uint32_t find(uint32_t x) {
+        while (parent[x] != x)
+            x = parent[x] = parent[parent[x]];
+        return x;
+    }
+    bool unite(uint32_t a, uint32_t b) {
+        a = find(a);
+        b = find(b);
+        if (a == b)
+            return false;
+        parent[std::max(a, b)] = std::min(a, b);
+        return true;
+    }
+};
+
+} // namespace
+
+SpanningGraph buildSpanningGraph(const BallSet& balls, int expectedHoles) {
+    SpanningGraph sg;
+    sg.nodes = balls.size();
+    const OverlapGraph g = buildOverlapGraph(balls);
+    sg.overlapEdges = g.edgeCount();
+    // Kruskal on the relative centre distance.
+    std::vector<uint32_t> order(g.edgeCount());
+    std::iota(order.begin(), order.end(), 0u);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](uint32_t a, uint32_t b) { return g.weight[a] < g.weight[b]; });
+    UnionFind uf(balls.size());
+    std::vector<uint8_t> inTree(g.edgeCount(), 0);
+    size_t treeEdges = 0;
+    for (uint32_t e : order)
+        if (uf.unite(g.edgeA[e], g.edgeB[e])) {
+            inTree[e] = 1;
+            ++treeEdges;
+        }
+    sg.components = int(balls.size() - treeEdges);
+    const HoleLoops loops = findHoleLoops(balls, g, inTree);
+    sg.nerveHoles = int(loops.edges.size());
+    size_t keep = loops.edges.size();
+    if (expectedHoles >= 0 && int(keep) != expectedHoles)
+        spdlog::warn("spanning graph: the nerve of the balls has {} independent loops, the object "
+                     "has b1 = {}",
+                     keep, expectedHoles);
+    if (expectedHoles >= 0)
+        keep = std::min(keep, size_t(expectedHoles));
+    for (size_t t = 0; t < keep; ++t)
+        inTree[loops.edges[t]] = 1;
+    for (size_t e = 0; e < g.edgeCount(); ++e)
+        if (inTree[e]) {
+            sg.edgeA.push_back(g.edgeA[e]);
+            sg.edgeB.push_back(g.edgeB[e]);
+        }
+    spdlog::debug("spanning graph: {} nodes, {} overlap edges, {} nerve triangles, {} loops",
+                  balls.size(), g.edgeCount(), loops.triangles, keep);
+    return sg;
+}
+
+} // namespace k10
