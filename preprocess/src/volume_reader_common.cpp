@@ -375,6 +375,9 @@ BinaryVolume decodeSamples(const std::string& name, const std::string& dataNote,
         ref = *select.threshold;
     }
     const bool scaled = layout.slope != 1.0 || layout.inter != 0.0;
+    // A label on float32 samples means the float nearest to it: --label 0.1 must match 0.1f.
+    if (test == Test::Equal && layout.type == SampleType::Float32 && !scaled)
+        ref = double(float(ref));
     const bool swap = ss > 1 && layout.bigEndian != (std::endian::native == std::endian::big);
     const ClassifyFn fn = pickClassifier(layout.type, test, scaled, swap);
 

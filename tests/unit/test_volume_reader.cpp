@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -230,6 +231,9 @@ TEST_CASE("NRRD detached header with float, double and uint16 data files") {
     BinaryVolume v = readVolume(hdr, threshold(1.0));
     checkGrid(v, {NX, NY, NZ}, {1, 2, 3}, {0, 0, 0});
     checkVoxels(v, [](int x) { return x * 0.25 - 0.5 >= 1.0; });
+    // A decimal label on float32 samples matches the float nearest to it.
+    writeFile(data, samples<float>([](int v) { return float(v) * 0.1f; }, false));
+    checkVoxels(readVolume(hdr, label(0.7)), [](int x) { return x == 7; });
 
     // Big-endian double, data after a 7-byte preamble located by "byte skip: -1".
     writeFile(hdr, nrrdHeader("double", "endian: big\nencoding: raw\nbyte skip: -1\n"
@@ -609,10 +613,12 @@ TEST_CASE("real volumes from K10_DATA (skipped when absent)") {
         return;
     }
     auto t0 = std::chrono::steady_clock::now();
+    std::clock_t c0 = std::clock();
     BinaryVolume v = readVolume(liver, label(255));
     double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    MESSAGE("liver.inr.gz read in " << ms << " ms");
+    double cpuMs = 1000.0 * double(std::clock() - c0) / CLOCKS_PER_SEC;
+    MESSAGE("liver.inr.gz read in " << ms << " ms wall, " << cpuMs << " ms CPU");
     checkGrid(v, {438, 353, 165}, {0.617188, 0.617188, 1.33333}, {0, 0, 0});
     const size_t in = v.countInside();
     CHECK(in > 0);
