@@ -1,0 +1,49 @@
+#pragma once
+// ZeroMQ plumbing shared by the image server, the ray-tracer clients and the display: socket
+// set-up with size limits, local-only endpoints, and sending/receiving Envelope messages.
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <zmq.hpp>
+
+#include "k10/message_codec.hpp"
+
+namespace k10 {
+
+// Hard cap for ZeroMQ itself (ZMQ_MAXMSGSIZE): a peer sending more is disconnected by libzmq
+// before the bytes reach us. Application limits (DecodeLimits) are lower and are logged.
+constexpr int64_t kZmqMaxMessageBytes = int64_t(64) << 20;
+constexpr int kHeartbeatMs = 1000;
+constexpr int kMissedHeartbeats = 3; // this many intervals without a message: the peer is dead
+
+// K10 traffic stays on this machine: tcp://127.0.0.1:PORT, tcp://localhost:PORT, ipc://PATH or
+// inproc://NAME. Throws InputError naming `what` (e.g. "--server") otherwise.
+void checkLocalEndpoint(const std::string& endpoint, const std::string& what);
+
+// linger 0, ZMQ_MAXMSGSIZE, and for ROUTER sockets ROUTER_MANDATORY (unroutable sends raise
+// instead of vanishing) and a high send watermark (credits bound the queues, not the HWM).
+void configureSocket(zmq::socket_t& socket, bool router);
+
+// A received message: the ROUTER routing id (empty on DEALER sockets) and the body frame.
+struct Received {
+    std::string peer;
+    zmq::message_t body;
+    size_t extraFrames = 0; // frames beyond the expected ones (rejected by callers)
+};
+
+// Non-blocking receive of one whole multipart message; nullopt when nothing is waiting.
+std::optional<Received> receiveMessage(zmq::socket_t& socket, bool router);
+
+// Sends one body (to `peer` on a ROUTER). Returns false when the peer is unknown or its queue is
+// full, so the caller can count it; never blocks.
+bool sendMessage(zmq::socket_t& socket, const std::string& peer, zmq::message_t&& body);
+bool sendMessage(zmq::socket_t& socket, zmq::message_t&& body);
+
+// "host:pid", for logs and hellos.
+std::string processName();
+
+// Microseconds of the steady clock, for heartbeats and timing fields.
+uint64_t steadyMicros();
+
+} // namespace k10

@@ -1,0 +1,146 @@
+#include "k10/message_codec.hpp"
+
+#include <capnp/serialize.h>
+#include <cmath>
+#include <cstring>
+#include <kj/exception.h>
+
+namespace k10 {
+
+OutgoingMessage::OutgoingMessage() : root_(builder_.initRoot<proto::Envelope>()) {
+    root_.setVersion(proto::PROTOCOL_VERSION);
+}
+
+zmq::message_t OutgoingMessage::toZmq() {
+    kj::Array<capnp::word> flat = capnp::messageToFlatArray(builder_);
+    auto bytes = flat.asBytes();
+    return zmq::message_t(bytes.begin(), bytes.size());
+}
+
+size_t OutgoingMessage::sizeInBytes() {
+    return capnp::computeSerializedSizeInWords(builder_) * 8;
+}
+
+IncomingMessage::IncomingMessage(const void* data, size_t size, const DecodeLimits& limits) {
+    if (size == 0)
+        throw DecodeError("empty message");
+    if (size > limits.maxBytes)
+        throw DecodeError("oversized message: " + std::to_string(size) + " bytes > limit " +
+                          std::to_string(limits.maxBytes));
+    if (size % sizeof(capnp::word) != 0)
+        throw DecodeError("truncated message: " + std::to_string(size) +
+                          " bytes is not a whole number of words");
+    // Copy: ZeroMQ buffers are not guaranteed to be 8-byte aligned.
+    words_ = kj::heapArray<capnp::word>(size / sizeof(capnp::word));
+    std::memcpy(words_.begin(), data, size);
+    capnp::ReaderOptions options;
+    options.traversalLimitInWords =
+        limits.traversalWords ? limits.traversalWords : 2 * (limits.maxBytes / 8) + 64;
+    options.nestingLimit = limits.nestingLimit;
+    guardDecode([&] {
+        reader_ = kj::heap<capnp::FlatArrayMessageReader>(words_.asPtr(), options);
+        root_ = reader_->getRoot<proto::Envelope>();
+        return 0;
+    });
+    uint32_t version = root_.getVersion();
+    if (version != proto::PROTOCOL_VERSION)
+        throw DecodeError("wrong protocol version " + std::to_string(version) + " (expected " +
+                          std::to_string(proto::PROTOCOL_VERSION) + ")");
+    auto which = guardDecode([&] { return root_.getBody().which(); });
+    if (unsigned(which) > unsigned(proto::Envelope::Body::REJECT))
+        throw DecodeError("unknown message type " + std::to_string(unsigned(which)));
+}
+
+void rethrowKjAsDecodeError() {
+    try {
+        throw;
+    } catch (const kj::Exception& e) {
+        throw DecodeError(std::string("undecodable message: ") + e.getDescription().cStr());
+    } catch (const std::out_of_range& e) {
+        throw DecodeError(std::string("undecodable message: ") + e.what());
+    }
+}
+
+const char* bodyName(proto::Envelope::Body::Which which) {
+    using B = proto::Envelope::Body;
+    switch (which) {
+    case B::CLIENT_HELLO:
+        return "clientHello";
+    case B::WELCOME:
+        return "welcome";
+    case B::MODEL_REQUEST:
+        return "modelRequest";
+    case B::MODEL_CHUNK:
+        return "modelChunk";
+    case B::CLIENT_READY:
+        return "clientReady";
+    case B::TILE_JOB:
+        return "tileJob";
+    case B::TILE_RESULT:
+        return "tileResult";
+    case B::HEARTBEAT:
+        return "heartbeat";
+    case B::BYE:
+        return "bye";
+    case B::FRAME_REQUEST:
+        return "frameRequest";
+    case B::FRAME_STARTED:
+        return "frameStarted";
+    case B::FRAME_REJECTED:
+        return "frameRejected";
+    case B::FRAME_STATS:
+        return "frameStats";
+    case B::DISPLAY_HELLO:
+        return "displayHello";
+    case B::SERVER_INFO:
+        return "serverInfo";
+    case B::REJECT:
+        return "reject";
+    }
+    return "unknown";
+}
+
+void writeView(proto::View::Builder out, const ViewSpec& view) {
+    out.setAzimuthDeg(view.azimuthDeg);
+    out.setElevationDeg(view.elevationDeg);
+    out.setDistance(view.distance);
+}
+
+ViewSpec readView(proto::View::Reader in) {
+    ViewSpec v{in.getAzimuthDeg(), in.getElevationDeg(), in.getDistance()};
+    if (!std::isfinite(v.azimuthDeg) || !std::isfinite(v.elevationDeg) ||
+        !std::isfinite(v.distance))
+        throw DecodeError("view has a non-finite value");
+    if (v.distance <= 0 || v.distance > 1e6)
+        throw DecodeError("view distance " + std::to_string(v.distance) + " out of range");
+    if (std::fabs(v.elevationDeg) >= 90.0)
+        throw DecodeError("view elevation " + std::to_string(v.elevationDeg) + " out of range");
+    return v;
+}
+
+void writeRect(proto::Rect::Builder out, const TileRect& rect) {
+    out.setX0(rect.x0);
+    out.setY0(rect.y0);
+    out.setWidth(rect.width);
+    out.setHeight(rect.height);
+}
+
+TileRect readRect(proto::Rect::Reader in) {
+    return TileRect{in.getX0(), in.getY0(), in.getWidth(), in.getHeight()};
+}
+
+proto::RenderMode toProto(RenderMode mode) {
+    return mode == RenderMode::Union ? proto::RenderMode::UNION_OF_BALLS : proto::RenderMode::BLEND;
+}
+
+RenderMode fromProto(proto::RenderMode mode) {
+    switch (mode) {
+    case proto::RenderMode::BLEND:
+        return RenderMode::Blend;
+    case proto::RenderMode::UNION_OF_BALLS:
+        return RenderMode::Union;
+    }
+    throw DecodeError("unknown render mode " + std::to_string(unsigned(mode)));
+}
+
+} // namespace k10

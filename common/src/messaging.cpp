@@ -1,0 +1,104 @@
+#include "k10/messaging.hpp"
+
+#include <unistd.h>
+
+#include "k10/input_error.hpp"
+
+namespace k10 {
+
+void checkLocalEndpoint(const std::string& endpoint, const std::string& what) {
+    auto startsWith = [&](const char* p) { return endpoint.rfind(p, 0) == 0; };
+    if (startsWith("ipc://") || startsWith("inproc://")) {
+        if (endpoint.find("://") + 3 >= endpoint.size())
+            throw InputError(what, "endpoint '" + endpoint + "' has no path");
+        return;
+    }
+    for (const char* host : {"tcp://127.0.0.1:", "tcp://localhost:"}) {
+        if (!startsWith(host))
+            continue;
+        std::string port = endpoint.substr(std::string(host).size());
+        bool ok = !port.empty() && port.size() <= 5 &&
+                  (port == "*" || port.find_first_not_of("0123456789") == std::string::npos);
+        if (!ok)
+            throw InputError(what, "endpoint '" + endpoint + "' has a bad port");
+        return;
+    }
+    throw InputError(what, "endpoint '" + endpoint +
+                               "' is not local (use tcp://127.0.0.1:PORT, ipc://PATH or "
+                               "inproc://NAME)");
+}
+
+void configureSocket(zmq::socket_t& socket, bool router) {
+    socket.set(zmq::sockopt::linger, 0);
+    socket.set(zmq::sockopt::maxmsgsize, kZmqMaxMessageBytes);
+    if (router) {
+        socket.set(zmq::sockopt::router_mandatory, 1);
+        socket.set(zmq::sockopt::sndhwm, 200000);
+        socket.set(zmq::sockopt::rcvhwm, 200000);
+    } else {
+        socket.set(zmq::sockopt::sndhwm, 10000);
+        socket.set(zmq::sockopt::rcvhwm, 200000);
+    }
+}
+
+std::optional<Received> receiveMessage(zmq::socket_t& socket, bool router) {
+    Received r;
+    zmq::message_t first;
+    if (!socket.recv(first, zmq::recv_flags::dontwait))
+        return std::nullopt;
+    bool more = first.more();
+    if (router) {
+        r.peer = first.to_string();
+        if (more) {
+            (void)socket.recv(r.body); // the rest of a multipart message is already here
+            more = r.body.more();
+        }
+    } else {
+        r.body = std::move(first);
+    }
+    while (more) {
+        zmq::message_t extra;
+        (void)socket.recv(extra);
+        more = extra.more();
+        ++r.extraFrames;
+    }
+    return r;
+}
+
+bool sendMessage(zmq::socket_t& socket, const std::string& peer, zmq::message_t&& body) {
+    try {
+        zmq::message_t id(peer.data(), peer.size());
+        if (!socket.send(id, zmq::send_flags::sndmore | zmq::send_flags::dontwait))
+            return false;
+        return bool(socket.send(body, zmq::send_flags::dontwait));
+    } catch (const zmq::error_t& e) {
+        if (e.num() == EHOSTUNREACH || e.num() == EAGAIN)
+            return false;
+        throw;
+    }
+}
+
+bool sendMessage(zmq::socket_t& socket, zmq::message_t&& body) {
+    try {
+        return bool(socket.send(body, zmq::send_flags::dontwait));
+    } catch (const zmq::error_t& e) {
+        if (e.num() == EAGAIN)
+            return false;
+        throw;
+    }
+}
+
+std::string processName() {
+    char host[256] = {0};
+    if (gethostname(host, sizeof(host) - 1) != 0)
+        host[0] = '?';
+    return std::string(host) + ":" + std::to_string(getpid());
+}
+
+uint64_t steadyMicros() {
+    return uint64_t(std::chrono::duration_cast<std::chrono::microseconds>(
+                        std::chrono::steady_clock::now().time_since_epoch())
+                        .count());
+}
+
+} // namespace k10

@@ -1,0 +1,81 @@
+// k10-display: the display driver (paper §5). A window with the virtual trackball, or
+// --headless to render an orbit into PNG files.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <sstream>
+
+#include "display_options.hpp"
+#include "k10/input_error.hpp"
+#include "k10/logging.hpp"
+#include "k10/messaging.hpp"
+
+namespace {
+
+k10::ViewSpec parseView(const std::string& text) {
+    k10::ViewSpec v;
+    char c1 = 0, c2 = 0;
+    std::istringstream in(text);
+    if (!(in >> v.azimuthDeg >> c1 >> v.elevationDeg >> c2 >> v.distance) || c1 != ',' ||
+        c2 != ',' || !in.eof())
+        throw k10::InputError("--view", "expected AZ,EL,DIST, got '" + text + "'");
+    if (!(std::fabs(v.elevationDeg) < 90) || !(v.distance > 0))
+        throw k10::InputError("--view", "elevation must be in (-90, 90) and distance > 0");
+    return v;
+}
+
+void parseSize(const std::string& text, int& w, int& h) {
+    char x = 0;
+    std::istringstream in(text);
+    if (!(in >> w >> x >> h) || x != 'x' || !in.eof() || w < 1 || h < 1 || w > 8192 || h > 8192)
+        throw k10::InputError("--size", "expected WxH (1..8192), got '" + text + "'");
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"K10 display driver: a trackball window (or --headless orbit) fed by the image "
+                 "server"};
+    k10::DisplayOptions opt;
+    std::string size = "512x512", view, mode = "blend";
+    bool quiet = false, verbose = false;
+    app.add_option("--server", opt.server, "the image server's display endpoint")->required();
+    app.add_option("--size", size, "image size WxH")->capture_default_str();
+    app.add_option("--level", opt.level, "level of detail to start with")->capture_default_str();
+    app.add_option("--mode", mode, "blend or union")->capture_default_str();
+    app.add_option("--view", view, "first view AZ,EL,DIST (default 30,20,3)");
+    app.add_flag("--headless", opt.headless, "no window: render an orbit into --out");
+    app.add_option("--frames", opt.frames, "headless: views of the orbit")->capture_default_str();
+    app.add_option("--out", opt.outDir, "headless output folder (also where P saves screenshots)");
+    app.add_option("--frame-timeout", opt.frameTimeoutS, "headless: seconds allowed per frame")
+        ->capture_default_str();
+    app.add_option("--supersede-after", opt.supersedeAfter,
+                   "headless test aid: request a decoy view first and replace it after this many "
+                   "tiles");
+    app.add_flag("--quiet", quiet, "only warnings and errors");
+    app.add_flag("--verbose", verbose, "debug log");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e) == 0 ? 0 : 2;
+    }
+    k10::setupLogging("k10-display", quiet, verbose);
+    try {
+        parseSize(size, opt.width, opt.height);
+        if (!view.empty())
+            opt.home = parseView(view);
+        if (mode == "union")
+            opt.mode = k10::RenderMode::Union;
+        else if (mode != "blend")
+            throw k10::InputError("--mode", "expected blend or union");
+        if (opt.level < 0)
+            throw k10::InputError("--level", "must be >= 0");
+        k10::checkLocalEndpoint(opt.server, "--server");
+        return opt.headless ? k10::runHeadless(opt) : k10::runWindow(opt);
+    } catch (const k10::InputError& e) {
+        std::fprintf(stderr, "k10-display: %s\n", e.what());
+        return 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "k10-display: error: %s\n", e.what());
+        return 1;
+    }
+}

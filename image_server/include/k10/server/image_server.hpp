@@ -1,0 +1,110 @@
+#pragma once
+// The image server (paper §5): cuts each frame the display asks for into tiles, hands them to the
+// ray-tracer clients that pull work with credits, streams finished tiles to the display, keeps
+// clients alive with heartbeats, re-queues the tiles of dead clients and serves the model.
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+#include <zmq.hpp>
+
+#include "k10/message_codec.hpp"
+#include "k10/messaging.hpp"
+#include "k10/model.hpp"
+#include "k10/render_types.hpp"
+
+namespace k10 {
+
+struct ImageServerOptions {
+    std::string clientsEndpoint;
+    std::string displayEndpoint;
+    std::string modelPath; // empty: adopt the hash of the first client
+    int tileSize = 32;
+    int maxInFlight = 3; // credits per client (clients may ask for fewer)
+    int heartbeatMs = 1000;
+    int missedHeartbeats = 3;
+    size_t modelChunkBytes = size_t(1) << 20;
+    int maxImageSide = 8192;
+    double throughputLogSeconds = 5.0;
+};
+
+// Totals since start, for tests, the benchmark and the log.
+struct ImageServerCounters {
+    uint64_t framesRequested = 0, framesCompleted = 0;
+    uint64_t tilesSent = 0, tilesCompleted = 0, tilesRequeued = 0;
+    uint64_t lateTilesDropped = 0; // results of superseded frames
+    uint64_t rejected = 0;         // messages refused (undecodable, out of range, ...)
+    uint64_t displaySendFailures = 0;
+};
+
+class ImageServer {
+  public:
+    ImageServer(zmq::context_t& context, ImageServerOptions options);
+    ~ImageServer();
+    // Serves until stop becomes true (checked at least every 100 ms).
+    void run(const std::atomic<bool>& stop);
+    const ImageServerCounters& counters() const { return counters_; }
+
+  private:
+    using Clock = std::chrono::steady_clock;
+    struct Client {
+        std::string peer, name;
+        uint32_t threads = 1, credits = 1;
+        bool ready = false;
+        std::vector<std::pair<uint64_t, uint32_t>> inFlight; // (frame, tile)
+        Clock::time_point lastSeen;
+        uint64_t tiles = 0, tilesSinceLog = 0;
+        double renderMs = 0, renderMsSinceLog = 0;
+    };
+    struct Frame {
+        uint64_t id = 0, requestId = 0;
+        bool active = false;
+        std::string display;
+        FrameSettings settings;
+        std::vector<TileRect> tiles;
+        std::deque<uint32_t> queue;
+        std::vector<uint8_t> done;
+        uint32_t doneCount = 0, requeued = 0;
+        std::set<std::string> contributors;
+        Clock::time_point start;
+        double firstTileMs = -1;
+    };
+
+    void onClientMessage(Received& msg);
+    void onDisplayMessage(Received& msg);
+    void handleHello(Client* existing, const std::string& peer, proto::ClientHello::Reader hello);
+    void handleTileResult(Client& client, const Received& msg, proto::TileResult::Reader result);
+    void handleModelRequest(const std::string& peer, proto::ModelRequest::Reader request);
+    void handleFrameRequest(const std::string& peer, proto::FrameRequest::Reader request);
+    void dispatch();
+    void tick();
+    void dropClient(const std::string& peer, const std::string& why);
+    void finishFrame();
+    void sendServerInfo(const std::string& peer);
+    void reject(zmq::socket_t& socket, const std::string& peer, const std::string& port,
+                const std::string& reason);
+    void releaseTile(Client& client, uint64_t frameId, uint32_t tileId, bool requeue);
+
+    ImageServerOptions options_;
+    zmq::socket_t clients_, display_;
+    std::string modelHash_;
+    std::vector<char> modelBytes_;
+    std::vector<LevelStats> levelStats_;
+    std::map<std::string, Client> clientMap_;
+    std::vector<std::string> roundRobin_;
+    size_t rrCursor_ = 0;
+    Frame frame_;
+    uint64_t nextFrameId_ = 1;
+    std::string displayPeer_;
+    Clock::time_point displayLastSeen_;
+    Clock::time_point nextHeartbeat_, nextThroughputLog_;
+    DecodeLimits clientLimits_, displayLimits_;
+    ImageServerCounters counters_;
+};
+
+} // namespace k10

@@ -1,0 +1,574 @@
+#include "k10/server/image_server.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <spdlog/spdlog.h>
+
+#include "k10/input_error.hpp"
+#include "k10/model_io.hpp"
+#include "k10/server/tile_plan.hpp"
+
+namespace k10 {
+
+namespace {
+
+using Body = proto::Envelope::Body;
+
+double msSince(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+std::string shortPeer(const std::string& peer) {
+    static const char* hex = "0123456789abcdef";
+    std::string s;
+    for (unsigned char c : peer) {
+        s += hex[c >> 4];
+        s += hex[c & 15];
+    }
+    return s;
+}
+
+std::vector<char> readAllBytes(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
+        throw InputError(path, "cannot open model file");
+    return std::vector<char>((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
+}
+
+} // namespace
+
+ImageServer::ImageServer(zmq::context_t& context, ImageServerOptions options)
+    : options_(std::move(options)), clients_(context, zmq::socket_type::router),
+      display_(context, zmq::socket_type::router) {
+    if (options_.tileSize < 4 || options_.tileSize > 512)
+        throw InputError("--tile", "tile size must be in [4, 512]");
+    if (options_.maxInFlight < 1 || options_.maxInFlight > 64)
+        throw InputError("--max-in-flight", "must be in [1, 64]");
+    checkLocalEndpoint(options_.clientsEndpoint, "--clients");
+    checkLocalEndpoint(options_.displayEndpoint, "--display");
+    if (!options_.modelPath.empty()) {
+        Model model = readModel(options_.modelPath);
+        modelHash_ = model.contentHash;
+        for (const Level& l : model.levels)
+            levelStats_.push_back(l.stats);
+        modelBytes_ = readAllBytes(options_.modelPath);
+        spdlog::info("model {} ({} levels, {} bytes, hash {})", options_.modelPath,
+                     levelStats_.size(), modelBytes_.size(), modelHash_);
+    }
+    // A tile result holds at most tile^2 RGB8 pixels; allow headroom for the envelope.
+    clientLimits_.maxBytes =
+        std::max<size_t>(size_t(3) * options_.tileSize * options_.tileSize + 4096, 64 * 1024);
+    displayLimits_.maxBytes = 16 * 1024; // frame requests and hellos are tiny
+    configureSocket(clients_, true);
+    configureSocket(display_, true);
+    try {
+        clients_.bind(options_.clientsEndpoint);
+        display_.bind(options_.displayEndpoint);
+    } catch (const zmq::error_t& e) {
+        throw InputError("--clients/--display", std::string("cannot bind: ") + e.what());
+    }
+    spdlog::info("serving clients on {} and the display on {} (tile {}, {} in flight per client)",
+                 options_.clientsEndpoint, options_.displayEndpoint, options_.tileSize,
+                 options_.maxInFlight);
+}
+
+ImageServer::~ImageServer() = default;
+
+void ImageServer::run(const std::atomic<bool>& stop) {
+    nextHeartbeat_ = Clock::now();
+    nextThroughputLog_ =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                           std::chrono::duration<double>(options_.throughputLogSeconds));
+    zmq::pollitem_t items[] = {{clients_.handle(), 0, ZMQ_POLLIN, 0},
+                               {display_.handle(), 0, ZMQ_POLLIN, 0}};
+    while (!stop.load()) {
+        try {
+            zmq::poll(items, 2, std::chrono::milliseconds(50));
+        } catch (const zmq::error_t& e) {
+            if (e.num() == EINTR)
+                continue;
+            throw;
+        }
+        // Drain in bounded batches so neither port can starve the other or the timers.
+        for (int i = 0; i < 256; ++i) {
+            auto m = receiveMessage(clients_, true);
+            if (!m)
+                break;
+            onClientMessage(*m);
+        }
+        for (int i = 0; i < 64; ++i) {
+            auto m = receiveMessage(display_, true);
+            if (!m)
+                break;
+            onDisplayMessage(*m);
+        }
+        dispatch();
+        tick();
+    }
+    // Tell the clients we are going so they start reconnecting at once.
+    for (auto& [peer, c] : clientMap_) {
+        OutgoingMessage bye;
+        bye.body().initBye().setReason("server shutting down");
+        sendMessage(clients_, peer, bye.toZmq());
+    }
+    spdlog::info("stopped: {} frames completed, {} tiles, {} late tiles dropped, {} rejected",
+                 counters_.framesCompleted, counters_.tilesCompleted, counters_.lateTilesDropped,
+                 counters_.rejected);
+}
+
+void ImageServer::reject(zmq::socket_t& socket, const std::string& peer, const std::string& port,
+                         const std::string& reason) {
+    ++counters_.rejected;
+    spdlog::warn("rejected message from {} peer {}: {}", port, shortPeer(peer), reason);
+    OutgoingMessage out;
+    out.body().initReject().setReason(reason);
+    sendMessage(socket, peer, out.toZmq());
+}
+
+void ImageServer::onClientMessage(Received& msg) {
+    if (msg.extraFrames > 0) {
+        reject(clients_, msg.peer, "client", "unexpected multipart message");
+        return;
+    }
+    try {
+        IncomingMessage in(msg.body, clientLimits_);
+        auto it = clientMap_.find(msg.peer);
+        Client* client = it == clientMap_.end() ? nullptr : &it->second;
+        if (client)
+            client->lastSeen = Clock::now();
+        guardDecode([&] {
+            auto body = in.envelope().getBody();
+            switch (body.which()) {
+            case Body::CLIENT_HELLO:
+                handleHello(client, msg.peer, body.getClientHello());
+                break;
+            case Body::MODEL_REQUEST:
+                handleModelRequest(msg.peer, body.getModelRequest());
+                break;
+            case Body::HEARTBEAT:
+                if (!client)
+                    throw DecodeError("unknown client: send a hello first");
+                break;
+            case Body::CLIENT_READY: {
+                if (!client)
+                    throw DecodeError("unknown client: send a hello first");
+                std::string hash = body.getClientReady().getModelHash();
+                if (hash != modelHash_) {
+                    dropClient(msg.peer, "ready with model hash " + hash);
+                    OutgoingMessage w;
+                    auto wb = w.body().initWelcome();
+                    wb.setAccepted(false);
+                    wb.setReason("model hash " + hash + " differs from the server's " + modelHash_);
+                    wb.setModelHash(modelHash_);
+                    sendMessage(clients_, msg.peer, w.toZmq());
+                    break;
+                }
+                client->ready = true;
+                spdlog::info("client {} ready", client->name);
+                break;
+            }
+            case Body::TILE_RESULT:
+                if (!client)
+                    throw DecodeError("unknown client: send a hello first");
+                handleTileResult(*client, msg, body.getTileResult());
+                break;
+            case Body::BYE:
+                if (client)
+                    dropClient(msg.peer,
+                               std::string("said bye: ") + body.getBye().getReason().cStr());
+                break;
+            default:
+                throw DecodeError(std::string("unexpected ") + bodyName(body.which()) +
+                                  " on the client port");
+            }
+            return 0;
+        });
+    } catch (const DecodeError& e) {
+        reject(clients_, msg.peer, "client", e.what());
+    }
+}
+
+void ImageServer::handleHello(Client* existing, const std::string& peer,
+                              proto::ClientHello::Reader hello) {
+    if (existing)
+        dropClient(peer, "said hello again");
+    std::string hash = hello.getModelHash();
+    OutgoingMessage out;
+    auto w = out.body().initWelcome();
+    w.setHeartbeatMs(uint32_t(options_.heartbeatMs));
+    if (modelHash_.empty() && !hash.empty()) {
+        modelHash_ = hash; // no --model: the first client defines what the cluster renders
+        spdlog::info("adopted model hash {} from the first client", hash);
+    }
+    w.setModelHash(modelHash_);
+    w.setModelSize(modelBytes_.size());
+    std::string refusal;
+    if (hash.empty() && modelBytes_.empty())
+        refusal = "the server has no model to serve: start the client with --model";
+    else if (!hash.empty() && hash != modelHash_)
+        refusal = "model hash " + hash + " differs from the server's " + modelHash_;
+    if (!refusal.empty()) {
+        w.setAccepted(false);
+        w.setReason(refusal);
+        spdlog::warn("refused client {} ({}): {}", hello.getName().cStr(), shortPeer(peer),
+                     refusal);
+        sendMessage(clients_, peer, out.toZmq());
+        return;
+    }
+    Client c;
+    c.peer = peer;
+    c.name = std::string(hello.getName().cStr()) + "/" + shortPeer(peer).substr(0, 8);
+    c.threads = std::max<uint32_t>(1, hello.getThreads());
+    c.credits = std::clamp<uint32_t>(hello.getMaxInFlight(), 1, uint32_t(options_.maxInFlight));
+    c.ready = !hash.empty();
+    c.lastSeen = Clock::now();
+    w.setAccepted(true);
+    w.setMaxInFlight(c.credits);
+    spdlog::info("client {} joined ({} threads, {} credits{})", c.name, c.threads, c.credits,
+                 c.ready ? "" : ", will fetch the model");
+    clientMap_[peer] = std::move(c);
+    roundRobin_.push_back(peer);
+    sendMessage(clients_, peer, out.toZmq());
+}
+
+void ImageServer::handleModelRequest(const std::string& peer, proto::ModelRequest::Reader request) {
+    std::string hash = request.getHash();
+    if (modelBytes_.empty())
+        throw DecodeError("model requested but the server has no model file");
+    if (hash != modelHash_)
+        throw DecodeError("model request for unknown hash " + hash);
+    uint64_t offset = request.getOffset();
+    if (offset >= modelBytes_.size())
+        throw DecodeError("model request offset " + std::to_string(offset) + " beyond the end");
+    size_t n = std::min<size_t>(options_.modelChunkBytes, modelBytes_.size() - offset);
+    OutgoingMessage out;
+    auto chunk = out.body().initModelChunk();
+    chunk.setHash(modelHash_);
+    chunk.setOffset(offset);
+    chunk.setTotalSize(modelBytes_.size());
+    chunk.setData(kj::arrayPtr(reinterpret_cast<const kj::byte*>(modelBytes_.data()) + offset, n));
+    sendMessage(clients_, peer, out.toZmq());
+}
+
+void ImageServer::releaseTile(Client& client, uint64_t frameId, uint32_t tileId, bool requeue) {
+    auto it =
+        std::find(client.inFlight.begin(), client.inFlight.end(), std::make_pair(frameId, tileId));
+    if (it != client.inFlight.end())
+        client.inFlight.erase(it);
+    if (requeue && frame_.active && frameId == frame_.id && !frame_.done[tileId]) {
+        frame_.queue.push_front(tileId); // it was central: keep it early
+        ++frame_.requeued;
+        ++counters_.tilesRequeued;
+    }
+}
+
+void ImageServer::handleTileResult(Client& client, const Received& msg,
+                                   proto::TileResult::Reader result) {
+    uint64_t frameId = result.getFrameId();
+    uint32_t tileId = result.getTileId();
+    bool assigned = std::find(client.inFlight.begin(), client.inFlight.end(),
+                              std::make_pair(frameId, tileId)) != client.inFlight.end();
+    if (frameId == 0 || frameId > frame_.id)
+        throw DecodeError("tile result for unknown frame " + std::to_string(frameId));
+    if (!assigned)
+        throw DecodeError("tile " + std::to_string(tileId) + " of frame " +
+                          std::to_string(frameId) + " was not assigned to this client");
+    if (frameId != frame_.id || !frame_.active) {
+        releaseTile(client, frameId, tileId, false);
+        ++counters_.lateTilesDropped; // superseded: never painted over a newer view
+        return;
+    }
+    const TileRect& expected = frame_.tiles.at(tileId);
+    TileRect got = readRect(result.getRect());
+    auto pixels = result.getPixels();
+    std::string problem;
+    if (got.x0 != expected.x0 || got.y0 != expected.y0 || got.width != expected.width ||
+        got.height != expected.height)
+        problem = "rectangle differs from the job's";
+    else if (result.getEncoding() != proto::PixelEncoding::RGB8)
+        problem = "unknown pixel encoding";
+    else if (pixels.size() != size_t(3) * expected.width * expected.height)
+        problem = "pixel data has " + std::to_string(pixels.size()) + " bytes, expected " +
+                  std::to_string(3 * expected.width * expected.height);
+    if (!problem.empty()) {
+        releaseTile(client, frameId, tileId, true); // another client will redo it
+        throw DecodeError("tile " + std::to_string(tileId) + ": " + problem);
+    }
+    releaseTile(client, frameId, tileId, false);
+    double renderMs = result.getRenderMs();
+    client.tiles++;
+    client.tilesSinceLog++;
+    if (std::isfinite(renderMs) && renderMs >= 0) {
+        client.renderMs += renderMs;
+        client.renderMsSinceLog += renderMs;
+    }
+    if (frame_.done[tileId])
+        return; // a re-queued tile finished twice: keep the first copy
+    frame_.done[tileId] = 1;
+    frame_.doneCount++;
+    frame_.contributors.insert(client.peer);
+    counters_.tilesCompleted++;
+    if (frame_.firstTileMs < 0)
+        frame_.firstTileMs = msSince(frame_.start);
+    // Forward the validated message as it came: same bytes, no re-encoding.
+    zmq::message_t copy;
+    copy.copy(const_cast<zmq::message_t&>(msg.body));
+    if (!sendMessage(display_, frame_.display, std::move(copy))) {
+        ++counters_.displaySendFailures;
+        spdlog::warn("display gone: abandoning frame {}", frame_.id);
+        frame_.active = false;
+        frame_.queue.clear();
+        return;
+    }
+    if (frame_.doneCount == frame_.tiles.size())
+        finishFrame();
+}
+
+void ImageServer::finishFrame() {
+    double ms = msSince(frame_.start);
+    OutgoingMessage out;
+    auto s = out.body().initFrameStats();
+    s.setFrameId(frame_.id);
+    s.setTiles(uint32_t(frame_.tiles.size()));
+    s.setClients(uint32_t(frame_.contributors.size()));
+    s.setLiveClients(uint32_t(clientMap_.size()));
+    s.setElapsedMs(ms);
+    s.setFirstTileMs(frame_.firstTileMs);
+    s.setDroppedTiles(counters_.lateTilesDropped);
+    s.setRequeuedTiles(frame_.requeued);
+    sendMessage(display_, frame_.display, out.toZmq());
+    frame_.active = false;
+    counters_.framesCompleted++;
+    spdlog::debug("frame {} complete: {} tiles from {} clients in {:.1f} ms (first tile {:.1f} ms)",
+                  frame_.id, frame_.tiles.size(), frame_.contributors.size(), ms,
+                  frame_.firstTileMs);
+}
+
+void ImageServer::onDisplayMessage(Received& msg) {
+    if (msg.extraFrames > 0) {
+        reject(display_, msg.peer, "display", "unexpected multipart message");
+        return;
+    }
+    try {
+        IncomingMessage in(msg.body, displayLimits_);
+        guardDecode([&] {
+            auto body = in.envelope().getBody();
+            switch (body.which()) {
+            case Body::DISPLAY_HELLO:
+                displayPeer_ = msg.peer;
+                displayLastSeen_ = Clock::now();
+                spdlog::info("display {} connected", body.getDisplayHello().getName().cStr());
+                sendServerInfo(msg.peer);
+                break;
+            case Body::HEARTBEAT:
+                if (msg.peer == displayPeer_)
+                    displayLastSeen_ = Clock::now();
+                break;
+            case Body::FRAME_REQUEST:
+                displayPeer_ = msg.peer;
+                displayLastSeen_ = Clock::now();
+                handleFrameRequest(msg.peer, body.getFrameRequest());
+                break;
+            case Body::BYE:
+                if (msg.peer == displayPeer_) {
+                    spdlog::info("display said bye");
+                    displayPeer_.clear();
+                    frame_.active = false;
+                    frame_.queue.clear();
+                }
+                break;
+            default:
+                throw DecodeError(std::string("unexpected ") + bodyName(body.which()) +
+                                  " on the display port");
+            }
+            return 0;
+        });
+    } catch (const DecodeError& e) {
+        reject(display_, msg.peer, "display", e.what());
+    }
+}
+
+void ImageServer::handleFrameRequest(const std::string& peer, proto::FrameRequest::Reader request) {
+    FrameSettings s;
+    s.view = readView(request.getView());
+    s.mode = fromProto(request.getMode());
+    s.mask = request.getMask();
+    uint32_t w = request.getWidth(), h = request.getHeight(), level = request.getLevel();
+    std::string problem;
+    if (w < 1 || h < 1 || w > uint32_t(options_.maxImageSide) ||
+        h > uint32_t(options_.maxImageSide))
+        problem = "image size " + std::to_string(w) + "x" + std::to_string(h) + " out of range";
+    else if (!levelStats_.empty() && level >= levelStats_.size())
+        problem = "level " + std::to_string(level) + " out of range (model has " +
+                  std::to_string(levelStats_.size()) + ")";
+    else if (level > 65535)
+        problem = "level " + std::to_string(level) + " out of range";
+    if (!problem.empty()) {
+        ++counters_.rejected;
+        spdlog::warn("rejected frame request {}: {}", request.getRequestId(), problem);
+        OutgoingMessage out;
+        auto r = out.body().initFrameRejected();
+        r.setRequestId(request.getRequestId());
+        r.setReason(problem);
+        sendMessage(display_, peer, out.toZmq());
+        return;
+    }
+    s.width = int(w);
+    s.height = int(h);
+    s.level = int(level);
+    if (frame_.active) {
+        spdlog::debug("frame {} superseded with {} of {} tiles done", frame_.id, frame_.doneCount,
+                      frame_.tiles.size());
+    }
+    frame_ = Frame{};
+    frame_.id = nextFrameId_++;
+    frame_.requestId = request.getRequestId();
+    frame_.active = true;
+    frame_.display = peer;
+    frame_.settings = s;
+    frame_.tiles = planTiles(s.width, s.height, options_.tileSize);
+    frame_.done.assign(frame_.tiles.size(), 0);
+    for (uint32_t i = 0; i < frame_.tiles.size(); ++i)
+        frame_.queue.push_back(i);
+    frame_.start = Clock::now();
+    counters_.framesRequested++;
+    OutgoingMessage out;
+    auto st = out.body().initFrameStarted();
+    st.setRequestId(frame_.requestId);
+    st.setFrameId(frame_.id);
+    st.setTiles(uint32_t(frame_.tiles.size()));
+    st.setWidth(w);
+    st.setHeight(h);
+    st.setLevel(level);
+    sendMessage(display_, peer, out.toZmq());
+    dispatch();
+}
+
+void ImageServer::dispatch() {
+    if (!frame_.active || frame_.queue.empty() || roundRobin_.empty())
+        return;
+    // One tile per client per pass, so credits spread work; fast clients come back sooner and
+    // therefore get more tiles.
+    bool progress = true;
+    while (!frame_.queue.empty() && progress) {
+        progress = false;
+        for (size_t k = 0; k < roundRobin_.size() && !frame_.queue.empty(); ++k) {
+            rrCursor_ = (rrCursor_ + 1) % roundRobin_.size();
+            Client& c = clientMap_.at(roundRobin_[rrCursor_]);
+            if (!c.ready || c.inFlight.size() >= c.credits)
+                continue;
+            uint32_t tileId = frame_.queue.front();
+            frame_.queue.pop_front();
+            if (frame_.done[tileId])
+                continue;
+            const TileRect& r = frame_.tiles[tileId];
+            OutgoingMessage out;
+            auto job = out.body().initTileJob();
+            job.setFrameId(frame_.id);
+            job.setTileId(tileId);
+            writeView(job.initView(), frame_.settings.view);
+            job.setLevel(uint32_t(frame_.settings.level));
+            job.setMode(toProto(frame_.settings.mode));
+            job.setMask(frame_.settings.mask);
+            job.setWidth(uint32_t(frame_.settings.width));
+            job.setHeight(uint32_t(frame_.settings.height));
+            writeRect(job.initRect(), r);
+            if (!sendMessage(clients_, c.peer, out.toZmq())) {
+                frame_.queue.push_front(tileId);
+                dropClient(c.peer, "unreachable");
+                progress = true;
+                break; // roundRobin_ changed
+            }
+            c.inFlight.emplace_back(frame_.id, tileId);
+            counters_.tilesSent++;
+            progress = true;
+        }
+    }
+}
+
+void ImageServer::dropClient(const std::string& peer, const std::string& why) {
+    auto it = clientMap_.find(peer);
+    if (it == clientMap_.end())
+        return;
+    Client& c = it->second;
+    size_t requeued = 0;
+    for (auto [f, t] : std::vector(c.inFlight)) {
+        if (frame_.active && f == frame_.id && !frame_.done[t])
+            ++requeued;
+        releaseTile(c, f, t, true);
+    }
+    spdlog::info("client {} left ({}): {} tiles rendered, {} re-queued", c.name, why, c.tiles,
+                 requeued);
+    clientMap_.erase(it);
+    roundRobin_.erase(std::remove(roundRobin_.begin(), roundRobin_.end(), peer), roundRobin_.end());
+    if (rrCursor_ >= roundRobin_.size())
+        rrCursor_ = 0;
+}
+
+void ImageServer::sendServerInfo(const std::string& peer) {
+    OutgoingMessage out;
+    auto info = out.body().initServerInfo();
+    info.setModelHash(modelHash_);
+    info.setTileSize(uint32_t(options_.tileSize));
+    info.setClients(uint32_t(clientMap_.size()));
+    auto levels = info.initLevels(uint32_t(levelStats_.size()));
+    for (size_t i = 0; i < levelStats_.size(); ++i) {
+        auto l = levels[uint32_t(i)];
+        l.setLevel(uint32_t(i));
+        l.setPrimitives(levelStats_[i].primitives);
+        l.setIou(levelStats_[i].iou);
+        l.setHausdorffVox(levelStats_[i].hausdorffVox);
+        l.setHausdorffRel(levelStats_[i].hausdorffRel);
+        l.setMeasured(levelStats_[i].measured);
+    }
+    sendMessage(display_, peer, out.toZmq());
+}
+
+void ImageServer::tick() {
+    auto now = Clock::now();
+    if (now >= nextHeartbeat_) {
+        nextHeartbeat_ = now + std::chrono::milliseconds(options_.heartbeatMs);
+        auto deadline = std::chrono::milliseconds(options_.heartbeatMs * options_.missedHeartbeats);
+        std::vector<std::string> dead;
+        for (auto& [peer, c] : clientMap_)
+            if (now - c.lastSeen > deadline)
+                dead.push_back(peer);
+        for (auto& p : dead)
+            dropClient(p, "missed heartbeats");
+        for (auto& [peer, c] : clientMap_) {
+            OutgoingMessage hb;
+            hb.body().initHeartbeat().setSentUs(steadyMicros());
+            sendMessage(clients_, peer, hb.toZmq());
+        }
+        if (!displayPeer_.empty()) {
+            if (now - displayLastSeen_ > deadline) {
+                spdlog::info("display missed heartbeats: forgetting it");
+                displayPeer_.clear();
+            } else {
+                OutgoingMessage hb;
+                auto h = hb.body().initHeartbeat();
+                h.setSentUs(steadyMicros());
+                h.setClients(uint32_t(clientMap_.size()));
+                sendMessage(display_, displayPeer_, hb.toZmq());
+            }
+        }
+        if (!dead.empty())
+            dispatch();
+    }
+    if (now >= nextThroughputLog_) {
+        double s = options_.throughputLogSeconds;
+        nextThroughputLog_ =
+            now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+        for (auto& [peer, c] : clientMap_) {
+            if (c.tilesSinceLog == 0)
+                continue;
+            spdlog::info("client {}: {:.1f} tiles/s, {:.2f} ms render per tile, {} total", c.name,
+                         c.tilesSinceLog / s, c.renderMsSinceLog / c.tilesSinceLog, c.tiles);
+            c.tilesSinceLog = 0;
+            c.renderMsSinceLog = 0;
+        }
+    }
+}
+
+} // namespace k10

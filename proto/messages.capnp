@@ -1,0 +1,184 @@
+@0xb1029d44a5dc60d8;
+# The K10 protocol between k10-display, k10-image-server and k10-raytracer (DESIGN.md).
+# Every ZeroMQ message body is one Cap'n Proto `Envelope` (flat array, unpacked); the server's
+# ROUTER sockets prepend the peer's routing id as a separate frame. Receivers check `version`
+# before anything else and reject (with a log line) what they do not understand.
+
+$import "/capnp/c++.capnp".namespace("k10::proto");
+
+const protocolVersion :UInt32 = 1;
+
+struct View {
+  # Same meaning as --view AZ,EL,DIST (k10/render_types.hpp ViewSpec).
+  azimuthDeg   @0 :Float64;
+  elevationDeg @1 :Float64;
+  distance     @2 :Float64;
+}
+
+enum RenderMode {
+  blend @0;
+  unionOfBalls @1;
+}
+
+struct Rect {
+  x0     @0 :Int32;
+  y0     @1 :Int32;
+  width  @2 :Int32;
+  height @3 :Int32;
+}
+
+enum PixelEncoding {
+  rgb8 @0;   # raw RGB8, rows top to bottom, stride 3 * width
+}
+
+# ---- client <-> server ---------------------------------------------------------------------
+
+struct ClientHello {
+  threads      @0 :UInt32;
+  maxInFlight  @1 :UInt32;       # tiles the client wants to hold at once (server clamps it)
+  modelHash    @2 :Text;         # empty: the client has no model and will ask for it
+  capabilities @3 :List(Text);   # e.g. "blend", "union", "mask", "rgb8"
+  name         @4 :Text;         # host:pid, for logs
+}
+
+struct Welcome {
+  accepted    @0 :Bool;
+  reason      @1 :Text;          # why a client was refused (model hash mismatch, version, ...)
+  modelHash   @2 :Text;          # the hash the cluster renders
+  modelSize   @3 :UInt64;        # bytes of the model file (0 when the server cannot serve it)
+  maxInFlight @4 :UInt32;        # credits granted to this client
+  heartbeatMs @5 :UInt32;
+}
+
+struct ModelRequest {
+  hash   @0 :Text;
+  offset @1 :UInt64;
+}
+
+struct ModelChunk {
+  hash      @0 :Text;
+  offset    @1 :UInt64;
+  totalSize @2 :UInt64;
+  data      @3 :Data;
+}
+
+struct ClientReady {
+  # Sent once the client holds the model: from now on the server may send tile jobs.
+  modelHash @0 :Text;
+}
+
+struct TileJob {
+  # Everything needed to render the tile: clients keep no frame state.
+  frameId @0 :UInt64;
+  tileId  @1 :UInt32;
+  view    @2 :View;
+  level   @3 :UInt32;
+  mode    @4 :RenderMode;
+  mask    @5 :Bool;
+  width   @6 :UInt32;
+  height  @7 :UInt32;
+  rect    @8 :Rect;
+}
+
+struct TileResult {
+  frameId  @0 :UInt64;
+  tileId   @1 :UInt32;
+  rect     @2 :Rect;
+  encoding @3 :PixelEncoding;
+  pixels   @4 :Data;
+  renderMs @5 :Float64;
+}
+
+struct Heartbeat {
+  sentUs  @0 :UInt64;            # sender's steady clock, for logs
+  clients @1 :UInt32;            # server -> display: live clients
+}
+
+struct Bye {
+  reason @0 :Text;
+}
+
+# ---- display <-> server --------------------------------------------------------------------
+
+struct FrameRequest {
+  # A new camera: supersedes the frame in progress.
+  requestId @0 :UInt64;
+  view      @1 :View;
+  level     @2 :UInt32;
+  mode      @3 :RenderMode;
+  mask      @4 :Bool;
+  width     @5 :UInt32;
+  height    @6 :UInt32;
+}
+
+struct FrameStarted {
+  requestId @0 :UInt64;
+  frameId   @1 :UInt64;
+  tiles     @2 :UInt32;
+  width     @3 :UInt32;
+  height    @4 :UInt32;
+  level     @5 :UInt32;
+}
+
+struct FrameRejected {
+  requestId @0 :UInt64;
+  reason    @1 :Text;
+}
+
+struct FrameStats {
+  frameId       @0 :UInt64;
+  tiles         @1 :UInt32;
+  clients       @2 :UInt32;      # clients that rendered at least one tile of the frame
+  liveClients   @3 :UInt32;
+  elapsedMs     @4 :Float64;     # request received -> last tile forwarded
+  firstTileMs   @5 :Float64;     # request received -> first tile forwarded
+  droppedTiles  @6 :UInt64;      # late results of superseded frames (server total)
+  requeuedTiles @7 :UInt32;      # tiles of this frame re-queued after a client died
+}
+
+struct LevelInfo {
+  level        @0 :UInt32;
+  primitives   @1 :UInt32;
+  iou          @2 :Float64;
+  hausdorffVox @3 :Float64;
+  hausdorffRel @4 :Float64;
+  measured     @5 :Bool;
+}
+
+struct DisplayHello {
+  name @0 :Text;
+}
+
+struct ServerInfo {
+  modelHash @0 :Text;            # empty until the server knows the model
+  levels    @1 :List(LevelInfo);
+  tileSize  @2 :UInt32;
+  clients   @3 :UInt32;
+}
+
+struct Reject {
+  # The server's answer to a message it could not accept (also logged).
+  reason @0 :Text;
+}
+
+struct Envelope {
+  version @0 :UInt32;
+  body :union {
+    clientHello   @1 :ClientHello;
+    welcome       @2 :Welcome;
+    modelRequest  @3 :ModelRequest;
+    modelChunk    @4 :ModelChunk;
+    clientReady   @5 :ClientReady;
+    tileJob       @6 :TileJob;
+    tileResult    @7 :TileResult;
+    heartbeat     @8 :Heartbeat;
+    bye           @9 :Bye;
+    frameRequest  @10 :FrameRequest;
+    frameStarted  @11 :FrameStarted;
+    frameRejected @12 :FrameRejected;
+    frameStats    @13 :FrameStats;
+    displayHello  @14 :DisplayHello;
+    serverInfo    @15 :ServerInfo;
+    reject        @16 :Reject;
+  }
+}

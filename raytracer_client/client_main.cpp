@@ -1,0 +1,366 @@
+// k10-raytracer: a stateless ray-tracer client. It holds the immutable model, pulls tile jobs
+// from the image server, renders each with the same renderTile as k10-render and sends the
+// pixels back. It keeps no frame state: every job carries its camera, level, size and rectangle.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+#include <unistd.h>
+
+#include "k10/input_error.hpp"
+#include "k10/logging.hpp"
+#include "k10/messaging.hpp"
+#include "k10/model_io.hpp"
+#include "k10/parallel_for.hpp"
+#include "k10/tile_renderer.hpp"
+#include "k10/timer.hpp"
+
+namespace {
+
+using Body = k10::proto::Envelope::Body;
+using Clock = std::chrono::steady_clock;
+std::atomic<bool> g_stop{false};
+void onSignal(int) {
+    g_stop = true;
+}
+
+struct Options {
+    std::string server, modelPath;
+    int threads = 1, inFlight = 2;
+    int heartbeatMs = k10::kHeartbeatMs;
+};
+
+// The model fetched from the server, in a private temporary file removed at exit.
+struct FetchedModelFile {
+    std::string path;
+    ~FetchedModelFile() {
+        if (!path.empty())
+            std::filesystem::remove(path);
+    }
+};
+
+// Why a session with the server ended.
+enum class SessionEnd { Stop, Reconnect };
+
+class RaytracerClient {
+  public:
+    explicit RaytracerClient(Options opt) : opt_(std::move(opt)), context_(1) {
+        if (!opt_.modelPath.empty()) {
+            model_ = k10::readModel(opt_.modelPath);
+            haveModel_ = true;
+            spdlog::info("model {} ({} levels, hash {})", opt_.modelPath, model_.levelCount(),
+                         model_.contentHash);
+        }
+        k10::setThreadCount(opt_.threads);
+    }
+
+    int run() {
+        int backoffMs = 100;
+        while (!g_stop) {
+            Clock::time_point started = Clock::now();
+            SessionEnd end = session();
+            if (end == SessionEnd::Stop)
+                break;
+            // A session that lasted a while was healthy: start the back-off again.
+            if (Clock::now() - started > std::chrono::seconds(5))
+                backoffMs = 100;
+            spdlog::info("reconnecting in {} ms", backoffMs);
+            for (int t = 0; t < backoffMs && !g_stop; t += 20)
+                std::this_thread::sleep_for(std::chrono::milliseconds(20));
+            backoffMs = std::min(backoffMs * 2, 2000);
+        }
+        return exitCode_;
+    }
+
+  private:
+    bool send(zmq::socket_t& s, k10::OutgoingMessage& m) { return k10::sendMessage(s, m.toZmq()); }
+
+    void sendHello(zmq::socket_t& s) {
+        k10::OutgoingMessage m;
+        auto h = m.body().initClientHello();
+        h.setThreads(uint32_t(opt_.threads));
+        h.setMaxInFlight(uint32_t(opt_.inFlight));
+        h.setModelHash(haveModel_ ? model_.contentHash : "");
+        auto caps = h.initCapabilities(4);
+        caps.set(0, "blend");
+        caps.set(1, "union");
+        caps.set(2, "mask");
+        caps.set(3, "rgb8");
+        h.setName(k10::processName());
+        send(s, m);
+    }
+
+    SessionEnd session() {
+        zmq::socket_t sock(context_, zmq::socket_type::dealer);
+        k10::configureSocket(sock, false);
+        sock.connect(opt_.server);
+        sendHello(sock);
+        bool welcomed = false;
+        Clock::time_point lastHeard = Clock::now(), nextBeat = Clock::now();
+        auto deadAfter = std::chrono::milliseconds(opt_.heartbeatMs * k10::kMissedHeartbeats);
+        k10::DecodeLimits limits;
+        limits.maxBytes = size_t(32) << 20; // model chunks are 1 MiB
+        zmq::pollitem_t item{sock.handle(), 0, ZMQ_POLLIN, 0};
+        while (!g_stop) {
+            try {
+                zmq::poll(&item, 1, std::chrono::milliseconds(100));
+            } catch (const zmq::error_t& e) {
+                if (e.num() != EINTR)
+                    throw;
+            }
+            while (auto msg = k10::receiveMessage(sock, false)) {
+                lastHeard = Clock::now();
+                try {
+                    k10::IncomingMessage in(msg->body, limits);
+                    auto r = k10::guardDecode([&] { return handle(sock, in, welcomed); });
+                    if (r)
+                        return *r;
+                } catch (const k10::DecodeError& e) {
+                    spdlog::warn("ignored a message from the server: {}", e.what());
+                }
+            }
+            auto now = Clock::now();
+            if (now - lastHeard > deadAfter) {
+                spdlog::warn("no word from the server for {} ms", deadAfter.count());
+                return SessionEnd::Reconnect;
+            }
+            if (now >= nextBeat && welcomed) {
+                nextBeat = now + std::chrono::milliseconds(opt_.heartbeatMs);
+                k10::OutgoingMessage hb;
+                hb.body().initHeartbeat().setSentUs(k10::steadyMicros());
+                send(sock, hb);
+            }
+        }
+        k10::OutgoingMessage bye;
+        bye.body().initBye().setReason("client stopping");
+        send(sock, bye);
+        return SessionEnd::Stop;
+    }
+
+    // Returns a SessionEnd when the session must end, nullopt to carry on.
+    std::optional<SessionEnd> handle(zmq::socket_t& sock, const k10::IncomingMessage& in,
+                                     bool& welcomed) {
+        auto body = in.envelope().getBody();
+        switch (body.which()) {
+        case Body::WELCOME: {
+            auto w = body.getWelcome();
+            if (!w.getAccepted()) {
+                std::fprintf(stderr, "k10-raytracer: refused by the server: %s\n",
+                             w.getReason().cStr());
+                exitCode_ = 2;
+                g_stop = true;
+                return SessionEnd::Stop;
+            }
+            welcomed = true;
+            spdlog::info("welcomed by the server ({} credits)", w.getMaxInFlight());
+            if (!haveModel_) {
+                expectedHash_ = w.getModelHash();
+                expectedSize_ = w.getModelSize();
+                if (expectedSize_ == 0 || expectedSize_ > (uint64_t(8) << 30))
+                    throw k10::DecodeError("welcome announces a model of size " +
+                                           std::to_string(expectedSize_));
+                startModelFetch(sock);
+            }
+            return std::nullopt;
+        }
+        case Body::MODEL_CHUNK:
+            return onModelChunk(sock, body.getModelChunk());
+        case Body::TILE_JOB:
+            onTileJob(sock, body.getTileJob());
+            return std::nullopt;
+        case Body::HEARTBEAT:
+            return std::nullopt;
+        case Body::BYE:
+            spdlog::info("server said bye: {}", body.getBye().getReason().cStr());
+            return SessionEnd::Reconnect;
+        case Body::REJECT: {
+            std::string reason = body.getReject().getReason();
+            spdlog::warn("server rejected a message: {}", reason);
+            // The server forgot us (it declared us dead, or restarted): start over.
+            if (reason.rfind("unknown client", 0) == 0)
+                return SessionEnd::Reconnect;
+            return std::nullopt;
+        }
+        default:
+            throw k10::DecodeError(std::string("unexpected ") + k10::bodyName(body.which()));
+        }
+    }
+
+    void startModelFetch(zmq::socket_t& sock) {
+        const char* tmp = std::getenv("TMPDIR");
+        std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/k10-model-XXXXXX";
+        std::vector<char> name(pattern.begin(), pattern.end());
+        name.push_back('\0');
+        int fd = mkstemp(name.data());
+        if (fd < 0)
+            throw std::runtime_error("cannot create a temporary model file");
+        ::close(fd);
+        fetched_.path = name.data();
+        fetchStream_ = std::ofstream(fetched_.path, std::ios::binary | std::ios::trunc);
+        fetchedBytes_ = 0;
+        fetchTimer_.reset();
+        spdlog::info("fetching model {} ({} bytes) from the server", expectedHash_, expectedSize_);
+        requestChunk(sock);
+    }
+
+    void requestChunk(zmq::socket_t& sock) {
+        k10::OutgoingMessage m;
+        auto r = m.body().initModelRequest();
+        r.setHash(expectedHash_);
+        r.setOffset(fetchedBytes_);
+        send(sock, m);
+    }
+
+    std::optional<SessionEnd> onModelChunk(zmq::socket_t& sock, k10::proto::ModelChunk::Reader c) {
+        if (haveModel_ || fetched_.path.empty())
+            throw k10::DecodeError("unrequested model chunk");
+        auto data = c.getData();
+        if (std::string(c.getHash().cStr()) != expectedHash_ || c.getOffset() != fetchedBytes_ ||
+            c.getTotalSize() != expectedSize_ || data.size() == 0 ||
+            fetchedBytes_ + data.size() > expectedSize_)
+            throw k10::DecodeError("model chunk does not continue the transfer");
+        fetchStream_.write(reinterpret_cast<const char*>(data.begin()),
+                           std::streamsize(data.size()));
+        fetchedBytes_ += data.size();
+        if (fetchedBytes_ < expectedSize_) {
+            requestChunk(sock);
+            return std::nullopt;
+        }
+        fetchStream_.close();
+        if (!fetchStream_)
+            throw std::runtime_error("cannot write the fetched model");
+        try {
+            model_ = k10::readModel(fetched_.path); // verifies the content hash itself
+        } catch (const k10::InputError& e) {
+            spdlog::error("fetched model is invalid: {}", e.what());
+            return SessionEnd::Reconnect;
+        }
+        if (model_.contentHash != expectedHash_) {
+            spdlog::error("fetched model has hash {}, expected {}", model_.contentHash,
+                          expectedHash_);
+            return SessionEnd::Reconnect;
+        }
+        haveModel_ = true;
+        spdlog::info("model fetched and verified in {:.0f} ms ({} levels)", fetchTimer_.elapsedMs(),
+                     model_.levelCount());
+        k10::OutgoingMessage m;
+        m.body().initClientReady().setModelHash(model_.contentHash);
+        send(sock, m);
+        return std::nullopt;
+    }
+
+    const k10::PreparedLevel& level(int l) {
+        auto it = prepared_.find(l);
+        if (it == prepared_.end()) {
+            k10::Timer t;
+            it = prepared_.emplace(l, k10::prepareLevel(model_, l)).first;
+            spdlog::info("prepared level {} ({} primitives) in {:.1f} ms", l,
+                         k10::primitiveCount(*it->second), t.elapsedMs());
+        }
+        return *it->second;
+    }
+
+    void onTileJob(zmq::socket_t& sock, k10::proto::TileJob::Reader job) {
+        if (!haveModel_)
+            throw k10::DecodeError("tile job before the model is loaded");
+        k10::FrameSettings s;
+        s.view = k10::readView(job.getView());
+        s.mode = k10::fromProto(job.getMode());
+        s.mask = job.getMask();
+        s.width = int(std::min<uint32_t>(job.getWidth(), 1 << 16));
+        s.height = int(std::min<uint32_t>(job.getHeight(), 1 << 16));
+        s.level = int(std::min<uint32_t>(job.getLevel(), 1 << 16));
+        k10::TileRect r = k10::readRect(job.getRect());
+        if (s.level >= model_.levelCount())
+            throw k10::DecodeError("job level out of range");
+        if (r.width <= 0 || r.height <= 0 || r.x0 < 0 || r.y0 < 0 || r.x0 + r.width > s.width ||
+            r.y0 + r.height > s.height || size_t(r.width) * size_t(r.height) > (size_t(1) << 20))
+            throw k10::DecodeError("job rectangle outside the image");
+        const k10::PreparedLevel& prep = level(s.level);
+        k10::Timer t;
+        pixels_.resize(size_t(3) * r.width * r.height);
+        if (opt_.threads <= 1 || r.height < 2) {
+            k10::renderTile(prep, s, r, pixels_);
+        } else {
+            // Rows are independent: split the tile into bands, one per worker.
+            int bands = std::min(opt_.threads, r.height);
+            k10::parallelFor(size_t(bands), [&](size_t b0, size_t b1) {
+                k10::Pixels band;
+                for (size_t b = b0; b < b1; ++b) {
+                    int y0 = int(b) * r.height / bands, y1 = int(b + 1) * r.height / bands;
+                    k10::TileRect sub{r.x0, r.y0 + y0, r.width, y1 - y0};
+                    k10::renderTile(prep, s, sub, band);
+                    std::copy(band.begin(), band.end(), pixels_.begin() + size_t(3) * r.width * y0);
+                }
+            });
+        }
+        double ms = t.elapsedMs();
+        k10::OutgoingMessage m;
+        auto res = m.body().initTileResult();
+        res.setFrameId(job.getFrameId());
+        res.setTileId(job.getTileId());
+        k10::writeRect(res.initRect(), r);
+        res.setEncoding(k10::proto::PixelEncoding::RGB8);
+        res.setPixels(kj::arrayPtr(pixels_.data(), pixels_.size()));
+        res.setRenderMs(ms);
+        send(sock, m);
+    }
+
+    Options opt_;
+    zmq::context_t context_;
+    k10::Model model_;
+    bool haveModel_ = false;
+    std::map<int, std::shared_ptr<const k10::PreparedLevel>> prepared_;
+    k10::Pixels pixels_;
+    std::string expectedHash_;
+    uint64_t expectedSize_ = 0, fetchedBytes_ = 0;
+    FetchedModelFile fetched_;
+    std::ofstream fetchStream_;
+    k10::Timer fetchTimer_;
+    int exitCode_ = 0;
+};
+
+} // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"K10 ray-tracer client: renders the tiles the image server hands out"};
+    Options opt;
+    bool quiet = false, verbose = false;
+    app.add_option("--server", opt.server, "the image server's client endpoint")->required();
+    app.add_option("--model", opt.modelPath, "model file (default: fetch it from the server)");
+    app.add_option("--threads", opt.threads, "render threads inside this client")
+        ->capture_default_str();
+    app.add_option("--in-flight", opt.inFlight, "tiles to hold at once (1-3)")
+        ->capture_default_str();
+    app.add_flag("--quiet", quiet, "only warnings and errors");
+    app.add_flag("--verbose", verbose, "debug log");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e) == 0 ? 0 : 2;
+    }
+    k10::setupLogging("k10-raytracer", quiet, verbose);
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+    try {
+        k10::checkLocalEndpoint(opt.server, "--server");
+        if (opt.threads < 1 || opt.threads > 256)
+            throw k10::InputError("--threads", "must be in [1, 256]");
+        if (opt.inFlight < 1 || opt.inFlight > 3)
+            throw k10::InputError("--in-flight", "must be in [1, 3]");
+        RaytracerClient client(opt);
+        return client.run();
+    } catch (const k10::InputError& e) {
+        std::fprintf(stderr, "k10-raytracer: %s\n", e.what());
+        return 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "k10-raytracer: internal error: %s\n", e.what());
+        return 1;
+    }
+}
