@@ -1,1 +1,8 @@
 # Benchmarks, run on demand (not part of ctest).
+
+# k10-bench-render: renderer core (prepareLevel, frames at 512^2 and 1024^2).
+add_executable(k10-bench-render bench_render.cpp)
+target_link_libraries(k10-bench-render PRIVATE k10_common CLI11::CLI11)
+add_executable(k10-bench-skeleton bench_skeleton.cpp)
+target_link_libraries(k10-bench-skeleton PRIVATE k10_preprocess nlohmann_json::nlohmann_json)
+target_compile_definitions(k10-bench-skeleton PRIVATE K10_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -1,0 +1,51 @@
+#pragma once
+// Exact first intersection of a ray with a level's surface (paper §5).
+//  - blend: the BVH over the kernels' supports is walked front to back (a heap of nodes keyed by
+//    entry distance); the supports' entry/exit points split the ray into spans where the set of
+//    active kernels is constant; on each span f(t) - eps is a quartic whose coefficients are
+//    summed over the active kernels, and its first root is isolated exactly (quartic_root.hpp).
+//    A span is only solved once every support that could start inside it is known, so the walk
+//    stops at the first hit without gathering the whole ray.
+//  - union: closest hit among the balls of radius r_i (ordered stack traversal with pruning).
+// Normals come from the analytic gradient.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "k10/ball_bvh.hpp"
+#include "k10/grid_geometry.hpp"
+#include "k10/model.hpp"
+#include "k10/render_types.hpp"
+#include "k10/vec3.hpp"
+
+namespace k10 {
+
+// One level ready for tracing: balls in BVH leaf order (SoA), kernel and hierarchy.
+class PreparedLevel {
+  public:
+    int level = 0;
+    GridGeometry grid;
+    BlendKernel kernel;
+    std::vector<float> cx, cy, cz;
+    std::vector<double> support2; // R_i^2 = (k r_i)^2, blend support (double: exact depths)
+    std::vector<double> radius2;  // r_i^2, union ball
+    std::vector<float> strength;  // s_i
+    BallBvh bvh;                  // over spheres of radius max(R_i, r_i)
+    double sceneRadius = 1;       // root-finding tolerances scale with it
+    size_t size() const { return cx.size(); }
+};
+
+// Builds a level from explicit balls (the model path goes through prepareLevel).
+std::shared_ptr<const PreparedLevel> prepareBalls(const BallSet& balls, const BlendKernel& kernel,
+                                                  const GridGeometry& grid, int level = 0);
+
+struct RayHit {
+    bool hit = false;
+    double t = 0; // distance along the unit direction
+    Vec3 normal;  // unit outward normal
+};
+
+// `dir` must be unit length.
+RayHit traceRay(const PreparedLevel& level, RenderMode mode, const Vec3& origin, const Vec3& dir);
+
+} // namespace k10

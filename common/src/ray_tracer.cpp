@@ -1,0 +1,316 @@
+#include "k10/ray_tracer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "k10/quartic_root.hpp"
+
+namespace k10 {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// A kernel's support crossed by the ray: [t0, t1], closest approach tc at squared distance h2.
+struct Interval {
+    double t0, t1, tc, h2, invR2, s;
+    uint32_t slot;
+};
+struct NodeEntry {
+    float t;
+    uint32_t node;
+};
+
+// Per-thread scratch reused across rays, so tracing does not allocate.
+struct Scratch {
+    std::vector<NodeEntry> nodes;
+    std::vector<Interval> pending; // min-heap on t0
+    std::vector<Interval> active;
+};
+thread_local Scratch tlsScratch;
+
+struct RaySetup {
+    float org[3], invDir[3];
+};
+RaySetup setupRay(const Vec3& o, const Vec3& d) {
+    RaySetup r;
+    for (int a = 0; a < 3; ++a) {
+        r.org[a] = float(o[a]);
+        double c = d[a];
+        if (std::fabs(c) < 1e-30)
+            c = std::copysign(1e-30, c);
+        r.invDir[a] = float(1.0 / c);
+    }
+    return r;
+}
+
+struct NodeAfter {
+    bool operator()(const NodeEntry& a, const NodeEntry& b) const { return a.t > b.t; }
+};
+struct IntervalAfter {
+    bool operator()(const Interval& a, const Interval& b) const { return a.t0 > b.t0; }
+};
+
+Vec3 blendNormal(const PreparedLevel& L, const std::vector<Interval>& active, const Vec3& p,
+                 const Vec3& dir) {
+    Vec3 g{0, 0, 0};
+    for (const Interval& a : active) {
+        const uint32_t i = a.slot;
+        const Vec3 q{p.x - L.cx[i], p.y - L.cy[i], p.z - L.cz[i]};
+        const double u = 1.0 - dot(q, q) * a.invR2;
+        if (u <= 0)
+            continue;
+        g += q * (-4.0 * a.s * u * a.invR2);
+    }
+    const double len = length(g);
+    return len > 0 ? g * (-1.0 / len) : -dir;
+}
+
+RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
+    RayHit hit;
+    if (L.bvh.nodes.empty())
+        return hit;
+    const RaySetup rs = setupRay(o, d);
+    const double eps = L.kernel.threshold;
+    const double tol = 1e-7 * L.sceneRadius;
+    Scratch& S = tlsScratch;
+    S.nodes.clear();
+    S.pending.clear();
+    S.active.clear();
+    float tn, tf;
+    if (!rayBox(L.bvh.nodes[0], rs.org, rs.invDir, tn, tf) || tf < 0)
+        return hit;
+    S.nodes.push_back({std::max(tn, 0.0f), 0});
+    double tcur = 0;
+    for (;;) {
+        const double F = S.nodes.empty() ? kInf : double(S.nodes.front().t);
+        const double nextEntry = S.pending.empty() ? kInf : S.pending.front().t0;
+        double nextExit = kInf;
+        size_t exitIdx = 0;
+        for (size_t k = 0; k < S.active.size(); ++k)
+            if (S.active[k].t1 < nextExit) {
+                nextExit = S.active[k].t1;
+                exitIdx = k;
+            }
+        const double tEvent = std::min(nextEntry, nextExit);
+        const double tEnd = std::min(F, tEvent);
+        if (tEnd == kInf)
+            return hit;
+        if (tEnd > tcur && !S.active.empty()) {
+            // Cheap bound first: each kernel's maximum on the span.
+            double bound = 0;
+            for (const Interval& a : S.active) {
+                const double tcl = std::clamp(a.tc, tcur, tEnd) - a.tc;
+                const double u = 1.0 - (a.h2 + tcl * tcl) * a.invR2;
+                if (u > 0)
+                    bound += a.s * u * u;
+            }
+            if (bound >= eps) {
+                double c[5] = {-eps, 0, 0, 0, 0};
+                for (const Interval& a : S.active) {
+                    const double e = tcur - a.tc;
+                    const double al = 1.0 - (e * e + a.h2) * a.invR2;
+                    const double be = -2.0 * e * a.invR2;
+                    const double ga = -a.invR2;
+                    c[0] += a.s * al * al;
+                    c[1] += a.s * 2.0 * al * be;
+                    c[2] += a.s * (be * be + 2.0 * al * ga);
+                    c[3] += a.s * 2.0 * be * ga;
+                    c[4] += a.s * ga * ga;
+                }
+                double tau;
+                if (firstQuarticRoot(c, tEnd - tcur, tol, tau)) {
+                    hit.hit = true;
+                    hit.t = tcur + tau;
+                    hit.normal = blendNormal(L, S.active, o + d * hit.t, d);
+                    return hit;
+                }
+            }
+        }
+        if (tEnd > tcur)
+            tcur = tEnd;
+        if (F <= tEvent) {
+            std::pop_heap(S.nodes.begin(), S.nodes.end(), NodeAfter{});
+            const uint32_t ni = S.nodes.back().node;
+            S.nodes.pop_back();
+            const BvhNode& n = L.bvh.nodes[ni];
+            if (n.count > 0) {
+                for (uint32_t i = n.first; i < n.first + n.count; ++i) {
+                    const double ox = double(L.cx[i]) - o.x, oy = double(L.cy[i]) - o.y,
+                                 oz = double(L.cz[i]) - o.z;
+                    const double tc = ox * d.x + oy * d.y + oz * d.z;
+                    const double px = ox - tc * d.x, py = oy - tc * d.y, pz = oz - tc * d.z;
+                    const double h2 = px * px + py * py + pz * pz;
+                    const double R2 = L.support2[i];
+                    if (h2 >= R2)
+                        continue;
+                    const double half = std::sqrt(R2 - h2);
+                    const double t1 = tc + half;
+                    if (t1 <= tcur)
+                        continue;
+                    // Box rounding may put an entry a hair before the processed front; the
+                    // kernel vanishes (with its slope) at its boundary, so clamping is harmless.
+                    const double t0 = std::max(tc - half, tcur);
+                    S.pending.push_back({t0, t1, tc, h2, 1.0 / R2, double(L.strength[i]), i});
+                    std::push_heap(S.pending.begin(), S.pending.end(), IntervalAfter{});
+                }
+            } else {
+                for (uint32_t c = n.first; c < n.first + 2; ++c) {
+                    if (!rayBox(L.bvh.nodes[c], rs.org, rs.invDir, tn, tf))
+                        continue;
+                    if (double(tf) < tcur)
+                        continue;
+                    S.nodes.push_back({std::max(tn, float(tcur)), c});
+                    std::push_heap(S.nodes.begin(), S.nodes.end(), NodeAfter{});
+                }
+            }
+        } else if (nextExit <= nextEntry) {
+            S.active[exitIdx] = S.active.back();
+            S.active.pop_back();
+        } else {
+            std::pop_heap(S.pending.begin(), S.pending.end(), IntervalAfter{});
+            S.active.push_back(S.pending.back());
+            S.pending.pop_back();
+        }
+    }
+}
+
+RayHit traceUnion(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
+    RayHit hit;
+    if (L.bvh.nodes.empty())
+        return hit;
+    const RaySetup rs = setupRay(o, d);
+    NodeEntry stack[128];
+    int top = 0;
+    float tn, tf;
+    if (!rayBox(L.bvh.nodes[0], rs.org, rs.invDir, tn, tf) || tf < 0)
+        return hit;
+    stack[top++] = {tn, 0};
+    double best = kInf;
+    uint32_t bestSlot = 0;
+    bool inside = false;
+    while (top > 0) {
+        const NodeEntry e = stack[--top];
+        if (double(e.t) > best)
+            continue;
+        const BvhNode& n = L.bvh.nodes[e.node];
+        if (n.count > 0) {
+            for (uint32_t i = n.first; i < n.first + n.count; ++i) {
+                const double ox = double(L.cx[i]) - o.x, oy = double(L.cy[i]) - o.y,
+                             oz = double(L.cz[i]) - o.z;
+                const double tc = ox * d.x + oy * d.y + oz * d.z;
+                const double px = ox - tc * d.x, py = oy - tc * d.y, pz = oz - tc * d.z;
+                const double h2 = px * px + py * py + pz * pz;
+                const double r2 = L.radius2[i];
+                if (h2 >= r2)
+                    continue;
+                const double half = std::sqrt(r2 - h2);
+                if (tc + half < 0)
+                    continue;
+                double t = tc - half;
+                bool in = false;
+                if (t < 0) {
+                    t = 0;
+                    in = true;
+                }
+                if (t < best) {
+                    best = t;
+                    bestSlot = i;
+                    inside = in;
+                }
+            }
+        } else {
+            const uint32_t a = n.first, b = n.first + 1;
+            float ta, tfa, tb, tfb;
+            const bool ha = rayBox(L.bvh.nodes[a], rs.org, rs.invDir, ta, tfa) && tfa >= 0 &&
+                            double(ta) <= best;
+            const bool hb = rayBox(L.bvh.nodes[b], rs.org, rs.invDir, tb, tfb) && tfb >= 0 &&
+                            double(tb) <= best;
+            if (top + 2 > 128)
+                continue; // cannot happen for a balanced-enough tree
+            if (ha && hb) {
+                if (ta <= tb) {
+                    stack[top++] = {tb, b};
+                    stack[top++] = {ta, a};
+                } else {
+                    stack[top++] = {ta, a};
+                    stack[top++] = {tb, b};
+                }
+            } else if (ha) {
+                stack[top++] = {ta, a};
+            } else if (hb) {
+                stack[top++] = {tb, b};
+            }
+        }
+    }
+    if (best == kInf)
+        return hit;
+    hit.hit = true;
+    hit.t = best;
+    if (inside) {
+        hit.normal = -d;
+    } else {
+        const Vec3 p = o + d * best;
+        hit.normal =
+            normalize(Vec3{p.x - L.cx[bestSlot], p.y - L.cy[bestSlot], p.z - L.cz[bestSlot]});
+    }
+    return hit;
+}
+
+} // namespace
+
+std::shared_ptr<const PreparedLevel> prepareBalls(const BallSet& balls, const BlendKernel& kernel,
+                                                  const GridGeometry& grid, int level) {
+    auto L = std::make_shared<PreparedLevel>();
+    L->level = level;
+    L->grid = grid;
+    L->kernel = kernel;
+    const double lenDiag = grid.diagonal();
+    L->sceneRadius = lenDiag > 0 ? 0.5 * lenDiag : 1.0;
+    const size_t n = balls.size();
+    std::vector<float> bx, by, bz, br;
+    std::vector<uint32_t> src;
+    bx.reserve(n);
+    by.reserve(n);
+    bz.reserve(n);
+    br.reserve(n);
+    src.reserve(n);
+    const float k = float(kernel.radiusFactor);
+    for (size_t i = 0; i < n; ++i) {
+        const float r = balls.radius[i];
+        if (!(r > 0))
+            continue; // a degenerate ball contributes nothing in either mode
+        bx.push_back(balls.x[i]);
+        by.push_back(balls.y[i]);
+        bz.push_back(balls.z[i]);
+        br.push_back(std::max(r, k * r));
+        src.push_back(uint32_t(i));
+    }
+    L->bvh = buildBallBvh(bx.data(), by.data(), bz.data(), br.data(), bx.size());
+    const size_t m = bx.size();
+    L->cx.resize(m);
+    L->cy.resize(m);
+    L->cz.resize(m);
+    L->support2.resize(m);
+    L->radius2.resize(m);
+    L->strength.resize(m);
+    for (size_t slot = 0; slot < m; ++slot) {
+        const uint32_t j = L->bvh.order[slot];
+        const uint32_t i = src[j];
+        L->cx[slot] = bx[j];
+        L->cy[slot] = by[j];
+        L->cz[slot] = bz[j];
+        const double r = balls.radius[i], R = kernel.radiusFactor * r;
+        L->support2[slot] = R * R;
+        L->radius2[slot] = r * r;
+        L->strength[slot] = balls.strength.size() == n ? balls.strength[i] : 1.0f;
+    }
+    return L;
+}
+
+RayHit traceRay(const PreparedLevel& level, RenderMode mode, const Vec3& origin, const Vec3& dir) {
+    return mode == RenderMode::Union ? traceUnion(level, origin, dir)
+                                     : traceBlend(level, origin, dir);
+}
+
+} // namespace k10

@@ -1,0 +1,119 @@
+// k10-render: renders one level of a model to a PNG (and/or a silhouette mask PGM) in one
+// process, through the same tile function as the network ray-tracer clients.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "k10/frame_renderer.hpp"
+#include "k10/image_io.hpp"
+#include "k10/input_error.hpp"
+#include "k10/logging.hpp"
+#include "k10/model_io.hpp"
+#include "k10/parallel_for.hpp"
+#include "k10/timer.hpp"
+#include "k10/view_parse.hpp"
+
+using namespace k10;
+
+namespace {
+
+int run(int argc, char** argv) {
+    CLI::App app{"k10-render: ray trace one level of a K10 model"};
+    std::string modelPath, mode = "blend", size = "512x512", view = "30,20,3", outPath, maskPath;
+    int level = 0, threads = 0;
+    bool json = false, quiet = false;
+    app.add_option("model", modelPath, "MODEL.k10")->required();
+    app.add_option("--level", level, "level of detail (0 = finest)");
+    app.add_option("--mode", mode, "blend (implicit surface) or union (exact union of balls)");
+    app.add_option("--size", size, "image size WxH");
+    app.add_option("--view", view, "AZ,EL,DIST: degrees, degrees, bounding-sphere radii");
+    app.add_option("--out", outPath, "shaded image (PNG)");
+    app.add_option("--mask", maskPath, "silhouette mask (binary PGM, white object on black)");
+    app.add_option("--threads", threads, "worker threads (default: all cores)");
+    app.add_flag("--json", json, "print timings as one JSON object on stdout");
+    app.add_flag("--quiet", quiet, "only warnings and errors on stderr");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::fprintf(stderr, "k10-render: %s\n", e.what());
+        return 2;
+    }
+    setupLogging("k10-render", quiet || json);
+    FrameSettings fs;
+    parseSize(size, fs.width, fs.height);
+    fs.view = parseView(view);
+    fs.mode = parseMode(mode);
+    fs.level = level;
+    if (threads < 0)
+        throw InputError("--threads", "must be positive");
+    if (threads > 0)
+        setThreadCount(threads);
+
+    Timer loadTimer;
+    const Model model = readModel(modelPath);
+    const double loadMs = loadTimer.elapsedMs();
+    Timer prepTimer;
+    const auto prepared = prepareLevel(model, level);
+    const double prepareMs = prepTimer.elapsedMs();
+    spdlog::info("{}: level {} with {} primitives prepared in {:.1f} ms", modelPath, level,
+                 primitiveCount(*prepared), prepareMs);
+
+    double traceMs = 0;
+    size_t rays = 0;
+    auto render = [&](bool mask) {
+        FrameSettings s = fs;
+        s.mask = mask;
+        Timer t;
+        Pixels px = renderFrame(*prepared, s);
+        traceMs += t.elapsedMs();
+        rays += size_t(fs.width) * size_t(fs.height);
+        return px;
+    };
+    if (!maskPath.empty()) {
+        const Pixels px = render(true);
+        std::vector<uint8_t> gray(size_t(fs.width) * size_t(fs.height));
+        for (size_t i = 0; i < gray.size(); ++i)
+            gray[i] = px[3 * i];
+        writePgm(maskPath, fs.width, fs.height, gray);
+    }
+    if (!outPath.empty() || maskPath.empty()) {
+        const Pixels px = render(false);
+        if (!outPath.empty())
+            writePng(outPath, fs.width, fs.height, px);
+    }
+    const double mrays = traceMs > 0 ? double(rays) / (traceMs * 1000.0) : 0.0;
+    spdlog::info("traced {} rays in {:.1f} ms ({:.2f} Mrays/s, {} threads)", rays, traceMs, mrays,
+                 threadCount());
+    if (json) {
+        nlohmann::json j;
+        j["trace_ms"] = traceMs;
+        j["rays"] = rays;
+        j["mrays_per_s"] = mrays;
+        j["primitives"] = primitiveCount(*prepared);
+        j["level"] = level;
+        j["size"] = {fs.width, fs.height};
+        j["mode"] = mode;
+        j["view"] = {fs.view.azimuthDeg, fs.view.elevationDeg, fs.view.distance};
+        j["threads"] = threadCount();
+        j["prepare_ms"] = prepareMs;
+        j["load_ms"] = loadMs;
+        std::printf("%s\n", j.dump().c_str());
+    }
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    try {
+        return run(argc, argv);
+    } catch (const InputError& e) {
+        std::fprintf(stderr, "k10-render: %s\n", e.what());
+        return 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "k10-render: internal error: %s\n", e.what());
+        return 1;
+    }
+}

@@ -1,0 +1,187 @@
+// k10-bench-render: times prepareLevel and whole frames of the renderer core.
+//   k10-bench-render [MODEL.k10] [--level L] [--balls 1000,3000,10000,50000] [--shape random|ring]
+//                    [--sizes 512,1024] [--threads 2] [--frames 5] [--mode blend|union]
+//                    [--view AZ,EL,DIST] [--save-model PATH]
+// Without a model it generates ball sets of growing size filling the same volume (like finer
+// and finer levels of one object), to show how the time grows with the number of primitives.
+// --save-model writes the generated set (first --balls value) as a model file and exits: the
+// POV-Ray cross-check and comparison scripts use it.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <random>
+
+#include "k10/frame_renderer.hpp"
+#include "k10/input_error.hpp"
+#include "k10/logging.hpp"
+#include "k10/model_io.hpp"
+#include "k10/parallel_for.hpp"
+#include "k10/timer.hpp"
+#include "k10/view_parse.hpp"
+
+using namespace k10;
+
+namespace {
+
+// Process CPU time: on a shared machine wall time alone says little.
+double cpuMs() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+GridGeometry cubeGrid(double lo, double hi, int n) {
+    GridGeometry g;
+    const double s = (hi - lo) / n;
+    g.dims = {n, n, n};
+    g.spacing = {s, s, s};
+    g.origin = {lo + 0.5 * s, lo + 0.5 * s, lo + 0.5 * s};
+    return g;
+}
+
+// N balls in a sphere of radius 40 (grid [-50, 50]^3), radii scaled with N^(-1/3) so the
+// overlap between neighbours stays the same whatever N.
+Model randomModel(size_t n, uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-1, 1), rr(0.6, 1.2);
+    const double scale = 40.0 / std::cbrt(double(n));
+    BallSet b;
+    while (b.size() < n) {
+        const double x = u(rng), y = u(rng), z = u(rng);
+        if (x * x + y * y + z * z > 1)
+            continue;
+        b.push(float(40 * x), float(40 * y), float(40 * z), float(scale * rr(rng)));
+    }
+    return Model::singleLevel("bench:random" + std::to_string(n), cubeGrid(-50, 50, 100), b);
+}
+
+// A ring (torus) of N balls: ring radius 30, tube radius 10, in the xy plane.
+Model ringModel(size_t n) {
+    BallSet b;
+    for (size_t i = 0; i < n; ++i) {
+        const double a = 2 * M_PI * double(i) / double(n);
+        b.push(float(30 * std::cos(a)), float(30 * std::sin(a)), 0.0f,
+               float(std::max(10.0, 30 * 2 * M_PI / double(n))));
+    }
+    return Model::singleLevel("bench:ring" + std::to_string(n), cubeGrid(-50, 50, 100), b);
+}
+
+std::vector<int> parseList(const std::string& s) {
+    std::vector<int> v;
+    size_t start = 0;
+    while (start <= s.size()) {
+        const size_t c = s.find(',', start);
+        const std::string part = s.substr(start, c == std::string::npos ? c : c - start);
+        if (!part.empty())
+            v.push_back(std::stoi(part));
+        if (c == std::string::npos)
+            break;
+        start = c + 1;
+    }
+    return v;
+}
+
+void benchModel(const Model& model, int level, const std::vector<int>& sizes, int frames,
+                RenderMode mode, const ViewSpec& view) {
+    // prepareLevel: best of a few runs (it is what a level change costs).
+    double prepBest = 1e30;
+    std::shared_ptr<const PreparedLevel> L;
+    for (int i = 0; i < 5; ++i) {
+        Timer t;
+        L = prepareLevel(model, level);
+        prepBest = std::min(prepBest, t.elapsedMs());
+    }
+    for (int size : sizes) {
+        FrameSettings fs;
+        fs.width = fs.height = size;
+        fs.view = view;
+        fs.level = level;
+        fs.mode = mode;
+        renderFrame(*L, fs); // warm-up
+        double best = 1e30, total = 0;
+        const double cpu0 = cpuMs();
+        for (int f = 0; f < frames; ++f) {
+            Timer t;
+            renderFrame(*L, fs);
+            const double ms = t.elapsedMs();
+            best = std::min(best, ms);
+            total += ms;
+        }
+        const double mean = total / frames;
+        const double cpuPerFrame = (cpuMs() - cpu0) / frames;
+        const double rays = double(size) * size;
+        std::printf("%-22s level %d  primitives %7zu  prepare %7.2f ms  %4dx%-4d  frame %8.2f ms "
+                    "(best %8.2f)  %6.2f Mrays/s  %6.1f fps  threads %d  cpu/frame %8.2f ms\n",
+                    model.source.c_str(), level, primitiveCount(*L), prepBest, size, size, mean,
+                    best, rays / (mean * 1000.0), 1000.0 / mean, threadCount(), cpuPerFrame);
+        std::fflush(stdout);
+    }
+}
+
+int run(int argc, char** argv) {
+    CLI::App app{"k10-bench-render: renderer core timings"};
+    std::string modelPath, balls = "1000,3000,10000,50000", shape = "random", sizes = "512,1024",
+                           mode = "blend", view = "30,20,2.2", savePath;
+    int level = 0, threads = 2, frames = 5;
+    uint32_t seed = 1;
+    app.add_option("model", modelPath, "MODEL.k10 (default: generated ball sets)");
+    app.add_option("--level", level);
+    app.add_option("--balls", balls, "generated set sizes");
+    app.add_option("--shape", shape, "random | ring");
+    app.add_option("--seed", seed);
+    app.add_option("--sizes", sizes, "square image sizes");
+    app.add_option("--threads", threads);
+    app.add_option("--frames", frames);
+    app.add_option("--mode", mode);
+    app.add_option("--view", view);
+    app.add_option("--save-model", savePath, "write the generated model and exit");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::fprintf(stderr, "k10-bench-render: %s\n", e.what());
+        return 2;
+    }
+    setupLogging("k10-bench-render", true);
+    setThreadCount(std::max(1, threads));
+    frames = std::max(1, frames);
+    const RenderMode m = parseMode(mode);
+    const ViewSpec v = parseView(view);
+    const std::vector<int> sz = parseList(sizes);
+    auto generate = [&](size_t n) {
+        if (shape == "ring")
+            return ringModel(n);
+        if (shape == "random")
+            return randomModel(n, seed);
+        throw InputError("--shape " + shape, "expected random or ring");
+    };
+    if (!savePath.empty()) {
+        Model model = generate(size_t(parseList(balls).at(0)));
+        writeModel(model, savePath);
+        return 0;
+    }
+    if (!modelPath.empty()) {
+        benchModel(readModel(modelPath), level, sz, frames, m, v);
+        return 0;
+    }
+    for (int n : parseList(balls))
+        benchModel(generate(size_t(n)), 0, sz, frames, m, v);
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    try {
+        return run(argc, argv);
+    } catch (const InputError& e) {
+        std::fprintf(stderr, "k10-bench-render: %s\n", e.what());
+        return 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "k10-bench-render: internal error: %s\n", e.what());
+        return 1;
+    }
+}
