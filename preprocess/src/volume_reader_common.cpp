@@ -123,14 +123,15 @@ namespace {
 
 class FileSource final : public ByteSource {
   public:
-    FileSource(const std::string& path, uint64_t offset) : path_(path) {
+    FileSource(const std::string& path, uint64_t offset, const std::string& shownAs)
+        : path_(shownAs.empty() ? path : shownAs) {
         uint64_t size = fileSize(path);
         file_ = std::fopen(path.c_str(), "rb");
         if (!file_)
-            throw InputError(path, "cannot open file: " + std::string(std::strerror(errno)));
+            throw InputError(path_, "cannot open file: " + std::string(std::strerror(errno)));
         left_ = size > offset ? size - offset : 0;
         if (offset > 0 && fseeko(file_, off_t(offset), SEEK_SET) != 0)
-            throw InputError(path, "cannot seek to the data");
+            throw InputError(path_, "cannot seek to the data");
     }
     ~FileSource() override {
         if (file_)
@@ -153,18 +154,19 @@ class FileSource final : public ByteSource {
 
 class GzipSource final : public ByteSource {
   public:
-    GzipSource(const std::string& path, uint64_t offset) : path_(path) {
+    GzipSource(const std::string& path, uint64_t offset, const std::string& shownAs)
+        : path_(shownAs.empty() ? path : shownAs) {
         int fd = ::open(path.c_str(), O_RDONLY);
         if (fd < 0)
-            throw InputError(path, "cannot open file: " + std::string(std::strerror(errno)));
+            throw InputError(path_, "cannot open file: " + std::string(std::strerror(errno)));
         if (offset > 0 && ::lseek(fd, off_t(offset), SEEK_SET) < 0) {
             ::close(fd);
-            throw InputError(path, "cannot seek to the data");
+            throw InputError(path_, "cannot seek to the data");
         }
         gz_ = gzdopen(fd, "rb");
         if (!gz_) {
             ::close(fd);
-            throw InputError(path, "cannot open gzip stream");
+            throw InputError(path_, "cannot open gzip stream");
         }
         gzbuffer(gz_, 1 << 18);
     }
@@ -336,12 +338,14 @@ ClassifyFn pickClassifier(SampleType t, Test m, bool scaled, bool swap) {
 
 } // namespace
 
-std::unique_ptr<ByteSource> openFileSource(const std::string& path, uint64_t offset) {
-    return std::make_unique<FileSource>(path, offset);
+std::unique_ptr<ByteSource> openFileSource(const std::string& path, uint64_t offset,
+                                           const std::string& shownAs) {
+    return std::make_unique<FileSource>(path, offset, shownAs);
 }
 
-std::unique_ptr<ByteSource> openGzipSource(const std::string& path, uint64_t offset) {
-    return std::make_unique<GzipSource>(path, offset);
+std::unique_ptr<ByteSource> openGzipSource(const std::string& path, uint64_t offset,
+                                           const std::string& shownAs) {
+    return std::make_unique<GzipSource>(path, offset, shownAs);
 }
 
 std::unique_ptr<ByteSource> makeInflateSource(const std::string& name, std::vector<uint8_t> bytes) {

@@ -60,10 +60,13 @@ class ByteSource {
     void skip(uint64_t n);
 };
 
-// Plain file from byte offset onwards.
-std::unique_ptr<ByteSource> openFileSource(const std::string& path, uint64_t offset);
+// Plain file from byte offset onwards. Errors name `shownAs` (default: the path), so that a
+// detached data file's problems still start with the header the user gave.
+std::unique_ptr<ByteSource> openFileSource(const std::string& path, uint64_t offset,
+                                           const std::string& shownAs = "");
 // gzip stream starting at byte offset of the file (zlib reads a non-gzip file through as is).
-std::unique_ptr<ByteSource> openGzipSource(const std::string& path, uint64_t offset);
+std::unique_ptr<ByteSource> openGzipSource(const std::string& path, uint64_t offset,
+                                           const std::string& shownAs = "");
 // zlib or gzip stream held in memory (MetaImage CompressedData).
 std::unique_ptr<ByteSource> makeInflateSource(const std::string& name, std::vector<uint8_t> bytes);
 

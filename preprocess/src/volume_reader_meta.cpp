@@ -174,6 +174,8 @@ BinaryVolume readMetaImage(const std::string& path, const VolumeSelection& selec
         }
     }
 
+    // Errors in a detached data file still lead with the header the user named.
+    const std::string shown = dataPath == path ? std::string() : path + ": data file " + dataPath;
     std::unique_ptr<ByteSource> src;
     if (compressed) {
         const uint64_t dataSize = dataPath == path ? size : fileSize(dataPath);
@@ -190,12 +192,12 @@ BinaryVolume readMetaImage(const std::string& path, const VolumeSelection& selec
             packed = uint64_t(n);
         }
         std::vector<uint8_t> bytes(packed);
-        auto file = openFileSource(dataPath, dataOffset);
+        auto file = openFileSource(dataPath, dataOffset, shown);
         if (file->read(bytes.data(), bytes.size()) < bytes.size())
             throw InputError(path, dataNote + "truncated compressed data");
-        src = makeInflateSource(dataPath, std::move(bytes));
+        src = makeInflateSource(shown.empty() ? path : shown, std::move(bytes));
     } else {
-        src = openFileSource(dataPath, dataOffset);
+        src = openFileSource(dataPath, dataOffset, shown);
     }
     return decodeSamples(path, dataNote, layout, *src, select, true);
 }

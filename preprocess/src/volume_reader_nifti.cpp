@@ -122,12 +122,14 @@ BinaryVolume readNifti(const std::string& path, const VolumeSelection& select) {
     const std::string dataPath = nim->iname ? nim->iname : path;
     const std::string dataNote = dataPath == path ? "" : "data file " + dataPath + ": ";
     const uint64_t offset = nim->iname_offset > 0 ? uint64_t(nim->iname_offset) : 0;
+    // Errors in a detached data file still lead with the header the user named.
+    const std::string shown = dataPath == path ? std::string() : path + ": data file " + dataPath;
     std::unique_ptr<ByteSource> src;
     if (nifti_is_gzfile(dataPath.c_str())) {
-        src = openGzipSource(dataPath, 0);
+        src = openGzipSource(dataPath, 0, shown);
         src->skip(offset);
     } else {
-        src = openFileSource(dataPath, offset);
+        src = openFileSource(dataPath, offset, shown);
     }
     return decodeSamples(path, dataNote, layout, *src, select, true);
 }

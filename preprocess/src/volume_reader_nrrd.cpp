@@ -262,11 +262,13 @@ BinaryVolume readNrrd(const std::string& path, const VolumeSelection& select) {
     if (lineSkip > 0)
         dataOffset = offsetAfterLines(dataPath, dataOffset, lineSkip);
 
+    // Errors in a detached data file still lead with the header the user named.
+    const std::string shown = dataPath == path ? std::string() : path + ": data file " + dataPath;
     std::unique_ptr<ByteSource> src;
     if (gzip) {
         if (byteSkip == -1)
             throw InputError(path, "malformed header: byte skip -1 is meaningless for gzip data");
-        src = openGzipSource(dataPath, dataOffset);
+        src = openGzipSource(dataPath, dataOffset, shown);
         src->skip(uint64_t(byteSkip));
     } else {
         // byte skip -1: the samples are the last bytes of the file, whatever precedes them.
@@ -283,7 +285,7 @@ BinaryVolume readNrrd(const std::string& path, const VolumeSelection& select) {
         } else {
             dataOffset += uint64_t(byteSkip);
         }
-        src = openFileSource(dataPath, dataOffset);
+        src = openFileSource(dataPath, dataOffset, shown);
     }
     return decodeSamples(path, dataNote, layout, *src, select, true);
 }

@@ -389,7 +389,25 @@ TEST_CASE("bad input: truncated data in every format") {
     writeFile(nrrd, nrrdHeader("float", "endian: little\nencoding: gzip\n\n") +
                         gz.substr(0, gz.size() / 2));
     expectError(nrrd, {}, "truncated");
+    // Garbage in the middle of the deflate stream: zlib's own check catches it.
+    std::string bad = gz;
+    for (size_t i = 12; i < bad.size() - 8; ++i)
+        bad[i] = char(0xff - i);
+    writeFile(nrrd, nrrdHeader("float", "endian: little\nencoding: gzip\n\n") + bad);
+    expectError(nrrd, {}, "corrupt gzip data");
     std::remove(nrrd.c_str());
+
+    // Detached data: the message still starts with the header's path.
+    const std::string nhdr = tmpPath("t.nhdr"), data = tmpPath("t_data.raw");
+    writeFile(nhdr, nrrdHeader("uint8", "encoding: raw\ndata file: " + data + "\n"));
+    expectError(nhdr, {}, "no such file");
+    writeFile(data, cut8);
+    expectError(nhdr, {}, "truncated data");
+    writeFile(nhdr, nrrdHeader("uint8", "encoding: gzip\ndata file: " + data + "\n"));
+    writeFile(data, gzipBytes(body8).substr(0, 20));
+    expectError(nhdr, {}, "truncated");
+    std::remove(nhdr.c_str());
+    std::remove(data.c_str());
 
     const std::string nii = tmpPath("t.nii");
     writeFile(nii, niftiHeader(2, 8, {1, 1, 1}, {0, 0, 0}, 0, 0, false) + cut8);
