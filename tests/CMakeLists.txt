@@ -1,7 +1,7 @@
 # Unit tests (doctest), one file per concept under unit/, gathered into one runner.
 file(GLOB K10_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(k10-unit-tests ${K10_UNIT_TESTS})
-target_link_libraries(k10-unit-tests PRIVATE k10_preprocess k10_common doctest::doctest
+target_link_libraries(k10-unit-tests PRIVATE k10_preprocess k10_image_server k10_common doctest::doctest
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(k10-unit-tests PRIVATE K10_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
                            K10_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -1,0 +1,163 @@
+// The wire format (proto/messages.capnp via k10/message_codec.hpp): round trips, and every kind
+// of hostile input becomes a DecodeError rather than a crash.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <set>
+
+#include "k10/input_error.hpp"
+#include "k10/message_codec.hpp"
+#include "k10/messaging.hpp"
+#include "k10/server/tile_plan.hpp"
+
+using namespace k10;
+
+namespace {
+zmq::message_t sampleJob() {
+    OutgoingMessage m;
+    auto job = m.body().initTileJob();
+    job.setFrameId(42);
+    job.setTileId(7);
+    writeView(job.initView(), ViewSpec{12.5, -30, 2.5});
+    job.setLevel(3);
+    job.setMode(toProto(RenderMode::Union));
+    job.setWidth(640);
+    job.setHeight(480);
+    writeRect(job.initRect(), TileRect{64, 32, 32, 16});
+    return m.toZmq();
+}
+} // namespace
+
+TEST_CASE("a tile job survives the round trip with every field") {
+    zmq::message_t z = sampleJob();
+    IncomingMessage in(z);
+    REQUIRE(in.which() == proto::Envelope::Body::TILE_JOB);
+    auto job = in.envelope().getBody().getTileJob();
+    CHECK(job.getFrameId() == 42);
+    CHECK(job.getTileId() == 7);
+    ViewSpec v = readView(job.getView());
+    CHECK(v.azimuthDeg == 12.5);
+    CHECK(v.elevationDeg == -30);
+    CHECK(v.distance == 2.5);
+    CHECK(fromProto(job.getMode()) == RenderMode::Union);
+    TileRect r = readRect(job.getRect());
+    CHECK(r.x0 == 64);
+    CHECK(r.y0 == 32);
+    CHECK(r.width == 32);
+    CHECK(r.height == 16);
+    CHECK(in.envelope().getVersion() == proto::PROTOCOL_VERSION);
+}
+
+TEST_CASE("empty, unaligned, truncated and oversized messages are rejected") {
+    zmq::message_t z = sampleJob();
+    CHECK_THROWS_AS(IncomingMessage(z.data(), 0, {}), DecodeError);
+    CHECK_THROWS_AS(IncomingMessage(z.data(), 7, {}), DecodeError);
+    // Whole words but cut short: the segment table promises more than is there.
+    CHECK_THROWS_AS(IncomingMessage(z.data(), z.size() - 8, {}), DecodeError);
+    CHECK_THROWS_AS(IncomingMessage(z.data(), 8, {}), DecodeError);
+    DecodeLimits small;
+    small.maxBytes = 64;
+    std::vector<uint8_t> big(4096, 0);
+    CHECK_THROWS_WITH_AS(IncomingMessage(big.data(), big.size(), small),
+                         doctest::Contains("oversized"), DecodeError);
+}
+
+TEST_CASE("a wrong protocol version is rejected") {
+    capnp::MallocMessageBuilder b;
+    auto root = b.initRoot<proto::Envelope>();
+    root.setVersion(proto::PROTOCOL_VERSION + 1);
+    root.getBody().initHeartbeat();
+    auto flat = capnp::messageToFlatArray(b);
+    auto bytes = flat.asBytes();
+    CHECK_THROWS_WITH_AS(IncomingMessage(bytes.begin(), bytes.size(), {}),
+                         doctest::Contains("version"), DecodeError);
+}
+
+TEST_CASE("random garbage never escapes as anything but DecodeError") {
+    std::mt19937 rng(1234);
+    zmq::message_t good = sampleJob();
+    int decoded = 0;
+    for (int trial = 0; trial < 2000; ++trial) {
+        std::vector<uint8_t> bytes(static_cast<const uint8_t*>(good.data()),
+                                   static_cast<const uint8_t*>(good.data()) + good.size());
+        if (trial % 2) {
+            for (auto& b : bytes)
+                b = uint8_t(rng());
+        } else {
+            for (int k = 0; k < 4; ++k)
+                bytes[rng() % bytes.size()] = uint8_t(rng()); // flip bytes
+        }
+        try {
+            IncomingMessage in(bytes.data(), bytes.size(), {});
+            // Reading every field of whatever it claims to be must be guarded too.
+            guardDecode([&] {
+                auto body = in.envelope().getBody();
+                if (body.which() == proto::Envelope::Body::TILE_JOB) {
+                    auto j = body.getTileJob();
+                    (void)readView(j.getView());
+                    (void)readRect(j.getRect());
+                    (void)fromProto(j.getMode());
+                }
+                return 0;
+            });
+            ++decoded;
+        } catch (const DecodeError&) {
+        }
+    }
+    CHECK(decoded < 2000); // some flips must have been caught
+}
+
+TEST_CASE("views with non-finite or out-of-range values are refused") {
+    OutgoingMessage m;
+    auto v = m.body().initFrameRequest().initView();
+    writeView(v, ViewSpec{0, 0, 3});
+    CHECK_NOTHROW(readView(v.asReader()));
+    v.setDistance(std::nan(""));
+    CHECK_THROWS_AS(readView(v.asReader()), DecodeError);
+    v.setDistance(-1);
+    CHECK_THROWS_AS(readView(v.asReader()), DecodeError);
+    v.setDistance(3);
+    v.setElevationDeg(90);
+    CHECK_THROWS_AS(readView(v.asReader()), DecodeError);
+    CHECK_THROWS_AS(fromProto(proto::RenderMode(77)), DecodeError);
+}
+
+TEST_CASE("only local endpoints are accepted") {
+    CHECK_NOTHROW(checkLocalEndpoint("tcp://127.0.0.1:5555", "--server"));
+    CHECK_NOTHROW(checkLocalEndpoint("tcp://localhost:5555", "--server"));
+    CHECK_NOTHROW(checkLocalEndpoint("ipc:///tmp/k10.sock", "--server"));
+    CHECK_NOTHROW(checkLocalEndpoint("inproc://k10", "--server"));
+    CHECK_THROWS_AS(checkLocalEndpoint("tcp://0.0.0.0:5555", "--server"), InputError);
+    CHECK_THROWS_AS(checkLocalEndpoint("tcp://10.1.2.3:5555", "--server"), InputError);
+    CHECK_THROWS_AS(checkLocalEndpoint("tcp://127.0.0.1:55x", "--server"), InputError);
+    CHECK_THROWS_AS(checkLocalEndpoint("ipc://", "--server"), InputError);
+}
+
+TEST_CASE("tiles cover the frame exactly once, centre first") {
+    for (auto [w, h, t] : {std::tuple{256, 256, 32}, {100, 70, 32}, {513, 17, 64}, {5, 5, 64}}) {
+        auto tiles = planTiles(w, h, t);
+        std::vector<int> cover(size_t(w) * h, 0);
+        for (const TileRect& r : tiles) {
+            CHECK(r.width >= 1);
+            CHECK(r.width <= t);
+            CHECK(r.height <= t);
+            for (int y = r.y0; y < r.y0 + r.height; ++y)
+                for (int x = r.x0; x < r.x0 + r.width; ++x)
+                    cover[size_t(y) * w + x]++;
+        }
+        CHECK(std::all_of(cover.begin(), cover.end(), [](int c) { return c == 1; }));
+        double prev = -1;
+        for (const TileRect& r : tiles) {
+            double d = std::hypot(r.x0 + r.width / 2.0 - w / 2.0, r.y0 + r.height / 2.0 - h / 2.0);
+            CHECK(d >= prev - 1e-9);
+            prev = d;
+        }
+    }
+    auto tiles = planTiles(256, 256, 32); // the four central tiles come first
+    std::set<std::pair<int, int>> first;
+    for (int i = 0; i < 4; ++i)
+        first.insert({tiles[i].x0, tiles[i].y0});
+    CHECK(first == std::set<std::pair<int, int>>{{96, 96}, {128, 96}, {96, 128}, {128, 128}});
+}

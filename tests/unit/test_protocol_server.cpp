@@ -1,0 +1,322 @@
+// The image server in-process (inproc endpoints) against scripted clients and a display:
+// centre-first pull scheduling with credits, supersession, dead clients, refusals and hostile
+// input.
+#include <doctest/doctest.h>
+
+#include <atomic>
+#include <thread>
+
+#include "k10/messaging.hpp"
+#include "k10/server/image_server.hpp"
+
+using namespace k10;
+using Body = proto::Envelope::Body;
+
+namespace {
+
+struct Harness {
+    zmq::context_t ctx{1};
+    std::atomic<bool> stop{false};
+    std::unique_ptr<ImageServer> server;
+    std::thread thread;
+    std::string clientsEp, displayEp;
+
+    explicit Harness(int heartbeatMs = 1000) {
+        static int n = 0;
+        ++n;
+        ImageServerOptions o;
+        clientsEp = o.clientsEndpoint = "inproc://clients" + std::to_string(n);
+        displayEp = o.displayEndpoint = "inproc://display" + std::to_string(n);
+        o.tileSize = 32;
+        o.maxInFlight = 3;
+        o.heartbeatMs = heartbeatMs;
+        server = std::make_unique<ImageServer>(ctx, o);
+        thread = std::thread([this] { server->run(stop); });
+    }
+    ImageServerCounters finish() {
+        stop = true;
+        thread.join();
+        return server->counters();
+    }
+    ~Harness() {
+        if (thread.joinable())
+            finish();
+    }
+};
+
+struct Peer {
+    zmq::socket_t s;
+    Peer(zmq::context_t& ctx, const std::string& ep) : s(ctx, zmq::socket_type::dealer) {
+        configureSocket(s, false);
+        s.connect(ep);
+    }
+    void send(OutgoingMessage& m) { REQUIRE(sendMessage(s, m.toZmq())); }
+    void sendRaw(const void* data, size_t n) { sendMessage(s, zmq::message_t(data, n)); }
+    // The next message that is not a heartbeat, or nullptr after timeoutMs.
+    std::unique_ptr<IncomingMessage> next(int timeoutMs = 2000) {
+        auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeoutMs);
+        while (std::chrono::steady_clock::now() < deadline) {
+            zmq::pollitem_t item{s.handle(), 0, ZMQ_POLLIN, 0};
+            zmq::poll(&item, 1, std::chrono::milliseconds(10));
+            while (auto r = receiveMessage(s, false)) {
+                auto in = std::make_unique<IncomingMessage>(r->body, DecodeLimits{});
+                if (in->which() != Body::HEARTBEAT)
+                    return in;
+            }
+        }
+        return nullptr;
+    }
+};
+
+void hello(Peer& c, const std::string& hash, uint32_t inFlight) {
+    OutgoingMessage m;
+    auto h = m.body().initClientHello();
+    h.setThreads(1);
+    h.setMaxInFlight(inFlight);
+    h.setModelHash(hash);
+    h.setName("test");
+    c.send(m);
+}
+
+uint64_t requestFrame(Peer& d, uint64_t requestId, int w, int h, double az = 30) {
+    OutgoingMessage m;
+    auto r = m.body().initFrameRequest();
+    r.setRequestId(requestId);
+    writeView(r.initView(), ViewSpec{az, 20, 3});
+    r.setWidth(uint32_t(w));
+    r.setHeight(uint32_t(h));
+    d.send(m);
+    auto st = d.next();
+    REQUIRE(st);
+    REQUIRE(st->which() == Body::FRAME_STARTED);
+    CHECK(st->envelope().getBody().getFrameStarted().getRequestId() == requestId);
+    return st->envelope().getBody().getFrameStarted().getFrameId();
+}
+
+struct Job {
+    uint64_t frame;
+    uint32_t tile;
+    TileRect rect;
+};
+
+Job takeJob(Peer& c, int timeoutMs = 2000) {
+    auto in = c.next(timeoutMs);
+    REQUIRE(in);
+    REQUIRE(in->which() == Body::TILE_JOB);
+    auto j = in->envelope().getBody().getTileJob();
+    return {j.getFrameId(), j.getTileId(), readRect(j.getRect())};
+}
+
+void answer(Peer& c, const Job& j, size_t bytes = 0) {
+    OutgoingMessage m;
+    auto r = m.body().initTileResult();
+    r.setFrameId(j.frame);
+    r.setTileId(j.tile);
+    writeRect(r.initRect(), j.rect);
+    std::vector<uint8_t> px(bytes ? bytes : size_t(3) * j.rect.width * j.rect.height,
+                            uint8_t(j.tile));
+    r.setPixels(kj::arrayPtr(px.data(), px.size()));
+    c.send(m);
+}
+
+void expectWelcome(Peer& c, bool accepted) {
+    auto w = c.next();
+    REQUIRE(w);
+    REQUIRE(w->which() == Body::WELCOME);
+    CHECK(w->envelope().getBody().getWelcome().getAccepted() == accepted);
+}
+
+} // namespace
+
+TEST_CASE("server: credits bound the tiles in flight, tiles come centre first, frame completes") {
+    Harness h;
+    Peer display(h.ctx, h.displayEp), client(h.ctx, h.clientsEp);
+    hello(client, "abc", 2);
+    expectWelcome(client, true);
+    uint64_t f = requestFrame(display, 1, 128, 64); // 4 x 2 tiles
+    Job a = takeJob(client), b = takeJob(client);
+    CHECK(client.next(200) == nullptr);          // two credits: nothing more until we answer
+    CHECK((a.rect.x0 == 32 || a.rect.x0 == 64)); // the central column pair comes first
+    CHECK((b.rect.x0 == 32 || b.rect.x0 == 64));
+    std::vector<Job> jobs{a, b};
+    answer(client, a);
+    answer(client, b);
+    for (int i = 0; i < 6; ++i) {
+        Job j = takeJob(client);
+        CHECK(j.frame == f);
+        answer(client, j);
+    }
+    int tiles = 0;
+    for (;;) {
+        auto in = display.next();
+        REQUIRE(in);
+        if (in->which() == Body::TILE_RESULT) {
+            ++tiles;
+            continue;
+        }
+        REQUIRE(in->which() == Body::FRAME_STATS);
+        auto s = in->envelope().getBody().getFrameStats();
+        CHECK(s.getFrameId() == f);
+        CHECK(s.getTiles() == 8);
+        CHECK(s.getClients() == 1);
+        break;
+    }
+    CHECK(tiles == 8);
+    auto c = h.finish();
+    CHECK(c.framesCompleted == 1);
+    CHECK(c.tilesCompleted == 8);
+}
+
+TEST_CASE("server: a new camera supersedes the frame; late tiles are dropped, never forwarded") {
+    Harness h;
+    Peer display(h.ctx, h.displayEp), client(h.ctx, h.clientsEp);
+    hello(client, "abc", 3);
+    expectWelcome(client, true);
+    uint64_t f1 = requestFrame(display, 1, 256, 256);
+    std::vector<Job> old{takeJob(client), takeJob(client), takeJob(client)};
+    uint64_t f2 = requestFrame(display, 2, 64, 64, 90);
+    CHECK(f2 > f1);
+    for (auto& j : old)
+        answer(client, j); // late: their frame is gone
+    int newTiles = 0;
+    while (newTiles < 4) {
+        Job j = takeJob(client);
+        CHECK(j.frame == f2); // queued tiles of the old frame were discarded
+        answer(client, j);
+        ++newTiles;
+    }
+    for (;;) {
+        auto in = display.next();
+        REQUIRE(in);
+        if (in->which() == Body::TILE_RESULT)
+            CHECK(in->envelope().getBody().getTileResult().getFrameId() == f2);
+        if (in->which() == Body::FRAME_STATS) {
+            CHECK(in->envelope().getBody().getFrameStats().getDroppedTiles() == 3);
+            break;
+        }
+    }
+    auto c = h.finish();
+    CHECK(c.lateTilesDropped == 3);
+}
+
+TEST_CASE("server: a silent client is declared dead and its tiles go to another") {
+    Harness h(50); // 50 ms heartbeats: dead after 150 ms
+    Peer display(h.ctx, h.displayEp), slow(h.ctx, h.clientsEp);
+    hello(slow, "abc", 3);
+    expectWelcome(slow, true);
+    requestFrame(display, 1, 64, 32); // 2 tiles
+    Job a = takeJob(slow), b = takeJob(slow);
+    (void)a;
+    (void)b;
+    Peer good(h.ctx, h.clientsEp);
+    hello(good, "abc", 3);
+    expectWelcome(good, true);
+    // The good client keeps heartbeating; the slow one never answers.
+    std::vector<Job> got;
+    auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+    while (got.size() < 2 && std::chrono::steady_clock::now() < deadline) {
+        OutgoingMessage hb;
+        hb.body().initHeartbeat();
+        good.send(hb);
+        auto in = good.next(30);
+        if (in && in->which() == Body::TILE_JOB) {
+            auto j = in->envelope().getBody().getTileJob();
+            got.push_back({j.getFrameId(), j.getTileId(), readRect(j.getRect())});
+        }
+    }
+    REQUIRE(got.size() == 2);
+    for (auto& j : got)
+        answer(good, j);
+    bool stats = false;
+    while (auto in = display.next(1000))
+        if (in->which() == Body::FRAME_STATS) {
+            stats = true;
+            CHECK(in->envelope().getBody().getFrameStats().getRequeuedTiles() == 2);
+            break;
+        }
+    CHECK(stats);
+    auto c = h.finish();
+    CHECK(c.tilesRequeued == 2);
+}
+
+TEST_CASE("server: mismatching model hash is refused with a reason") {
+    Harness h;
+    Peer a(h.ctx, h.clientsEp), b(h.ctx, h.clientsEp), c(h.ctx, h.clientsEp);
+    hello(a, "aaaa", 1);
+    expectWelcome(a, true);
+    hello(b, "bbbb", 1);
+    auto w = b.next();
+    REQUIRE(w);
+    REQUIRE(w->which() == Body::WELCOME);
+    CHECK_FALSE(w->envelope().getBody().getWelcome().getAccepted());
+    CHECK(std::string(w->envelope().getBody().getWelcome().getReason().cStr()).find("bbbb") !=
+          std::string::npos);
+    hello(c, "", 1); // no model and the server has none to serve
+    expectWelcome(c, false);
+}
+
+TEST_CASE("server: hostile input is rejected and the next frame still completes") {
+    Harness h;
+    Peer display(h.ctx, h.displayEp), client(h.ctx, h.clientsEp);
+    hello(client, "abc", 1);
+    expectWelcome(client, true);
+    std::vector<uint8_t> garbage(64);
+    for (size_t i = 0; i < garbage.size(); ++i)
+        garbage[i] = uint8_t(i * 37 + 11);
+    auto expectReject = [](Peer& p) {
+        auto r = p.next();
+        REQUIRE(r);
+        CHECK(r->which() == Body::REJECT);
+    };
+    for (Peer* p : {&display, &client}) {
+        p->sendRaw(garbage.data(), garbage.size());
+        expectReject(*p);
+        p->sendRaw(garbage.data(), 13); // truncated
+        expectReject(*p);
+        std::vector<uint8_t> big(1 << 20, 0); // above both application limits
+        p->sendRaw(big.data(), big.size());
+        expectReject(*p);
+        capnp::MallocMessageBuilder b; // wrong version
+        auto root = b.initRoot<proto::Envelope>();
+        root.setVersion(99);
+        root.getBody().initHeartbeat();
+        auto flat = capnp::messageToFlatArray(b);
+        p->sendRaw(flat.asBytes().begin(), flat.asBytes().size());
+        expectReject(*p);
+    }
+    uint64_t f = requestFrame(display, 1, 32, 32); // one tile
+    Job j = takeJob(client);
+    Job unknownFrame = j;
+    unknownFrame.frame = f + 5;
+    answer(client, unknownFrame);
+    expectReject(client);
+    Job badTile = j;
+    badTile.tile = 999;
+    answer(client, badTile);
+    expectReject(client);
+    answer(client, j, 5); // wrong pixel count: rejected and re-queued
+    expectReject(client);
+    Job again = takeJob(client);
+    CHECK(again.tile == j.tile);
+    // An out-of-range frame request is refused, not started.
+    OutgoingMessage bad;
+    auto r = bad.body().initFrameRequest();
+    r.setRequestId(9);
+    writeView(r.initView(), ViewSpec{});
+    r.setWidth(100000);
+    r.setHeight(10);
+    display.send(bad);
+    auto refused = display.next();
+    REQUIRE(refused);
+    CHECK(refused->which() == Body::FRAME_REJECTED);
+    answer(client, again);
+    bool complete = false;
+    while (auto in = display.next(1000))
+        if (in->which() == Body::FRAME_STATS) {
+            complete = true;
+            break;
+        }
+    CHECK(complete);
+    auto c = h.finish();
+    CHECK(c.rejected >= 12);
+}
