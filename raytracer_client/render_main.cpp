@@ -2,7 +2,9 @@
 // process, through the same tile function as the network ray-tracer clients.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <filesystem>
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include "k10/frame_renderer.hpp"
 #include "k10/image_io.hpp"
@@ -16,6 +18,18 @@
 using namespace k10;
 
 namespace {
+
+// A bad output path is the user's input: report it before any work, with exit code 2.
+void checkWritable(const std::string& path, const char* flag) {
+    if (path.empty())
+        return;
+    std::filesystem::path dir = std::filesystem::path(path).parent_path();
+    if (dir.empty())
+        dir = ".";
+    if (!std::filesystem::is_directory(dir) || ::access(dir.c_str(), W_OK) != 0)
+        throw InputError(std::string(flag) + " " + path,
+                         "its directory does not exist or is not writable");
+}
 
 int run(int argc, char** argv) {
     CLI::App app{"k10-render: ray trace one level of a K10 model"};
@@ -50,6 +64,8 @@ int run(int argc, char** argv) {
         throw InputError("--threads", "must be positive");
     if (threads > 0)
         setThreadCount(threads);
+    checkWritable(outPath, "--out");
+    checkWritable(maskPath, "--mask");
 
     Timer loadTimer;
     const Model model = readModel(modelPath);

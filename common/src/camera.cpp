@@ -15,15 +15,22 @@ double Camera::horizontalFovDeg() const {
     return 2.0 * std::atan(tanHalfV * aspect) / kDeg;
 }
 
-void validateView(const ViewSpec& view) {
+std::string viewProblem(const ViewSpec& view) {
     if (!std::isfinite(view.azimuthDeg) || !std::isfinite(view.elevationDeg) ||
         !std::isfinite(view.distance))
-        throw InputError("--view", "azimuth, elevation and distance must be finite numbers");
+        return "azimuth, elevation and distance must be finite numbers";
     // At the poles the z-up "sky" is parallel to the line of sight and the frame is undefined.
     if (std::fabs(view.elevationDeg) >= 90.0)
-        throw InputError("--view", "elevation must be strictly between -90 and 90 degrees");
+        return "elevation must be strictly between -90 and 90 degrees";
     if (!(view.distance > 0.0))
-        throw InputError("--view", "distance must be positive (in bounding-sphere radii)");
+        return "distance must be positive (in bounding-sphere radii)";
+    return {};
+}
+
+void validateView(const ViewSpec& view) {
+    const std::string problem = viewProblem(view);
+    if (!problem.empty())
+        throw InputError("--view", problem);
 }
 
 Camera makeCamera(const GridGeometry& grid, const ViewSpec& view, int width, int height) {

@@ -45,11 +45,9 @@ ViewSpec parseView(const std::string& text) {
     if (parts.size() != 3 || !parseNumber(parts[0], v.azimuthDeg) ||
         !parseNumber(parts[1], v.elevationDeg) || !parseNumber(parts[2], v.distance))
         throw InputError("--view " + text, "expected AZ,EL,DIST (degrees, degrees, radii)");
-    try {
-        validateView(v);
-    } catch (const InputError& e) {
-        throw InputError("--view " + text, e.what());
-    }
+    const std::string problem = viewProblem(v);
+    if (!problem.empty())
+        throw InputError("--view " + text, problem);
     return v;
 }
 

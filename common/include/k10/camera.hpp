@@ -9,6 +9,8 @@
 //  - perspective with a fixed VERTICAL field of view of kVerticalFovDeg; the horizontal field
 //    follows from the aspect ratio width / height (square pixels);
 //  - pixel (x, y) is sampled at its centre (x + 0.5, y + 0.5); row 0 is the top of the image.
+#include <string>
+
 #include "k10/grid_geometry.hpp"
 #include "k10/render_types.hpp"
 #include "k10/vec3.hpp"
@@ -38,6 +40,8 @@ struct Camera {
     double horizontalFovDeg() const;
 };
 
+// Why a view is unusable (non-finite values, |elevation| >= 90, distance <= 0), or empty.
+std::string viewProblem(const ViewSpec& view);
 // Throws InputError for a bad view (non-finite values, |elevation| >= 90, distance <= 0) or a
 // non-positive image size.
 void validateView(const ViewSpec& view);
