@@ -25,3 +25,7 @@ endforeach()
 if(K10_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# A hostile peer used by tests/multiprocess/hostile_input.sh.
+add_executable(k10-net-probe multiprocess/net_probe.cpp)
+target_link_libraries(k10-net-probe PRIVATE k10_common cppzmq)

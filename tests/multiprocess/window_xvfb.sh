@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# The window under a virtual X server (Xvfb, Mesa llvmpipe): it opens, shows the object (the
+# screenshot is not blank), a scripted left drag (xdotool) changes the view, the title reports
+# the level and clients, and Q closes it.
+source "$(dirname "$0")/cluster_lib.bash" "$1"
+for tool in Xvfb xdotool import convert; do
+    command -v $tool > /dev/null || fail "$tool is missing (deploy/setup.sh installs xvfb, xdotool, imagemagick)"
+done
+make_model torus torus
+start_server --model "$WORK/torus.k10" --tile 32
+for i in 1 2; do start_client $i --model "$WORK/torus.k10"; done
+
+# -displayfd picks a free display number and writes it once the server accepts connections.
+Xvfb -displayfd 3 -screen 0 640x640x24 -nolisten tcp 3> "$WORK/display-number" \
+    > "$LOGS/xvfb.log" 2>&1 &
+PIDS+=($!)
+for ((i = 0; i < 250; i++)); do [ -s "$WORK/display-number" ] && break; sleep 0.02; done
+[ -s "$WORK/display-number" ] || fail "Xvfb did not start"
+export DISPLAY=:$(cat "$WORK/display-number")
+note "Xvfb on $DISPLAY"
+
+start display "$BIN/k10-display" --server "$DISPLAY_EP" --size 400x400
+display=$LAST_PID
+wid=$(timeout 15 xdotool search --sync --name "^K10" | head -1)
+[ -n "$wid" ] || fail "no K10 window appeared"
+
+# not blank: the window is not one flat colour
+stddev() { convert "$1" -format "%[fx:standard_deviation]" info:; }
+shot() { import -window "$wid" "$1" 2> /dev/null; }
+for ((i = 0; i < 50; i++)); do
+    shot "$WORK/before.png"
+    sd=$(stddev "$WORK/before.png")
+    "$PY" -c "import sys; sys.exit(0 if float(sys.argv[1]) > 0.02 else 1)" "$sd" && break
+    sleep 0.2
+done
+note "window standard deviation before the drag: $sd"
+"$PY" -c "import sys; sys.exit(0 if float(sys.argv[1]) > 0.02 else 1)" "$sd" \
+    || fail "the window stayed blank"
+sleep 1 # let the full-quality frame settle
+shot "$WORK/before.png"
+
+# A left drag across the window: the arcball turns the object.
+xdotool mousemove --window "$wid" 150 200 mousedown 1
+for x in 170 190 210 230 250 270 290; do xdotool mousemove --window "$wid" $x 210; sleep 0.03; done
+xdotool mouseup 1
+sleep 1.5
+shot "$WORK/after.png"
+changed=$(compare -metric AE -fuzz 2% "$WORK/before.png" "$WORK/after.png" null: 2>&1)
+note "pixels changed by the drag: $changed"
+[ "${changed%%.*}" -gt 500 ] 2>/dev/null || fail "the drag did not change the view ($changed pixels)"
+
+title=$(xdotool getwindowname "$wid")
+note "title: $title"
+[[ "$title" == *"level 0"* && "$title" == *"2 clients"* && "$title" == *"fps"* ]] \
+    || fail "the title lacks level/clients/fps"
+
+xdotool key --window "$wid" q
+for ((i = 0; i < 150; i++)); do kill -0 "$display" 2>/dev/null || break; sleep 0.02; done
+kill -0 "$display" 2>/dev/null && fail "Q did not close the window"
+wait "$display" || fail "the display exited with an error"
+note "window opened, showed the object, followed the drag and closed on Q"
