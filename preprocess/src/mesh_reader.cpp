@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <sstream>
 
 #include "k10/input_error.hpp"
 #include "mesh_reader_formats.hpp"
@@ -26,14 +25,18 @@ std::string lowerExtension(const std::string& path) {
 }
 
 std::string readWholeFile(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
+    std::ifstream in(path, std::ios::binary | std::ios::ate);
     if (!in)
         throw InputError(path, std::string("cannot open file: ") + std::strerror(errno));
-    std::ostringstream buf;
-    buf << in.rdbuf();
-    if (in.bad())
+    const std::streamoff size = in.tellg();
+    if (size < 0)
+        throw InputError(path, "cannot determine the file size (not a regular file?)");
+    std::string data(size_t(size), '\0');
+    in.seekg(0);
+    in.read(data.data(), size);
+    if (in.gcount() != size)
         throw InputError(path, "read error");
-    return std::move(buf).str();
+    return data;
 }
 
 // Checks shared by every format, so each parser only deals with its own syntax.

@@ -97,7 +97,8 @@ void rasterizeTriangle(const Vec3 (&v)[3], const Dims& d, std::vector<uint8_t>& 
         double elen[3];
         for (int i = 0; i < 3; ++i) {
             const int k = (i + 1) % 3;
-            elen[i] = std::hypot(P[k][0] - P[i][0], P[k][1] - P[i][1]);
+            const double ex = P[k][0] - P[i][0], ey = P[k][1] - P[i][1];
+            elen[i] = std::sqrt(ex * ex + ey * ey);
         }
         const double xmin = std::min({X[0], X[1], X[2]}), xmax = std::max({X[0], X[1], X[2]});
         const int64_t j0 =
@@ -183,30 +184,38 @@ std::vector<std::array<Vec3, 2>> boundaryEdges(const TriangleMesh& mesh,
         canon[byPos[i]] =
             (i > 0 && same(key(byPos[i]), key(byPos[i - 1]))) ? canon[byPos[i - 1]] : byPos[i];
 
-    struct Edge {
-        uint64_t key;
-        int sign;
-    };
-    std::vector<Edge> edges;
-    edges.reserve(3 * mesh.triangles.size());
+    // Bucket the undirected edges by their smaller end (counting sort, linear), then sum the
+    // orientations per (smaller, larger) pair inside each short bucket.
+    std::vector<uint32_t> bucketStart(nv + 1, 0);
+    for (const auto& t : mesh.triangles)
+        for (int i = 0; i < 3; ++i) {
+            const uint32_t a = canon[t[i]], b = canon[t[(i + 1) % 3]];
+            if (a != b)
+                ++bucketStart[std::min(a, b) + 1];
+        }
+    for (size_t i = 0; i < nv; ++i)
+        bucketStart[i + 1] += bucketStart[i];
+    std::vector<int64_t> entries(bucketStart[nv]); // larger end * 2 + (1 if reversed)
+    std::vector<uint32_t> fillPos(bucketStart.begin(), bucketStart.end() - 1);
     for (const auto& t : mesh.triangles)
         for (int i = 0; i < 3; ++i) {
             const uint32_t a = canon[t[i]], b = canon[t[(i + 1) % 3]];
             if (a == b)
                 continue;
-            edges.push_back({(uint64_t(std::min(a, b)) << 32) | std::max(a, b), a < b ? 1 : -1});
+            entries[fillPos[std::min(a, b)]++] = int64_t(std::max(a, b)) * 2 + (a > b ? 1 : 0);
         }
-    std::sort(edges.begin(), edges.end(),
-              [](const Edge& x, const Edge& y) { return x.key < y.key; });
     std::vector<std::array<Vec3, 2>> out;
-    for (size_t i = 0; i < edges.size();) {
-        size_t j = i;
-        int sum = 0;
-        for (; j < edges.size() && edges[j].key == edges[i].key; ++j)
-            sum += edges[j].sign;
-        if (sum != 0)
-            out.push_back({u[edges[i].key >> 32], u[edges[i].key & 0xffffffffu]});
-        i = j;
+    for (size_t a = 0; a < nv; ++a) {
+        auto first = entries.begin() + bucketStart[a], last = entries.begin() + bucketStart[a + 1];
+        std::sort(first, last);
+        for (auto it = first; it != last;) {
+            const int64_t other = *it / 2;
+            int sum = 0;
+            for (; it != last && *it / 2 == other; ++it)
+                sum += (*it & 1) ? -1 : 1;
+            if (sum != 0)
+                out.push_back({u[a], u[size_t(other)]});
+        }
     }
     return out;
 }
@@ -295,7 +304,10 @@ BinaryVolume voxelizeMesh(const TriangleMesh& mesh, int resolution, const std::s
     const size_t nBlocks = blockCount[0] * blockCount[1] * blockCount[2];
     Progress progress("voxelize", 70 + nBlocks); // blocks count only when resolved
 
-    std::vector<uint8_t> cut(N, 0);
+    // The result's voxels first hold the cut bits; the fill below turns them into the result, so
+    // the voxelizer needs one byte per voxel (two for open meshes).
+    BinaryVolume vol(geo);
+    std::vector<uint8_t>& cut = vol.inside;
     parallelFor(
         mesh.triangles.size(),
         [&](size_t t0, size_t t1) {
@@ -530,28 +542,36 @@ BinaryVolume voxelizeMesh(const TriangleMesh& mesh, int resolution, const std::s
         in0[a] = int64_t(std::ceil((lo[a] - geo.origin[a]) / h - kEps));
         in1[a] = int64_t(std::floor((hi[a] - geo.origin[a]) / h + kEps));
     }
-    BinaryVolume vol(geo);
     uint8_t* out = vol.inside.data();
     bool anyVarying = false;
     for (uint8_t v : varying)
         anyVarying = anyVarying || v;
+    // Undecided regions are resolved per block below, which still needs the cut bits.
+    const std::vector<uint8_t> cutCopy = anyVarying ? cut : std::vector<uint8_t>{};
+    const uint8_t* bits = cutCopy.data();
+    std::atomic<size_t> insideCount{0};
     parallelFor(
         rows,
         [&](size_t r0, size_t r1) {
+            size_t n = 0;
             for (size_t r = r0; r < r1; ++r) {
                 const int64_t j = int64_t(r % size_t(ny)), k = int64_t(r / size_t(ny));
-                if (j < in0[1] || j > in1[1] || k < in0[2] || k > in1[2])
-                    continue; // stays 0
-                const uint8_t* row = cut.data() + r * size_t(nx);
-                uint8_t* dst = out + r * size_t(nx);
+                uint8_t* row = out + r * size_t(nx);
+                if (j < in0[1] || j > in1[1] || k < in0[2] || k > in1[2]) {
+                    std::fill(row, row + nx, uint8_t(0));
+                    continue;
+                }
                 uint64_t run = runStart[r];
                 for (int64_t x = 0; x < nx; ++x) {
                     const uint32_t c = component[run];
-                    if (x >= in0[0] && x <= in1[0])
-                        dst[x] = varying[c] ? 2 : side(seedW[c]);
-                    run += row[x] & kCut[0];
+                    run += row[x] & kCut[0]; // read the bits before overwriting them
+                    const uint8_t value =
+                        (x >= in0[0] && x <= in1[0]) ? (varying[c] ? 2 : side(seedW[c])) : 0;
+                    row[x] = value;
+                    n += value == 1;
                 }
             }
+            insideCount += n;
         },
         64);
     runStart.clear();
@@ -596,7 +616,7 @@ BinaryVolume voxelizeMesh(const TriangleMesh& mesh, int resolution, const std::s
                     for (int64_t j = b0[1]; j <= c1[1] && clean; ++j)
                         for (int64_t i = b0[0]; i <= c1[0] && clean; ++i) {
                             const size_t v = d.index(i, j, k);
-                            const uint8_t cbits = cut[v];
+                            const uint8_t cbits = bits[v];
                             clean = out[v] == 2 && !(cbits & kZone) &&
                                     !(i < c1[0] && (cbits & kCut[0])) &&
                                     !(j < c1[1] && (cbits & kCut[1])) &&
@@ -645,7 +665,7 @@ BinaryVolume voxelizeMesh(const TriangleMesh& mesh, int resolution, const std::s
                 for (int64_t i = 0; i < sx; ++i) {
                     const size_t v = d.index(b0[0] + i, b0[1] + j, b0[2] + k), l = lindex(i, j, k);
                     local[l] = v;
-                    piece[l] = out[v] == 2 ? ((open && !(cut[v] & kZone)) ? -1 : -2) : 0;
+                    piece[l] = out[v] == 2 ? ((open && !(bits[v] & kZone)) ? -1 : -2) : 0;
                 }
         auto exact = [&](size_t l) {
             const int64_t i = b0[0] + int64_t(l % size_t(sx)),
@@ -672,14 +692,14 @@ BinaryVolume voxelizeMesh(const TriangleMesh& mesh, int resolution, const std::s
                 const int64_t step[3] = {1, sx, sx * sy}, pos[3] = {i, j, k},
                               size[3] = {sx, sy, sz};
                 for (int a = 0; a < 3; ++a) {
-                    if (pos[a] + 1 < size[a] && !(cut[local[c]] & kCut[a])) {
+                    if (pos[a] + 1 < size[a] && !(bits[local[c]] & kCut[a])) {
                         const size_t m = c + size_t(step[a]);
                         if (piece[m] == -1)
                             piece[m] = 1, queue[tail++] = m;
                     }
                     if (pos[a] > 0) {
                         const size_t m = c - size_t(step[a]);
-                        if (piece[m] == -1 && !(cut[local[m]] & kCut[a]))
+                        if (piece[m] == -1 && !(bits[local[m]] & kCut[a]))
                             piece[m] = 1, queue[tail++] = m;
                     }
                 }
@@ -726,19 +746,21 @@ BinaryVolume voxelizeMesh(const TriangleMesh& mesh, int resolution, const std::s
         16);
     exactEvaluations += perVoxel;
 
-    std::atomic<size_t> insideCount{0};
-    parallelFor(
-        rows,
-        [&](size_t r0, size_t r1) {
-            size_t n = 0;
-            for (size_t r = r0; r < r1; ++r) {
-                const uint8_t* row = out + r * size_t(nx);
-                for (int64_t x = 0; x < nx; ++x)
-                    n += row[x];
-            }
-            insideCount += n;
-        },
-        256);
+    if (anyVarying) {
+        insideCount = 0;
+        parallelFor(
+            rows,
+            [&](size_t r0, size_t r1) {
+                size_t n = 0;
+                for (size_t r = r0; r < r1; ++r) {
+                    const uint8_t* row = out + r * size_t(nx);
+                    for (int64_t x = 0; x < nx; ++x)
+                        n += row[x];
+                }
+                insideCount += n;
+            },
+            256);
+    }
     progress.finish();
     if (insideCount == 0)
         throw InputError(name, "no voxel centre is inside the mesh at resolution " +
