@@ -82,21 +82,19 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
         return hit;
     S.nodes.push_back({std::max(tn, 0.0f), 0});
     double tcur = 0;
+    // Earliest exit among the active kernels, kept up to date as the set changes.
+    double nextExit = kInf;
+    size_t exitIdx = 0;
     for (;;) {
         const double F = S.nodes.empty() ? kInf : double(S.nodes.front().t);
         const double nextEntry = S.pending.empty() ? kInf : S.pending.front().t0;
-        double nextExit = kInf;
-        size_t exitIdx = 0;
-        for (size_t k = 0; k < S.active.size(); ++k)
-            if (S.active[k].t1 < nextExit) {
-                nextExit = S.active[k].t1;
-                exitIdx = k;
-            }
         const double tEvent = std::min(nextEntry, nextExit);
-        const double tEnd = std::min(F, tEvent);
+        // A span can only be solved once no unexpanded node could add a kernel inside it.
+        const bool expand = F < tEvent;
+        const double tEnd = expand ? F : tEvent;
         if (tEnd == kInf)
             return hit;
-        if (tEnd > tcur && !S.active.empty()) {
+        if (!expand && tEnd > tcur && !S.active.empty()) {
             // Cheap bound first: each kernel's maximum on the span.
             double bound = 0;
             for (const Interval& a : S.active) {
@@ -127,9 +125,7 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
                 }
             }
         }
-        if (tEnd > tcur)
-            tcur = tEnd;
-        if (F <= tEvent) {
+        if (expand) {
             std::pop_heap(S.nodes.begin(), S.nodes.end(), NodeAfter{});
             const uint32_t ni = S.nodes.back().node;
             S.nodes.pop_back();
@@ -164,13 +160,27 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
                     std::push_heap(S.nodes.begin(), S.nodes.end(), NodeAfter{});
                 }
             }
-        } else if (nextExit <= nextEntry) {
+            continue;
+        }
+        if (tEnd > tcur)
+            tcur = tEnd;
+        if (nextExit <= nextEntry) {
             S.active[exitIdx] = S.active.back();
             S.active.pop_back();
+            nextExit = kInf;
+            for (size_t k = 0; k < S.active.size(); ++k)
+                if (S.active[k].t1 < nextExit) {
+                    nextExit = S.active[k].t1;
+                    exitIdx = k;
+                }
         } else {
             std::pop_heap(S.pending.begin(), S.pending.end(), IntervalAfter{});
             S.active.push_back(S.pending.back());
             S.pending.pop_back();
+            if (S.active.back().t1 < nextExit) {
+                nextExit = S.active.back().t1;
+                exitIdx = S.active.size() - 1;
+            }
         }
     }
 }
@@ -286,7 +296,7 @@ std::shared_ptr<const PreparedLevel> prepareBalls(const BallSet& balls, const Bl
         br.push_back(std::max(r, k * r));
         src.push_back(uint32_t(i));
     }
-    L->bvh = buildBallBvh(bx.data(), by.data(), bz.data(), br.data(), bx.size());
+    L->bvh = buildBallBvh(bx.data(), by.data(), bz.data(), br.data(), bx.size(), 8);
     const size_t m = bx.size();
     L->cx.resize(m);
     L->cy.resize(m);

@@ -14,7 +14,7 @@ namespace {
 
 std::string vec(const Vec3& v) {
     char buf[96];
-    std::snprintf(buf, sizeof buf, "<%.9g, %.9g, %.9g>", v.x, v.y, v.z);
+    std::snprintf(buf, sizeof buf, "<%.17g, %.17g, %.17g>", v.x, v.y, v.z);
     return buf;
 }
 

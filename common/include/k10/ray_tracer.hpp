@@ -3,9 +3,10 @@
 //  - blend: the BVH over the kernels' supports is walked front to back (a heap of nodes keyed by
 //    entry distance); the supports' entry/exit points split the ray into spans where the set of
 //    active kernels is constant; on each span f(t) - eps is a quartic whose coefficients are
-//    summed over the active kernels, and its first root is isolated exactly (quartic_root.hpp).
-//    A span is only solved once every support that could start inside it is known, so the walk
-//    stops at the first hit without gathering the whole ray.
+//    summed over the active kernels, and its first root is isolated exactly (quartic_root.hpp)
+//    once a cheap per-kernel bound says the span may reach eps. A span is only solved once no
+//    unexpanded node can start a support inside it, so the walk stops at the first hit without
+//    gathering the whole ray.
 //  - union: closest hit among the balls of radius r_i (ordered stack traversal with pruning).
 // Normals come from the analytic gradient.
 #include <cstdint>
