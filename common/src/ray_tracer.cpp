@@ -22,10 +22,15 @@ struct NodeEntry {
 };
 
 // Per-thread scratch reused across rays, so tracing does not allocate.
+struct Pending {
+    double t0;
+    uint32_t index;
+};
 struct Scratch {
     std::vector<NodeEntry> nodes;
-    std::vector<Interval> pending; // min-heap on t0
-    std::vector<Interval> active;
+    std::vector<Interval> ivals;  // every support met by this ray so far
+    std::vector<Pending> pending; // min-heap on t0, indices into ivals
+    std::vector<uint32_t> active; // indices into ivals
 };
 thread_local Scratch tlsScratch;
 
@@ -48,13 +53,14 @@ struct NodeAfter {
     bool operator()(const NodeEntry& a, const NodeEntry& b) const { return a.t > b.t; }
 };
 struct IntervalAfter {
-    bool operator()(const Interval& a, const Interval& b) const { return a.t0 > b.t0; }
+    bool operator()(const Pending& a, const Pending& b) const { return a.t0 > b.t0; }
 };
 
-Vec3 blendNormal(const PreparedLevel& L, const std::vector<Interval>& active, const Vec3& p,
-                 const Vec3& dir) {
+Vec3 blendNormal(const PreparedLevel& L, const Scratch& S, const Vec3& p, const Vec3& dir) {
+    // Every kernel that is non-zero at p is active on the span that holds p.
     Vec3 g{0, 0, 0};
-    for (const Interval& a : active) {
+    for (const uint32_t k : S.active) {
+        const Interval& a = S.ivals[k];
         const uint32_t i = a.slot;
         const Vec3 q{p.x - L.cx[i], p.y - L.cy[i], p.z - L.cz[i]};
         const double u = 1.0 - dot(q, q) * a.invR2;
@@ -77,6 +83,7 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
     S.nodes.clear();
     S.pending.clear();
     S.active.clear();
+    S.ivals.clear();
     float tn, tf;
     if (!rayBox(L.bvh.nodes[0], rs.org, rs.invDir, tn, tf) || tf < 0)
         return hit;
@@ -97,7 +104,8 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
         if (!expand && tEnd > tcur && !S.active.empty()) {
             // Cheap bound first: each kernel's maximum on the span.
             double bound = 0;
-            for (const Interval& a : S.active) {
+            for (const uint32_t k : S.active) {
+                const Interval& a = S.ivals[k];
                 const double tcl = std::clamp(a.tc, tcur, tEnd) - a.tc;
                 const double u = 1.0 - (a.h2 + tcl * tcl) * a.invR2;
                 if (u > 0)
@@ -105,7 +113,8 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
             }
             if (bound >= eps) {
                 double c[5] = {-eps, 0, 0, 0, 0};
-                for (const Interval& a : S.active) {
+                for (const uint32_t k : S.active) {
+                    const Interval& a = S.ivals[k];
                     const double e = tcur - a.tc;
                     const double al = 1.0 - (e * e + a.h2) * a.invR2;
                     const double be = -2.0 * e * a.invR2;
@@ -120,7 +129,7 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
                 if (firstQuarticRoot(c, tEnd - tcur, tol, tau)) {
                     hit.hit = true;
                     hit.t = tcur + tau;
-                    hit.normal = blendNormal(L, S.active, o + d * hit.t, d);
+                    hit.normal = blendNormal(L, S, o + d * hit.t, d);
                     return hit;
                 }
             }
@@ -147,7 +156,8 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
                     // Box rounding may put an entry a hair before the processed front; the
                     // kernel vanishes (with its slope) at its boundary, so clamping is harmless.
                     const double t0 = std::max(tc - half, tcur);
-                    S.pending.push_back({t0, t1, tc, h2, 1.0 / R2, double(L.strength[i]), i});
+                    S.pending.push_back({t0, uint32_t(S.ivals.size())});
+                    S.ivals.push_back({t0, t1, tc, h2, 1.0 / R2, double(L.strength[i]), i});
                     std::push_heap(S.pending.begin(), S.pending.end(), IntervalAfter{});
                 }
             } else {
@@ -169,16 +179,16 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
             S.active.pop_back();
             nextExit = kInf;
             for (size_t k = 0; k < S.active.size(); ++k)
-                if (S.active[k].t1 < nextExit) {
-                    nextExit = S.active[k].t1;
+                if (S.ivals[S.active[k]].t1 < nextExit) {
+                    nextExit = S.ivals[S.active[k]].t1;
                     exitIdx = k;
                 }
         } else {
             std::pop_heap(S.pending.begin(), S.pending.end(), IntervalAfter{});
-            S.active.push_back(S.pending.back());
+            S.active.push_back(S.pending.back().index);
             S.pending.pop_back();
-            if (S.active.back().t1 < nextExit) {
-                nextExit = S.active.back().t1;
+            if (S.ivals[S.active.back()].t1 < nextExit) {
+                nextExit = S.ivals[S.active.back()].t1;
                 exitIdx = S.active.size() - 1;
             }
         }
