@@ -91,64 +91,85 @@ HoleLoops findHoleLoops(const BallSet& balls, const OverlapGraph& g,
 
     std::vector<std::vector<uint32_t>> pivot(candidates.size());
     std::vector<uint32_t> vec, tmp;
-    // Triangles are enumerated by their lowest vertex in blocks (geometric tests in parallel),
-    // then reduced in a fixed order so the result does not depend on the thread count.
-    const size_t block = 2048;
-    for (size_t first = 0; first < n; first += block) {
-        const size_t last = std::min(n, first + block);
-        std::vector<std::vector<std::array<uint32_t, 3>>> found(last - first);
+    // Common neighbours c of a and b, with the edge ids (a,c) and (b,c).
+    auto forCommon = [&](uint32_t a, uint32_t b, auto&& fn) {
+        uint32_t q = g.offset[a], r = g.offset[b];
+        const uint32_t qe = g.offset[a + 1], re = g.offset[b + 1];
+        while (q < qe && r < re) {
+            const uint32_t ca = g.adjacency[q], cb = g.adjacency[r];
+            if (ca < cb)
+                ++q;
+            else if (cb < ca)
+                ++r;
+            else {
+                if (fn(ca, g.adjacencyEdge[q], g.adjacencyEdge[r]))
+                    return;
+                ++q;
+                ++r;
+            }
+        }
+    };
+    // Peeling: a non-tree edge that spans a triangle of the nerve whose two other edges are
+    // trivial (tree edges or already peeled) is itself a boundary: its unit vector lies in the
+    // relation space, so it is a pivot of any reduction and can be settled without algebra.
+    // This removes almost every candidate; only the survivors go through the full reduction.
+    std::vector<uint8_t> trivial(inTree);
+    std::vector<uint32_t> open(candidates);
+    for (;;) {
+        std::vector<uint8_t> peel(open.size(), 0);
         parallelFor(
-            last - first,
+            open.size(),
             [&](size_t b0, size_t b1) {
-                for (size_t s = b0; s < b1; ++s) {
-                    const uint32_t a = uint32_t(first + s);
-                    auto& list = found[s];
-                    for (uint32_t p = g.offset[a]; p < g.offset[a + 1]; ++p) {
-                        const uint32_t b = g.adjacency[p];
-                        if (b <= a)
-                            continue;
-                        // Common neighbours c > b of a and b (merge of two sorted lists).
-                        uint32_t q = p + 1, r = g.offset[b];
-                        const uint32_t qe = g.offset[a + 1], re = g.offset[b + 1];
-                        while (q < qe && r < re) {
-                            const uint32_t ca = g.adjacency[q], cb = g.adjacency[r];
-                            if (ca < cb)
-                                ++q;
-                            else if (cb < ca)
-                                ++r;
-                            else {
-                                if (ca > b) {
-                                    const uint32_t eab = g.adjacencyEdge[p],
-                                                   eac = g.adjacencyEdge[q],
-                                                   ebc = g.adjacencyEdge[r];
-                                    if (ballsShareAPoint(balls, a, b, ca))
-                                        list.push_back({gen[eab], gen[eac], gen[ebc]});
-                                }
-                                ++q;
-                                ++r;
-                            }
-                        }
-                    }
+                for (size_t t = b0; t < b1; ++t) {
+                    const uint32_t e = open[t], a = g.edgeA[e], b = g.edgeB[e];
+                    forCommon(a, b, [&](uint32_t c, uint32_t eac, uint32_t ebc) {
+                        if (!trivial[eac] || !trivial[ebc])
+                            return false;
+                        if (!ballsShareAPoint(balls, a, b, c))
+                            return false;
+                        peel[t] = 1;
+                        return true;
+                    });
                 }
             },
-            16);
-        for (auto& list : found)
-            for (const auto& tri : list) {
-                ++out.triangles;
-                vec.clear();
-                for (uint32_t x : tri)
-                    if (x != kTree)
-                        vec.push_back(x);
-                std::sort(vec.begin(), vec.end());
-                while (!vec.empty()) {
-                    auto& col = pivot[vec.back()];
-                    if (col.empty()) {
-                        col = vec;
-                        break;
-                    }
-                    xorInto(vec, col, tmp);
+            64);
+        std::vector<uint32_t> still;
+        for (size_t t = 0; t < open.size(); ++t) {
+            if (peel[t]) {
+                trivial[open[t]] = 1;
+                pivot[gen[open[t]]] = {gen[open[t]]};
+            } else
+                still.push_back(open[t]);
+        }
+        const bool progress = still.size() < open.size();
+        open.swap(still);
+        if (!progress)
+            break;
+    }
+    // Full GF(2) reduction of the triangles that contain a surviving candidate (the others only
+    // involve settled generators, which are zero in homology).
+    std::sort(open.begin(), open.end(), [&](uint32_t a, uint32_t b) { return gen[a] < gen[b]; });
+    for (uint32_t e : open) {
+        const uint32_t a = g.edgeA[e], b = g.edgeB[e];
+        forCommon(a, b, [&](uint32_t c, uint32_t eac, uint32_t ebc) {
+            if (!ballsShareAPoint(balls, a, b, c))
+                return false;
+            ++out.triangles;
+            vec.clear();
+            for (uint32_t x : {e, eac, ebc})
+                if (!trivial[x])
+                    vec.push_back(gen[x]);
+            std::sort(vec.begin(), vec.end());
+            while (!vec.empty()) {
+                auto& col = pivot[vec.back()];
+                if (col.empty()) {
+                    col = vec;
+                    break;
                 }
+                xorInto(vec, col, tmp);
             }
+            return false;
+        });
     }
     for (size_t r = 0; r < candidates.size(); ++r)
         if (pivot[r].empty())

@@ -7,6 +7,14 @@ add_executable(k10-bench-skeleton bench_skeleton.cpp)
 target_link_libraries(k10-bench-skeleton PRIVATE k10_preprocess nlohmann_json::nlohmann_json)
 target_compile_definitions(k10-bench-skeleton PRIVATE K10_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
+add_executable(k10-bench-pyramid bench_pyramid.cpp)
+target_link_libraries(k10-bench-pyramid PRIVATE k10_preprocess k10_common)
+
 # k10-bench-voxelize [K10_DATA]: mesh reading and voxelization of the bunny at 128/256/384.
 add_executable(k10-bench-voxelize bench_voxelize.cpp)
 target_link_libraries(k10-bench-voxelize PRIVATE k10_preprocess k10_common)
+
+# k10-bench-tile-routing [--clients N --frames F --transport inproc|ipc|tcp]: image-server routing
+# with clients that answer at once (no rendering): tiles/s and ms per frame.
+add_executable(k10-bench-tile-routing bench_tile_routing.cpp)
+target_link_libraries(k10-bench-tile-routing PRIVATE k10_image_server k10_common CLI11::CLI11)

@@ -1,0 +1,120 @@
+#pragma once
+// The discrete potential grid (paper §4): the blend field sum_i s_i (1 - d^2/R_i^2)^2 sampled at
+// every voxel centre of the input grid, with the revoxelized surface (field >= epsilon) and its
+// agreement with the object. Changes of single balls are evaluated and applied locally (only the
+// voxels inside the changed supports are visited), optionally guarded so that every flipped voxel
+// is a simple point: the topology of the surface then never changes.
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "k10/ball_set.hpp"
+#include "k10/binary_volume.hpp"
+
+namespace k10 {
+
+struct KernelBall {
+    float x = 0, y = 0, z = 0, radius = 0, strength = 1;
+};
+
+inline KernelBall kernelBallOf(const BallSet& b, size_t i) {
+    return {b.x[i], b.y[i], b.z[i], b.radius[i], b.strength[i]};
+}
+
+class PotentialGrid {
+  public:
+    PotentialGrid(const BinaryVolume& object, double radiusFactor, double threshold);
+
+    // Recomputes the field of `balls` from scratch (threaded over z-slabs).
+    void build(const BallSet& balls);
+
+    // Change in misclassified voxels (false positives + false negatives) if `from` were replaced
+    // by `to`; either may be null (add / remove). Read-only.
+    int64_t evaluate(const KernelBall* from, const KernelBall* to) const;
+    // Applies the replacement. With guardTopology, the voxels that flip must all be simple points
+    // (tried in repeated passes); otherwise nothing changes and false is returned.
+    bool apply(const KernelBall* from, const KernelBall* to, bool guardTopology,
+               int64_t* errorDelta = nullptr);
+
+    // Calls fn(voxelIndex, kernelValue) for the voxels inside the support of ball b.
+    template <class Fn> void forEachSupportVoxel(const KernelBall& b, Fn&& fn) const {
+        forEachSupportVoxel(b, 0, object_.grid.dims[2], fn);
+    }
+    // Same, restricted to slices [kLo, kHi).
+    template <class Fn>
+    void forEachSupportVoxel(const KernelBall& b, int64_t kLo, int64_t kHi, Fn&& fn) const;
+
+    const GridGeometry& grid() const { return object_.grid; }
+    const BinaryVolume& object() const { return object_; }
+    double radiusFactor() const { return k_; }
+    double threshold() const { return eps_; }
+    const std::vector<float>& field() const { return field_; }
+    const std::vector<uint8_t>& surface() const { return surface_; }
+    BinaryVolume surfaceVolume() const;
+    int64_t truePositives() const { return tp_; }
+    int64_t falsePositives() const { return fp_; }
+    int64_t falseNegatives() const { return fn_; }
+    int64_t errors() const { return fp_ + fn_; }
+    double iou() const {
+        const double u = double(tp_ + fp_ + fn_);
+        return u > 0 ? double(tp_) / u : 1.0;
+    }
+
+  private:
+    uint32_t neighbourhood(int64_t i, int64_t j, int64_t k) const;
+    void recount();
+
+    const BinaryVolume& object_;
+    double k_, eps_;
+    std::vector<float> field_;
+    std::vector<uint8_t> surface_;
+    int64_t tp_ = 0, fp_ = 0, fn_ = 0;
+    // scratch for apply()
+    std::vector<uint32_t> flips_;
+    std::vector<float> deltas_;
+    std::vector<uint32_t> touched_;
+};
+
+template <class Fn>
+void PotentialGrid::forEachSupportVoxel(const KernelBall& b, int64_t kLo, int64_t kHi,
+                                        Fn&& fn) const {
+    const GridGeometry& g = object_.grid;
+    const double R = k_ * double(b.radius);
+    if (!(R > 0))
+        return;
+    const double R2 = R * R, inv = 1.0 / R2, s = b.strength;
+    const double gx = (b.x - g.origin[0]) / g.spacing[0], gy = (b.y - g.origin[1]) / g.spacing[1],
+                 gz = (b.z - g.origin[2]) / g.spacing[2];
+    const int64_t k0 = std::max<int64_t>(kLo, int64_t(std::ceil(gz - R / g.spacing[2])));
+    const int64_t k1 = std::min<int64_t>(kHi - 1, int64_t(std::floor(gz + R / g.spacing[2])));
+    for (int64_t k = k0; k <= k1; ++k) {
+        const double dz = (double(k) - gz) * g.spacing[2];
+        const double remZ = R2 - dz * dz;
+        if (remZ <= 0)
+            continue;
+        const double ry = std::sqrt(remZ) / g.spacing[1];
+        const int64_t j0 = std::max<int64_t>(0, int64_t(std::ceil(gy - ry)));
+        const int64_t j1 = std::min<int64_t>(g.dims[1] - 1, int64_t(std::floor(gy + ry)));
+        for (int64_t j = j0; j <= j1; ++j) {
+            const double dy = (double(j) - gy) * g.spacing[1];
+            const double remY = remZ - dy * dy;
+            if (remY <= 0)
+                continue;
+            const double rx = std::sqrt(remY) / g.spacing[0];
+            const int64_t i0 = std::max<int64_t>(0, int64_t(std::ceil(gx - rx)));
+            const int64_t i1 = std::min<int64_t>(g.dims[0] - 1, int64_t(std::floor(gx + rx)));
+            const size_t row = g.index(0, j, k);
+            const double dyz = dy * dy + dz * dz;
+            for (int64_t i = i0; i <= i1; ++i) {
+                const double dx = (double(i) - gx) * g.spacing[0];
+                const double d2 = dx * dx + dyz;
+                if (d2 >= R2)
+                    continue;
+                const double u = 1.0 - d2 * inv;
+                fn(row + size_t(i), float(s * u * u));
+            }
+        }
+    }
+}
+
+} // namespace k10

@@ -1,0 +1,125 @@
+#include "k10/preprocess/decimation_pyramid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+
+#include "k10/parallel_for.hpp"
+
+namespace k10 {
+
+DecimationPyramid::DecimationPyramid(BallSet balls, const std::vector<uint32_t>& edgeA,
+                                     const std::vector<uint32_t>& edgeB)
+    : balls_(std::move(balls)), adj_(balls_.size()), alive_(balls_.size(), 1),
+      aliveCount_(balls_.size()) {
+    for (size_t e = 0; e < edgeA.size(); ++e) {
+        adj_[edgeA[e]].push_back(edgeB[e]);
+        adj_[edgeB[e]].push_back(edgeA[e]);
+    }
+    for (auto& a : adj_)
+        std::sort(a.begin(), a.end());
+}
+
+void DecimationPyramid::edges(std::vector<uint32_t>& a, std::vector<uint32_t>& b) const {
+    a.clear();
+    b.clear();
+    for (uint32_t v = 0; v < adj_.size(); ++v)
+        if (alive_[v])
+            for (uint32_t w : adj_[v])
+                if (w > v) {
+                    a.push_back(v);
+                    b.push_back(w);
+                }
+}
+
+DecimationPyramid::Step DecimationPyramid::decimate(PotentialGrid& grid, size_t removals) {
+    Step step;
+    const size_t n = balls_.size();
+    // Removal cost of every candidate on the current potential grid (read-only, threaded).
+    std::vector<uint32_t> cand;
+    for (uint32_t v = 0; v < n; ++v)
+        if (alive_[v] && !adj_[v].empty())
+            cand.push_back(v);
+    std::vector<int64_t> cost(cand.size());
+    parallelFor(
+        cand.size(),
+        [&](size_t b, size_t e) {
+            for (size_t t = b; t < e; ++t) {
+                const KernelBall kb = kernelBallOf(balls_, cand[t]);
+                cost[t] = grid.evaluate(&kb, nullptr);
+            }
+        },
+        16);
+    // Ties: the smaller ball first (it carries less of the shape), then the index.
+    using Entry = std::tuple<int64_t, float, uint32_t>;
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+    for (size_t t = 0; t < cand.size(); ++t)
+        queue.emplace(cost[t], balls_.radius[cand[t]], cand[t]);
+    // 0 = undecided, 1 = removed this step, 2 = kept (neighbour of a removed ball, or refused).
+    std::vector<uint8_t> state(n, 0);
+    std::vector<uint32_t> tmp;
+    while (!queue.empty() && step.removed.size() < removals) {
+        auto [c, r, v] = queue.top();
+        queue.pop();
+        if (state[v] != 0)
+            continue;
+        const KernelBall kb = kernelBallOf(balls_, v);
+        const int64_t now = grid.evaluate(&kb, nullptr);
+        if (now > c && !queue.empty() && now > std::get<0>(queue.top())) {
+            queue.emplace(now, r, v); // lazy update: no longer the infimum
+            continue;
+        }
+        // Parent: the neighbour it overlaps most whose contraction merges no edge.
+        int64_t best = -1;
+        double bestW = 1e300;
+        for (uint32_t p : adj_[v]) {
+            if (state[p] == 1)
+                continue;
+            tmp.clear();
+            std::set_intersection(adj_[v].begin(), adj_[v].end(), adj_[p].begin(), adj_[p].end(),
+                                  std::back_inserter(tmp));
+            if (!tmp.empty())
+                continue;
+            const double dx = balls_.x[v] - balls_.x[p], dy = balls_.y[v] - balls_.y[p],
+                         dz = balls_.z[v] - balls_.z[p];
+            const double w = std::sqrt(dx * dx + dy * dy + dz * dz) /
+                             (double(balls_.radius[v]) + balls_.radius[p]);
+            if (w < bestW) {
+                bestW = w;
+                best = p;
+            }
+        }
+        if (best < 0) {
+            state[v] = 2;
+            continue;
+        }
+        int64_t delta = 0;
+        if (!grid.apply(&kb, nullptr, true, &delta)) {
+            state[v] = 2; // removing it would change the topology of the surface
+            continue;
+        }
+        const uint32_t p = uint32_t(best);
+        state[v] = 1;
+        for (uint32_t w : adj_[v])
+            state[w] = std::max<uint8_t>(state[w], 2);
+        // Contract v onto p.
+        for (uint32_t w : adj_[v]) {
+            auto& aw = adj_[w];
+            aw.erase(std::lower_bound(aw.begin(), aw.end(), v));
+            if (w == p)
+                continue;
+            aw.insert(std::lower_bound(aw.begin(), aw.end(), p), p);
+            auto& ap = adj_[p];
+            ap.insert(std::lower_bound(ap.begin(), ap.end(), w), w);
+        }
+        adj_[v].clear();
+        alive_[v] = 0;
+        --aliveCount_;
+        step.removed.push_back(v);
+        step.parent.push_back(p);
+        step.errorDelta += delta;
+    }
+    return step;
+}
+
+} // namespace k10

@@ -1,0 +1,116 @@
+#include "k10/preprocess/relaxation.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "k10/parallel_for.hpp"
+
+namespace k10 {
+
+RelaxResult relaxLevel(PotentialGrid& grid, BallSet& balls, const std::vector<uint8_t>& alive,
+                       const RelaxOptions& options) {
+    RelaxResult res;
+    std::vector<uint32_t> order;
+    for (uint32_t i = 0; i < balls.size(); ++i)
+        if (alive[i])
+            order.push_back(i);
+    const GridGeometry& g = grid.grid();
+    const double voxel = std::min({g.spacing[0], g.spacing[1], g.spacing[2]});
+    std::vector<uint8_t> changed(balls.size(), 0);
+    size_t changedCount = 0;
+    for (int sweep = 0; sweep < options.sweeps; ++sweep) {
+        // Worst first: misclassified voxels inside each support (read-only, threaded).
+        std::vector<int64_t> bad(order.size());
+        parallelFor(
+            order.size(),
+            [&](size_t b, size_t e) {
+                for (size_t t = b; t < e; ++t) {
+                    int64_t n = 0;
+                    grid.forEachSupportVoxel(kernelBallOf(balls, order[t]), [&](size_t v, float) {
+                        n += grid.surface()[v] != grid.object().inside[v];
+                    });
+                    bad[t] = n;
+                }
+            },
+            16);
+        std::vector<uint32_t> rank(order.size());
+        for (size_t t = 0; t < rank.size(); ++t)
+            rank[t] = uint32_t(t);
+        std::stable_sort(rank.begin(), rank.end(),
+                         [&](uint32_t a, uint32_t b) { return bad[a] > bad[b]; });
+        size_t improvedThisSweep = 0, tried = 0;
+        for (uint32_t t : rank) {
+            if (bad[t] == 0)
+                break;
+            // A few failed tries per allowed change, so a small allowance stays cheap.
+            if (tried >= 2 * options.maxChangedBalls + 16)
+                break;
+            ++tried;
+            const uint32_t i = order[t];
+            if (!changed[i] && changedCount >= options.maxChangedBalls)
+                continue;
+            KernelBall cur = kernelBallOf(balls, i);
+            double step = 0.5; // relative: strength x(1 +- 0.25 step), radius, centre +- step r/2
+            bool any = false;
+            for (int iter = 0; iter < 8 && step > 0.1; ++iter) {
+                KernelBall bestB = cur;
+                int64_t bestD = 0;
+                const double dr = std::max(0.25 * voxel, 0.25 * step * cur.radius);
+                KernelBall trial[8];
+                for (auto& tb : trial)
+                    tb = cur;
+                trial[0].strength = float(cur.strength * (1 + 0.3 * step));
+                trial[1].strength = float(cur.strength / (1 + 0.3 * step));
+                trial[2].radius = float(cur.radius + dr);
+                trial[3].radius = float(std::max(0.5 * voxel, cur.radius - dr));
+                trial[4].x = float(cur.x + dr);
+                trial[5].x = float(cur.x - dr);
+                trial[6].y = float(cur.y + dr);
+                trial[7].y = float(cur.y - dr);
+                KernelBall tz[2] = {cur, cur};
+                tz[0].z = float(cur.z + dr);
+                tz[1].z = float(cur.z - dr);
+                auto consider = [&](const KernelBall& tb) {
+                    const int64_t d = grid.evaluate(&cur, &tb);
+                    if (d < bestD) {
+                        bestD = d;
+                        bestB = tb;
+                    }
+                };
+                for (const auto& tb : trial)
+                    consider(tb);
+                for (const auto& tb : tz)
+                    consider(tb);
+                int64_t applied = 0;
+                if (bestD < 0 && grid.apply(&cur, &bestB, true, &applied)) {
+                    cur = bestB;
+                    res.errorDelta += applied;
+                    ++res.moves;
+                    any = true;
+                } else {
+                    step *= 0.5;
+                }
+            }
+            if (any) {
+                balls.x[i] = cur.x;
+                balls.y[i] = cur.y;
+                balls.z[i] = cur.z;
+                balls.radius[i] = cur.radius;
+                balls.strength[i] = cur.strength;
+                if (!changed[i]) {
+                    changed[i] = 1;
+                    ++changedCount;
+                }
+                ++improvedThisSweep;
+            }
+        }
+        if (improvedThisSweep == 0)
+            break;
+    }
+    for (uint32_t i = 0; i < balls.size(); ++i)
+        if (changed[i])
+            res.changed.push_back(i);
+    return res;
+}
+
+} // namespace k10

@@ -1,0 +1,150 @@
+// Benchmark of the multiresolution stage (graph, pyramid, errors, relaxation) on a real or synth
+// input, against a naive baseline measured in the same run: at each level's primitive count, a
+// greedy largest-ball-first cover of the same minimal balls, blend fitted the same way.
+//   k10-bench-pyramid [INPUT=$K10_DATA/meshes/bunny00.off] [RESOLUTION=256] [--no-relax]
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <numeric>
+#include <string>
+
+#include "k10/logging.hpp"
+#include "k10/model_io.hpp"
+#include "k10/parallel_for.hpp"
+#include "k10/preprocess/ball_rasterizer.hpp"
+#include "k10/preprocess/blend_fit.hpp"
+#include "k10/preprocess/input_loader.hpp"
+#include "k10/preprocess/level_error.hpp"
+#include "k10/preprocess/potential_grid.hpp"
+#include "k10/preprocess/pyramid_builder.hpp"
+#include "k10/preprocess/skeleton.hpp"
+#include "k10/preprocess/topology.hpp"
+#include "k10/timer.hpp"
+
+using namespace k10;
+
+namespace {
+
+// Largest ball first; a ball is taken when it covers at least one voxel not yet covered.
+BallSet naiveCover(const GridGeometry& grid, const BallSet& balls, size_t count) {
+    std::vector<uint32_t> order(balls.size());
+    std::iota(order.begin(), order.end(), 0u);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](uint32_t a, uint32_t b) { return balls.radius[a] > balls.radius[b]; });
+    std::vector<uint8_t> covered(grid.voxelCount(), 0);
+    BallSet out;
+    for (uint32_t b : order) {
+        if (out.size() >= count)
+            break;
+        bool fresh = false;
+        const double gx = (balls.x[b] - grid.origin[0]) / grid.spacing[0],
+                     gy = (balls.y[b] - grid.origin[1]) / grid.spacing[1],
+                     gz = (balls.z[b] - grid.origin[2]) / grid.spacing[2];
+        forEachBallSpan(grid, gx, gy, gz, double(balls.radius[b]) * balls.radius[b], 0,
+                        grid.dims[2], [&](int64_t k, int64_t j, int64_t i0, int64_t i1) {
+                            for (int64_t i = i0; i < i1; ++i) {
+                                uint8_t& c = covered[grid.index(i, j, k)];
+                                fresh |= !c;
+                                c = 1;
+                            }
+                            return true;
+                        });
+        if (fresh)
+            out.push(balls.x[b], balls.y[b], balls.z[b], balls.radius[b]);
+    }
+    return out;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    setupLogging("k10-bench-pyramid", false);
+    std::setvbuf(stdout, nullptr, _IOLBF, 0);
+    std::string input;
+    int resolution = 256;
+    bool relax = true;
+    for (int a = 1; a < argc; ++a) {
+        const std::string s = argv[a];
+        if (s == "--no-relax")
+            relax = false;
+        else if (input.empty())
+            input = s;
+        else
+            resolution = std::atoi(s.c_str());
+    }
+    if (input.empty()) {
+        const char* env = std::getenv("K10_DATA");
+        const std::string data = env ? env : "/work/shared/data";
+        input = data + "/meshes/bunny00.off";
+        if (!std::filesystem::exists(input)) {
+            std::printf("no input (%s missing); pass INPUT or set K10_DATA\n", input.c_str());
+            return 0;
+        }
+    }
+    InputOptions io;
+    io.resolution = resolution;
+    const LoadedInput in = loadInput(input, io);
+    const BinaryVolume& object = in.object;
+    const Topology topo = bettiNumbers(object);
+    const SkeletonResult sk = computeSkeleton(object, false);
+    std::printf("input %s at %d: dims %lld x %lld x %lld, %zu voxels inside, b0 %d b1 %d b2 %d\n",
+                input.c_str(), resolution, (long long)object.grid.dims[0],
+                (long long)object.grid.dims[1], (long long)object.grid.dims[2],
+                object.countInside(), topo.b0, topo.b1, topo.b2);
+    std::printf("skeleton: %llu CMB, %llu minimal balls, threads %d\n", (unsigned long long)sk.cmb,
+                (unsigned long long)sk.minimal, threadCount());
+
+    Model model = Model::singleLevel(input, object.grid, sk.balls);
+    PyramidOptions po;
+    po.relax = relax;
+    po.quiet = false;
+    Timer total;
+    const PyramidTimings t = buildPyramid(model, object, topo, po);
+    const double totalMs = total.elapsedMs();
+    const Level& l0 = model.levels[0];
+    std::printf("graph: nodes %zu edges %zu cycle_rank %lld\n", model.balls.size(), l0.edgeA.size(),
+                (long long)(int64_t(l0.edgeA.size()) - int64_t(model.balls.size()) + topo.b0));
+    std::printf("kernel: k %.4f eps %.4f\n", model.kernel.radiusFactor, model.kernel.threshold);
+    std::printf("time: graph %.0f ms, pyramid+errors %.0f ms, relax %.0f ms, total %.0f ms\n",
+                t.graph, t.pyramid, t.relax, totalMs);
+
+    // File sizes: all levels vs level 0 alone.
+    const auto dir = std::filesystem::temp_directory_path();
+    const std::string full = (dir / "k10_bench_full.k10").string(),
+                      one = (dir / "k10_bench_l0.k10").string();
+    writeModel(model, full);
+    Model single = Model::singleLevel(input, object.grid, model.balls);
+    single.kernel = model.kernel;
+    single.levels[0] = model.levels[0];
+    writeModel(single, one);
+    const double fullBytes = double(std::filesystem::file_size(full)),
+                 oneBytes = double(std::filesystem::file_size(one));
+    std::printf("file: %.0f bytes all %d levels, %.0f bytes level 0 alone, ratio %.3f\n", fullBytes,
+                model.levelCount(), oneBytes, fullBytes / oneBytes);
+    std::filesystem::remove(full);
+    std::filesystem::remove(one);
+
+    const LevelErrorMeter meter(object);
+    std::printf("%5s %7s %8s %8s %8s %8s %4s %4s | %8s %8s %8s\n", "level", "prims", "iou",
+                "iou_pre", "hd_vox", "hd_rel", "b0", "b1", "naive_iou", "naive_hd", "naive_k");
+    int wins = 0, compared = 0;
+    for (int l = 0; l < model.levelCount(); ++l) {
+        const LevelStats& s = model.levels[size_t(l)].stats;
+        const BallSet naive = naiveCover(object.grid, model.balls, s.primitives);
+        const BlendFit nf = fitBlend(object, naive);
+        PotentialGrid ng(object, nf.kernel.radiusFactor, nf.kernel.threshold);
+        ng.build(naive);
+        const LevelStats ns = meter.measure(ng.surface(), false);
+        const bool win = s.iou > ns.iou && s.hausdorffRel <= ns.hausdorffRel;
+        wins += win;
+        ++compared;
+        std::printf("%5d %7u %8.4f %8.4f %8.2f %8.4f %4d %4d | %8.4f %8.4f %8.3f %s\n", l,
+                    s.primitives, s.iou, s.iouBeforeRelax, s.hausdorffVox, s.hausdorffRel, s.b0,
+                    s.b1, ns.iou, ns.hausdorffRel, nf.kernel.radiusFactor,
+                    win ? "" : "(naive not beaten)");
+    }
+    std::printf("K10 beats the naive cover on both iou and hausdorff_rel at %d of %d counts\n",
+                wins, compared);
+    return 0;
+}
