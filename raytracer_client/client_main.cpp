@@ -301,7 +301,7 @@ class RaytracerClient {
             });
         }
         double ms = t.elapsedMs();
-        k10::OutgoingMessage m;
+        k10::OutgoingMessage m(unsigned(pixels_.size() / 8 + 64)); // one segment
         auto res = m.body().initTileResult();
         res.setFrameId(job.getFrameId());
         res.setTileId(job.getTileId());

@@ -7,14 +7,19 @@
 
 namespace k10 {
 
-OutgoingMessage::OutgoingMessage() : root_(builder_.initRoot<proto::Envelope>()) {
+OutgoingMessage::OutgoingMessage(unsigned firstSegmentWords)
+    : builder_(firstSegmentWords, capnp::AllocationStrategy::GROW_HEURISTICALLY),
+      root_(builder_.initRoot<proto::Envelope>()) {
     root_.setVersion(proto::PROTOCOL_VERSION);
 }
 
 zmq::message_t OutgoingMessage::toZmq() {
-    kj::Array<capnp::word> flat = capnp::messageToFlatArray(builder_);
-    auto bytes = flat.asBytes();
-    return zmq::message_t(bytes.begin(), bytes.size());
+    // Serialise straight into the ZeroMQ buffer: one copy of the payload, not two.
+    size_t bytes = capnp::computeSerializedSizeInWords(builder_) * sizeof(capnp::word);
+    zmq::message_t msg(bytes);
+    kj::ArrayOutputStream out(kj::arrayPtr(static_cast<kj::byte*>(msg.data()), bytes));
+    capnp::writeMessage(out, builder_);
+    return msg;
 }
 
 size_t OutgoingMessage::sizeInBytes() {
@@ -22,6 +27,11 @@ size_t OutgoingMessage::sizeInBytes() {
 }
 
 IncomingMessage::IncomingMessage(const void* data, size_t size, const DecodeLimits& limits) {
+    init(data, size, limits, true);
+}
+
+void IncomingMessage::init(const void* data, size_t size, const DecodeLimits& limits,
+                           bool inPlace) {
     if (size == 0)
         throw DecodeError("empty message");
     if (size > limits.maxBytes)
@@ -30,15 +40,21 @@ IncomingMessage::IncomingMessage(const void* data, size_t size, const DecodeLimi
     if (size % sizeof(capnp::word) != 0)
         throw DecodeError("truncated message: " + std::to_string(size) +
                           " bytes is not a whole number of words");
-    // Copy: ZeroMQ buffers are not guaranteed to be 8-byte aligned.
-    words_ = kj::heapArray<capnp::word>(size / sizeof(capnp::word));
-    std::memcpy(words_.begin(), data, size);
+    // ZeroMQ buffers are not guaranteed to be 8-byte aligned: copy only when they are not.
+    kj::ArrayPtr<const capnp::word> view;
+    if (inPlace && reinterpret_cast<uintptr_t>(data) % alignof(capnp::word) == 0) {
+        view = kj::arrayPtr(static_cast<const capnp::word*>(data), size / sizeof(capnp::word));
+    } else {
+        words_ = kj::heapArray<capnp::word>(size / sizeof(capnp::word));
+        std::memcpy(words_.begin(), data, size);
+        view = words_.asPtr();
+    }
     capnp::ReaderOptions options;
     options.traversalLimitInWords =
         limits.traversalWords ? limits.traversalWords : 2 * (limits.maxBytes / 8) + 64;
     options.nestingLimit = limits.nestingLimit;
     guardDecode([&] {
-        reader_ = kj::heap<capnp::FlatArrayMessageReader>(words_.asPtr(), options);
+        reader_ = kj::heap<capnp::FlatArrayMessageReader>(view, options);
         root_ = reader_->getRoot<proto::Envelope>();
         return 0;
     });
@@ -49,6 +65,10 @@ IncomingMessage::IncomingMessage(const void* data, size_t size, const DecodeLimi
     auto which = guardDecode([&] { return root_.getBody().which(); });
     if (unsigned(which) > unsigned(proto::Envelope::Body::REJECT))
         throw DecodeError("unknown message type " + std::to_string(unsigned(which)));
+}
+
+IncomingMessage::IncomingMessage(zmq::message_t&& msg, const DecodeLimits& limits) {
+    init(msg.data(), msg.size(), limits, false); // copied: independent of msg from now on
 }
 
 void rethrowKjAsDecodeError() {

@@ -59,7 +59,7 @@ struct Peer {
             zmq::pollitem_t item{s.handle(), 0, ZMQ_POLLIN, 0};
             zmq::poll(&item, 1, std::chrono::milliseconds(10));
             while (auto r = receiveMessage(s, false)) {
-                auto in = std::make_unique<IncomingMessage>(r->body, DecodeLimits{});
+                auto in = std::make_unique<IncomingMessage>(std::move(r->body), DecodeLimits{});
                 if (in->which() != Body::HEARTBEAT)
                     return in;
             }

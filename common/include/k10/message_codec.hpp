@@ -6,6 +6,7 @@
 #include <capnp/serialize.h>
 #include <cstddef>
 #include <cstdint>
+#include <kj/io.h>
 #include <stdexcept>
 #include <string>
 #include <zmq.hpp>
@@ -30,7 +31,8 @@ struct DecodeLimits {
 // An Envelope builder with the version already set.
 class OutgoingMessage {
   public:
-    OutgoingMessage();
+    // firstSegmentWords: most messages are tiny; a tile result passes its pixel count.
+    explicit OutgoingMessage(unsigned firstSegmentWords = 128);
     proto::Envelope::Body::Builder body() { return root_.getBody(); }
     zmq::message_t toZmq(); // flat array of the message's segments
     size_t sizeInBytes();
@@ -40,17 +42,21 @@ class OutgoingMessage {
     proto::Envelope::Builder root_;
 };
 
-// A decoded message; envelope() is valid while this object lives. Accessing fields may still
+// A decoded message; envelope() is valid while this object lives and, when the buffer was
+// aligned and read in place, while the buffer it was made from lives. Accessing fields may still
 // throw kj::Exception on corrupt pointers: callers wrap handling in guardDecode().
 class IncomingMessage {
   public:
     IncomingMessage(const void* data, size_t size, const DecodeLimits& limits);
     explicit IncomingMessage(const zmq::message_t& msg, const DecodeLimits& limits = {})
         : IncomingMessage(msg.data(), msg.size(), limits) {}
+    // Takes the buffer over, so the message may outlive the caller's zmq::message_t.
+    explicit IncomingMessage(zmq::message_t&& msg, const DecodeLimits& limits = {});
     proto::Envelope::Reader envelope() const { return root_; }
     proto::Envelope::Body::Which which() const { return root_.getBody().which(); }
 
   private:
+    void init(const void* data, size_t size, const DecodeLimits& limits, bool inPlace);
     kj::Array<capnp::word> words_;
     kj::Own<capnp::FlatArrayMessageReader> reader_;
     proto::Envelope::Reader root_;

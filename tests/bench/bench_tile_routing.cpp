@@ -1,0 +1,178 @@
+// k10-bench-tile-routing: the image server's own cost. Scripted clients answer every tile job at
+// once (pixels of the right size, no rendering) and a display asks for frame after frame, so the
+// measured time is routing only: tiles per second through the server and time per frame.
+// Targets (issue 5): >= 50,000 tiles/s, < 2 ms per 64-tile frame.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <ctime>
+#include <pthread.h>
+#include <spdlog/spdlog.h>
+#include <thread>
+#include <unistd.h>
+#include <vector>
+
+#include "k10/messaging.hpp"
+#include "k10/server/image_server.hpp"
+#include "k10/timer.hpp"
+
+using namespace k10;
+using Body = proto::Envelope::Body;
+
+namespace {
+
+void fakeClient(zmq::context_t& ctx, const std::string& ep, const std::atomic<bool>& stop,
+                int credits, std::atomic<uint64_t>& answered) {
+    zmq::socket_t s(ctx, zmq::socket_type::dealer);
+    configureSocket(s, false);
+    s.connect(ep);
+    OutgoingMessage hello;
+    auto h = hello.body().initClientHello();
+    h.setModelHash("bench");
+    h.setMaxInFlight(uint32_t(credits));
+    h.setName("bench-client");
+    sendMessage(s, hello.toZmq());
+    std::vector<uint8_t> pixels;
+    zmq::pollitem_t item{s.handle(), 0, ZMQ_POLLIN, 0};
+    DecodeLimits limits;
+    auto lastBeat = std::chrono::steady_clock::now();
+    while (!stop) {
+        zmq::poll(&item, 1, std::chrono::milliseconds(20));
+        while (auto r = receiveMessage(s, false)) {
+            IncomingMessage in(r->body, limits);
+            if (in.which() != Body::TILE_JOB)
+                continue;
+            auto job = in.envelope().getBody().getTileJob();
+            TileRect rect = readRect(job.getRect());
+            pixels.resize(size_t(3) * rect.width * rect.height);
+            OutgoingMessage m(unsigned(pixels.size() / 8 + 64));
+            auto res = m.body().initTileResult();
+            res.setFrameId(job.getFrameId());
+            res.setTileId(job.getTileId());
+            writeRect(res.initRect(), rect);
+            res.setPixels(kj::arrayPtr(pixels.data(), pixels.size()));
+            sendMessage(s, m.toZmq());
+            answered++;
+        }
+        if (std::chrono::steady_clock::now() - lastBeat > std::chrono::milliseconds(500)) {
+            lastBeat = std::chrono::steady_clock::now();
+            OutgoingMessage hb;
+            hb.body().initHeartbeat();
+            sendMessage(s, hb.toZmq());
+        }
+    }
+}
+
+struct Result {
+    double tilesPerS, msPerFrame, medianMs, p95Ms;
+    uint64_t tiles;
+};
+
+// CPU time consumed so far by one thread (the server's), in ms: its own cost, whatever else the
+// machine is running.
+double threadCpuMs(std::thread& t) {
+    clockid_t id;
+    if (pthread_getcpuclockid(t.native_handle(), &id) != 0)
+        return 0;
+    timespec ts{};
+    clock_gettime(id, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+}
+
+Result runFrames(zmq::socket_t& display, int frames, int size) {
+    std::vector<double> times;
+    uint64_t tiles = 0;
+    DecodeLimits limits;
+    limits.maxBytes = size_t(16) << 20;
+    Timer total;
+    for (int f = 0; f < frames; ++f) {
+        Timer t;
+        OutgoingMessage m;
+        auto r = m.body().initFrameRequest();
+        r.setRequestId(uint64_t(f + 1));
+        writeView(r.initView(), ViewSpec{double(f), 20, 3});
+        r.setWidth(uint32_t(size));
+        r.setHeight(uint32_t(size));
+        sendMessage(display, m.toZmq());
+        bool done = false;
+        zmq::pollitem_t item{display.handle(), 0, ZMQ_POLLIN, 0};
+        while (!done) {
+            zmq::poll(&item, 1, std::chrono::milliseconds(1000));
+            while (auto msg = receiveMessage(display, false)) {
+                IncomingMessage in(msg->body, limits);
+                if (in.which() == Body::TILE_RESULT)
+                    ++tiles;
+                if (in.which() == Body::FRAME_STATS)
+                    done = true;
+            }
+        }
+        times.push_back(t.elapsedMs());
+    }
+    double ms = total.elapsedMs();
+    std::sort(times.begin(), times.end());
+    return {tiles / (ms / 1000.0), ms / frames, times[times.size() / 2],
+            times[size_t(times.size() * 0.95)], tiles};
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"Tile routing through k10's image server with clients that answer at once"};
+    int clients = 2, frames = 2000, credits = 3;
+    std::string transport = "ipc";
+    app.add_option("--clients", clients)->capture_default_str();
+    app.add_option("--frames", frames)->capture_default_str();
+    app.add_option("--credits", credits)->capture_default_str();
+    app.add_option("--transport", transport, "inproc, ipc or tcp")->capture_default_str();
+    CLI11_PARSE(app, argc, argv);
+    spdlog::set_level(spdlog::level::warn);
+
+    std::string base = "/tmp/k10-bench-" + std::to_string(getpid());
+    for (auto [tile, size, label] : {std::tuple{64, 512, "64 tiles of 64x64 (512x512)"},
+                                     {32, 512, "256 tiles of 32x32 (512x512)"},
+                                     {16, 128, "64 tiles of 16x16 (128x128)"}}) {
+        zmq::context_t ctx(2);
+        ImageServerOptions o;
+        if (transport == "inproc") {
+            o.clientsEndpoint = "inproc://bench-clients";
+            o.displayEndpoint = "inproc://bench-display";
+        } else if (transport == "tcp") {
+            o.clientsEndpoint = "tcp://127.0.0.1:47811";
+            o.displayEndpoint = "tcp://127.0.0.1:47812";
+        } else {
+            o.clientsEndpoint = "ipc://" + base + "-c.sock";
+            o.displayEndpoint = "ipc://" + base + "-d.sock";
+        }
+        o.tileSize = tile;
+        o.maxInFlight = credits;
+        o.throughputLogSeconds = 1e9;
+        ImageServer server(ctx, o);
+        std::atomic<bool> stop{false}, stopClients{false};
+        std::thread serverThread([&] { server.run(stop); });
+        std::atomic<uint64_t> answered{0};
+        std::vector<std::thread> workers;
+        for (int c = 0; c < clients; ++c)
+            workers.emplace_back(fakeClient, std::ref(ctx), o.clientsEndpoint,
+                                 std::cref(stopClients), credits, std::ref(answered));
+        zmq::socket_t display(ctx, zmq::socket_type::dealer);
+        configureSocket(display, false);
+        display.connect(o.displayEndpoint);
+        std::this_thread::sleep_for(std::chrono::milliseconds(300)); // clients say hello
+        runFrames(display, std::max(1, frames / 20), size);          // warm-up
+        double cpu0 = threadCpuMs(serverThread);
+        Result r = runFrames(display, frames, size);
+        double serverCpuMs = threadCpuMs(serverThread) - cpu0;
+        stopClients = true;
+        for (auto& w : workers)
+            w.join();
+        stop = true;
+        serverThread.join();
+        std::printf("%-30s %s, %d clients x %d credits: %8.0f tiles/s, %.3f ms/frame wall "
+                    "(median %.3f, p95 %.3f); server CPU %.3f ms/frame = %.0f tiles per "
+                    "server CPU second\n",
+                    label, transport.c_str(), clients, credits, r.tilesPerS, r.msPerFrame,
+                    r.medianMs, r.p95Ms, serverCpuMs / frames, r.tiles / (serverCpuMs / 1000.0));
+    }
+    return 0;
+}
