@@ -72,6 +72,36 @@ Vec3 blendNormal(const PreparedLevel& L, const Scratch& S, const Vec3& p, const 
     return len > 0 ? g * (-1.0 / len) : -dir;
 }
 
+// Adds sign * (kernel of interval a) to the quartic P(tau), tau = t - ref.
+inline void addKernel(double P[5], const Interval& a, double ref, double sign) {
+    const double e = ref - a.tc;
+    const double al = 1.0 - (e * e + a.h2) * a.invR2;
+    const double be = -2.0 * e * a.invR2;
+    const double ga = -a.invR2;
+    const double s = sign * a.s;
+    P[0] += s * al * al;
+    P[1] += s * 2.0 * al * be;
+    P[2] += s * (be * be + 2.0 * al * ga);
+    P[3] += s * 2.0 * be * ga;
+    P[4] += s * ga * ga;
+}
+
+// Re-expands P around a point delta further along the ray (Taylor shift of a quartic).
+inline void shiftQuartic(double P[5], double delta) {
+    for (int k = 0; k < 4; ++k)
+        for (int j = 3; j >= k; --j)
+            P[j] += delta * P[j + 1];
+}
+
+// Largest Bernstein coefficient of P - eps on [0, w]: an upper bound of P - eps there.
+inline double bernsteinMax(const double P[5], double eps, double w) {
+    const double a0 = P[0] - eps, a1 = P[1] * w, a2 = P[2] * w * w, a3 = P[3] * w * w * w,
+                 a4 = P[4] * w * w * w * w;
+    const double b1 = a0 + a1 / 4.0, b2 = a0 + a1 / 2.0 + a2 / 6.0,
+                 b3 = a0 + 0.75 * a1 + 0.5 * a2 + 0.25 * a3, b4 = a0 + a1 + a2 + a3 + a4;
+    return std::max(std::max(a0, b1), std::max(std::max(b2, b3), b4));
+}
+
 RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
     RayHit hit;
     if (L.bvh.nodes.empty())
@@ -89,6 +119,12 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
         return hit;
     S.nodes.push_back({std::max(tn, 0.0f), 0});
     double tcur = 0;
+    // Running sum of the active kernels' quartics, expanded around `ref`: entries and exits
+    // update it in O(1), so most spans are rejected without touching every active kernel. It
+    // only rejects (with a margin for its rounding); candidate spans are recomputed exactly.
+    double P[5] = {0, 0, 0, 0, 0};
+    double ref = 0;
+    const double margin = 1e-9 * (1.0 + eps);
     // Earliest exit among the active kernels, kept up to date as the set changes.
     double nextExit = kInf;
     size_t exitIdx = 0;
@@ -102,16 +138,11 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
         if (tEnd == kInf)
             return hit;
         if (!expand && tEnd > tcur && !S.active.empty()) {
-            // Cheap bound first: each kernel's maximum on the span.
-            double bound = 0;
-            for (const uint32_t k : S.active) {
-                const Interval& a = S.ivals[k];
-                const double tcl = std::clamp(a.tc, tcur, tEnd) - a.tc;
-                const double u = 1.0 - (a.h2 + tcl * tcl) * a.invR2;
-                if (u > 0)
-                    bound += a.s * u * u;
+            if (ref != tcur) {
+                shiftQuartic(P, tcur - ref);
+                ref = tcur;
             }
-            if (bound >= eps) {
+            if (bernsteinMax(P, eps, tEnd - tcur) >= -margin) {
                 double c[5] = {-eps, 0, 0, 0, 0};
                 for (const uint32_t k : S.active) {
                     const Interval& a = S.ivals[k];
@@ -175,8 +206,12 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
         if (tEnd > tcur)
             tcur = tEnd;
         if (nextExit <= nextEntry) {
+            addKernel(P, S.ivals[S.active[exitIdx]], ref, -1.0);
             S.active[exitIdx] = S.active.back();
             S.active.pop_back();
+            if (S.active.empty()) { // drop the accumulated rounding
+                P[0] = P[1] = P[2] = P[3] = P[4] = 0;
+            }
             nextExit = kInf;
             for (size_t k = 0; k < S.active.size(); ++k)
                 if (S.ivals[S.active[k]].t1 < nextExit) {
@@ -187,6 +222,7 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
             std::pop_heap(S.pending.begin(), S.pending.end(), IntervalAfter{});
             S.active.push_back(S.pending.back().index);
             S.pending.pop_back();
+            addKernel(P, S.ivals[S.active.back()], ref, 1.0);
             if (S.ivals[S.active.back()].t1 < nextExit) {
                 nextExit = S.ivals[S.active.back()].t1;
                 exitIdx = S.active.size() - 1;

@@ -88,11 +88,13 @@ void benchModel(const Model& model, int level, const std::vector<int>& sizes, in
     // prepareLevel: best of a few runs (it is what a level change costs).
     double prepBest = 1e30;
     std::shared_ptr<const PreparedLevel> L;
+    const double prepCpu0 = cpuMs();
     for (int i = 0; i < 5; ++i) {
         Timer t;
         L = prepareLevel(model, level);
         prepBest = std::min(prepBest, t.elapsedMs());
     }
+    const double prepCpu = (cpuMs() - prepCpu0) / 5;
     for (int size : sizes) {
         FrameSettings fs;
         fs.width = fs.height = size;
@@ -112,10 +114,11 @@ void benchModel(const Model& model, int level, const std::vector<int>& sizes, in
         const double mean = total / frames;
         const double cpuPerFrame = (cpuMs() - cpu0) / frames;
         const double rays = double(size) * size;
-        std::printf("%-22s level %d  primitives %7zu  prepare %7.2f ms  %4dx%-4d  frame %8.2f ms "
+        std::printf("%-22s level %d  primitives %7zu  prepare %7.2f ms (cpu %6.2f)  %4dx%-4d  "
+                    "frame %8.2f ms "
                     "(best %8.2f)  %6.2f Mrays/s  %6.1f fps  threads %d  cpu/frame %8.2f ms\n",
-                    model.source.c_str(), level, primitiveCount(*L), prepBest, size, size, mean,
-                    best, rays / (mean * 1000.0), 1000.0 / mean, threadCount(), cpuPerFrame);
+                    model.source.c_str(), level, primitiveCount(*L), prepBest, prepCpu, size, size,
+                    mean, best, rays / (mean * 1000.0), 1000.0 / mean, threadCount(), cpuPerFrame);
         std::fflush(stdout);
     }
 }
