@@ -20,6 +20,8 @@
 #include <bit>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <numbers>
 #include <optional>
 #include <spdlog/spdlog.h>
 
@@ -38,7 +40,7 @@ constexpr uint8_t kCut[3] = {1, 2, 4}; // edge from the voxel to its +x / +y / +
 constexpr uint8_t kZone = 8;           // voxel close to a boundary edge of an open mesh
 constexpr int kBlock = 4;
 constexpr double kZoneRadius = 3.0;     // voxels
-constexpr double kPieceMargin = 0.3;    // a piece sample this clear decides the whole piece
+constexpr double kTreeError = 0.02;     // bound on the fast winding number's error (beta = 2)
 constexpr double kSeedAmbiguity = 0.25; // seed this close to 1/2: resolve voxel by voxel
 constexpr double kCornerMargin = 0.1;   // lattice values this close to 1/2 are not trusted
 constexpr double kDegenerateProjection = 1e-3;
@@ -162,8 +164,12 @@ void rasterizeTriangle(const Vec3 (&v)[3], const Dims& d, std::vector<uint8_t>& 
 // Edges of the mesh whose oriented multiplicity is not zero, i.e. where the surface has a rim:
 // an edge used once, or twice in the same direction. Vertices at identical positions are welded
 // first, so meshes stored with split vertices are not mistaken for open ones.
-std::vector<std::array<Vec3, 2>> boundaryEdges(const TriangleMesh& mesh,
-                                               const std::vector<Vec3>& u) {
+struct BoundaryEdge {
+    Vec3 a, b;
+    int multiplicity; // net number of oriented uses
+};
+
+std::vector<BoundaryEdge> boundaryEdges(const TriangleMesh& mesh, const std::vector<Vec3>& u) {
     const size_t nv = mesh.vertices.size();
     std::vector<uint32_t> byPos(nv), canon(nv);
     for (size_t i = 0; i < nv; ++i)
@@ -204,7 +210,7 @@ std::vector<std::array<Vec3, 2>> boundaryEdges(const TriangleMesh& mesh,
                 continue;
             entries[fillPos[std::min(a, b)]++] = int64_t(std::max(a, b)) * 2 + (a > b ? 1 : 0);
         }
-    std::vector<std::array<Vec3, 2>> out;
+    std::vector<BoundaryEdge> out;
     for (size_t a = 0; a < nv; ++a) {
         auto first = entries.begin() + bucketStart[a], last = entries.begin() + bucketStart[a + 1];
         std::sort(first, last);
@@ -214,13 +220,14 @@ std::vector<std::array<Vec3, 2>> boundaryEdges(const TriangleMesh& mesh,
             for (; it != last && *it / 2 == other; ++it)
                 sum += (*it & 1) ? -1 : 1;
             if (sum != 0)
-                out.push_back({u[a], u[size_t(other)]});
+                out.push_back({u[a], u[size_t(other)], sum});
         }
     }
     return out;
 }
 
-void markZone(const std::array<Vec3, 2>& e, const Dims& d, std::vector<uint8_t>& cut) {
+void markZone(const BoundaryEdge& edge, const Dims& d, std::vector<uint8_t>& cut) {
+    const Vec3 e[2] = {edge.a, edge.b};
     const Vec3 lo = vmin(e[0], e[1]), hi = vmax(e[0], e[1]);
     int64_t a0[3], a1[3];
     for (int a = 0; a < 3; ++a) {
@@ -239,6 +246,51 @@ void markZone(const std::array<Vec3, 2>& e, const Dims& d, std::vector<uint8_t>&
                 if (dot(q, q) <= kZoneRadius * kZoneRadius)
                     atomicOr(cut[d.index(i, j, k)], kZone);
             }
+}
+
+// Off the surface, grad w is the Biot-Savart field of the boundary curve,
+// grad w(p) = 1/(4 pi) sum_e m_e int_e (x - p) x dl / |x - p|^3, so |grad w| <= 1/(4 pi) sum_e
+// |m_e| len_e / dist(p, e)^2. Boundary edges are grouped into clusters (by 16-voxel cell) to
+// evaluate that bound over a block cheaply.
+struct EdgeCluster {
+    Vec3 lo, hi;
+    double weightedLength; // sum of |m_e| len_e
+};
+
+std::vector<EdgeCluster> clusterBoundary(const std::vector<BoundaryEdge>& edges) {
+    std::map<std::array<int64_t, 3>, EdgeCluster> cells;
+    for (const BoundaryEdge& e : edges) {
+        const Vec3 mid = (e.a + e.b) * 0.5;
+        const std::array<int64_t, 3> key = {int64_t(std::floor(mid.x / 16)),
+                                            int64_t(std::floor(mid.y / 16)),
+                                            int64_t(std::floor(mid.z / 16))};
+        auto [it, fresh] = cells.try_emplace(key, EdgeCluster{vmin(e.a, e.b), vmax(e.a, e.b), 0.0});
+        EdgeCluster& c = it->second;
+        c.lo = vmin(c.lo, vmin(e.a, e.b));
+        c.hi = vmax(c.hi, vmax(e.a, e.b));
+        c.weightedLength += std::abs(e.multiplicity) * length(e.b - e.a);
+        (void)fresh;
+    }
+    std::vector<EdgeCluster> out;
+    for (auto& [key, c] : cells)
+        out.push_back(c);
+    return out;
+}
+
+// Upper bound of |grad w| over the box [lo, hi] (voxel units); infinite if a cluster touches it.
+double gradientBound(const std::vector<EdgeCluster>& clusters, const Vec3& lo, const Vec3& hi) {
+    double g = 0;
+    for (const EdgeCluster& c : clusters) {
+        double d2 = 0;
+        for (int a = 0; a < 3; ++a) {
+            const double gap = std::max({0.0, c.lo[a] - hi[a], lo[a] - c.hi[a]});
+            d2 += gap * gap;
+        }
+        if (d2 <= 0)
+            return std::numeric_limits<double>::infinity();
+        g += c.weightedLength / d2;
+    }
+    return g / (4 * std::numbers::pi);
 }
 
 uint32_t findRoot(std::vector<uint32_t>& parent, uint32_t x) {
@@ -284,7 +336,6 @@ BinaryVolume voxelizeMesh(const TriangleMesh& mesh, int resolution, const std::s
         geo.origin[a] = 0.5 * (lo[a] + hi[a]) - 0.5 * double(geo.dims[a] - 1) * h;
     }
     const Dims d{{geo.dims[0], geo.dims[1], geo.dims[2]}};
-    const size_t N = d.count();
     const int64_t nx = d.n[0], ny = d.n[1], nz = d.n[2];
 
     // Everything below works in voxel coordinates (voxel centres at integers); the winding number
@@ -648,12 +699,17 @@ BinaryVolume voxelizeMesh(const TriangleMesh& mesh, int resolution, const std::s
             break;
         }
     // A block that cannot be filled from its corners: its undecided voxels split into pieces that
-    // no surface crosses (uncut edges inside the block). Away from boundary edges w changes by
-    // less than kPieceMargin across such a small piece, so one clear sample decides it; voxels of
+    // no surface crosses (uncut edges inside the block). Within a piece w changes by at most the
+    // Biot-Savart gradient bound times the path length, so one clear sample decides it; voxels of
     // the boundary zone, unclear pieces and closed-mesh surface regions are evaluated one by one.
+    const std::vector<EdgeCluster> clusters = clusterBoundary(boundary);
     auto resolveBlock = [&](const int64_t(&b0)[3], const int64_t(&b1)[3]) -> size_t {
         const WindingNumberTree& t = *exactTree;
         const int64_t sx = b1[0] - b0[0], sy = b1[1] - b0[1], sz = b1[2] - b0[2];
+        const double gradient =
+            open ? gradientBound(clusters, Vec3(double(b0[0]), double(b0[1]), double(b0[2])),
+                                 Vec3(double(b1[0] - 1), double(b1[1] - 1), double(b1[2] - 1)))
+                 : std::numeric_limits<double>::infinity();
         int8_t piece[kBlock * kBlock * kBlock];
         size_t local[kBlock * kBlock * kBlock], queue[kBlock * kBlock * kBlock];
         size_t evaluated = 0;
@@ -695,17 +751,20 @@ BinaryVolume voxelizeMesh(const TriangleMesh& mesh, int resolution, const std::s
                     if (pos[a] + 1 < size[a] && !(bits[local[c]] & kCut[a])) {
                         const size_t m = c + size_t(step[a]);
                         if (piece[m] == -1)
-                            piece[m] = 1, queue[tail++] = m;
+                            piece[m] = int8_t(piece[c] + 1), queue[tail++] = m;
                     }
                     if (pos[a] > 0) {
                         const size_t m = c - size_t(step[a]);
                         if (piece[m] == -1 && !(bits[local[m]] & kCut[a]))
-                            piece[m] = 1, queue[tail++] = m;
+                            piece[m] = int8_t(piece[c] + 1), queue[tail++] = m;
                     }
                 }
             }
+            // Along the piece's uncut paths (at most `depth` steps from l) w changes by at most
+            // gradient * depth, so a sample clearer than that (plus the tree's error) decides it.
+            const double depth = double(piece[queue[tail - 1]] - 1);
             const double w = exact(l);
-            if (ambiguity(w) >= kPieceMargin) {
+            if (ambiguity(w) >= gradient * depth + kTreeError) {
                 for (size_t q = 0; q < tail; ++q)
                     out[local[queue[q]]] = side(w);
             } else {
