@@ -74,7 +74,7 @@ bool ballsShareAPoint(const BallSet& balls, uint32_t a, uint32_t b, uint32_t c) 
 HoleLoops findHoleLoops(const BallSet& balls, const OverlapGraph& g,
                         const std::vector<uint8_t>& inTree) {
     HoleLoops out;
-    const size_t n = g.nodeCount(), m = g.edgeCount();
+    const size_t m = g.edgeCount();
     // Generator index of each non-tree edge: rank in the preference order (weight, then id).
     std::vector<uint32_t> candidates;
     for (size_t e = 0; e < m; ++e)
