@@ -9,6 +9,8 @@
 //  - perspective with a fixed VERTICAL field of view of kVerticalFovDeg; the horizontal field
 //    follows from the aspect ratio width / height (square pixels);
 //  - pixel (x, y) is sampled at its centre (x + 0.5, y + 0.5); row 0 is the top of the image.
+// The POV-Ray export (preprocess/pov_export) writes this camera as explicit location /
+// direction / right / up vectors, so POV-Ray's rays are exactly these (masks agree 100 %).
 #include <string>
 
 #include "k10/grid_geometry.hpp"
