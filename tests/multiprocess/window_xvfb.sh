@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The window under a virtual X server (Xvfb, Mesa llvmpipe): it opens, shows the object (the
 # screenshot is not blank), a scripted left drag (xdotool) changes the view, the title reports
-# the level and clients, and Q closes it.
+# the level and clients, P saves a screenshot, [ changes the level, and Q closes it.
 source "$(dirname "$0")/cluster_lib.bash" "$1"
 for tool in Xvfb xdotool import convert; do
     command -v $tool > /dev/null || fail "$tool is missing (deploy/setup.sh installs xvfb, xdotool, imagemagick)"
@@ -19,7 +19,7 @@ for ((i = 0; i < 250; i++)); do [ -s "$WORK/display-number" ] && break; sleep 0.
 export DISPLAY=:$(cat "$WORK/display-number")
 note "Xvfb on $DISPLAY"
 
-start display "$BIN/k10-display" --server "$DISPLAY_EP" --size 400x400
+start display "$BIN/k10-display" --server "$DISPLAY_EP" --size 400x400 --out "$WORK/shots"
 display=$LAST_PID
 wid=$(timeout 15 xdotool search --sync --name "^K10" | head -1)
 [ -n "$wid" ] || fail "no K10 window appeared"
@@ -53,6 +53,21 @@ title=$(xdotool getwindowname "$wid")
 note "title: $title"
 [[ "$title" == *"level 0"* && "$title" == *"2 clients"* && "$title" == *"fps"* ]] \
     || fail "the title lacks level/clients/fps"
+
+# P saves a screenshot of the current frame.
+xdotool key --window "$wid" p
+wait_for_file "$WORK/shots/k10-screenshot-000.png" 5
+# [ goes one level coarser when the model has several.
+levels=$(sed -n 's/.*level [0-9]*\/\([0-9]*\).*/\1/p' <<< "$title")
+if [ "${levels:-0}" -gt 0 ]; then
+    xdotool key --window "$wid" bracketleft
+    sleep 1
+    title=$(xdotool getwindowname "$wid")
+    [[ "$title" == *"level 1/"* ]] || fail "[ did not select level 1: $title"
+    note "after [: $title"
+else
+    note "single-level model: level keys not exercised"
+fi
 
 xdotool key --window "$wid" q
 for ((i = 0; i < 150; i++)); do kill -0 "$display" 2>/dev/null || break; sleep 0.02; done
