@@ -186,22 +186,29 @@ class GzipSource final : public ByteSource {
                 // Z_BUF_ERROR is zlib's "unexpected end of file": a cut-off stream, which the
                 // caller reports as truncated data.
                 if (err == Z_BUF_ERROR) {
-                    ended_ = true;
+                    ended_ = cut_ = true;
                     break;
                 }
                 throw InputError(path_, "corrupt gzip data: " + std::string(msg ? msg : "?"));
             }
-            if (r == 0)
+            if (r == 0) {
+                // gzread reports a cut-off stream as a plain end with Z_BUF_ERROR pending.
+                int err = Z_OK;
+                gzerror(gz_, &err);
+                cut_ = err == Z_BUF_ERROR;
                 ended_ = true;
+            }
             got += size_t(r);
         }
         return got;
     }
+    bool cutShort() const override { return cut_; }
 
   private:
     std::string path_;
     gzFile gz_ = nullptr;
     bool ended_ = false;
+    bool cut_ = false;
 };
 
 class InflateSource final : public ByteSource {
@@ -233,7 +240,7 @@ class InflateSource final : public ByteSource {
                 ended_ = true;
             } else if (ret == Z_BUF_ERROR || (ret == Z_OK && zs_.avail_in == 0 &&
                                               consumed_ >= bytes_.size() && zs_.avail_out > 0)) {
-                ended_ = true; // input exhausted before the stream's end: truncated
+                ended_ = cut_ = true; // input exhausted before the stream's end
             } else if (ret != Z_OK) {
                 throw InputError(name_, "corrupt compressed data: " +
                                             std::string(zs_.msg ? zs_.msg : "zlib error"));
@@ -241,6 +248,7 @@ class InflateSource final : public ByteSource {
         }
         return got;
     }
+    bool cutShort() const override { return cut_; }
 
   private:
     std::string name_;
@@ -248,6 +256,7 @@ class InflateSource final : public ByteSource {
     z_stream zs_{};
     size_t consumed_ = 0;
     bool ended_ = false;
+    bool cut_ = false;
 };
 
 enum class Test { NonZero, Equal, AtLeast };
@@ -411,6 +420,9 @@ BinaryVolume decodeSamples(const std::string& name, const std::string& dataNote,
             throw InputError(name, dataNote + "header/data size mismatch: " + expect +
                                        ", but the data is longer");
     }
+    // All voxels decoded but the stream's end (gzip CRC and length) is missing: the file was cut.
+    if (src.cutShort())
+        throw InputError(name, dataNote + "truncated data: the compressed stream is cut off");
     return vol;
 }
 

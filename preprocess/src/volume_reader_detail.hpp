@@ -57,6 +57,8 @@ class ByteSource {
     virtual size_t read(void* dst, size_t n) = 0;
     // Bytes left when the source knows it (plain files), to refuse truncated files up front.
     virtual std::optional<uint64_t> remaining() const { return std::nullopt; }
+    // True when a compressed stream stopped before its proper end (cut-off trailer included).
+    virtual bool cutShort() const { return false; }
     void skip(uint64_t n);
 };
 

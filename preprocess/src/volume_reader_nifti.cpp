@@ -76,6 +76,9 @@ RawNiftiFields checkRawHeader(const std::string& path) {
     f.ndim = int16_t(swap ? __builtin_bswap16(nd) : nd);
     if (f.ndim < 1 || f.ndim > 7)
         throw InputError(path, "malformed header: dim[0] = " + std::to_string(f.ndim));
+    uint16_t dt;
+    std::memcpy(&dt, h.data() + 70, 2);
+    niftiType(path, int16_t(swap ? __builtin_bswap16(dt) : dt)); // throws when unsupported
     for (int a = 0; a < 3; ++a) {
         uint32_t u;
         std::memcpy(&u, h.data() + 80 + 4 * a, 4);

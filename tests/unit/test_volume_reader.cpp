@@ -651,3 +651,49 @@ TEST_CASE("real volumes from K10_DATA (skipped when absent)") {
     // A lower threshold can only add voxels.
     CHECK(readVolume(skull, threshold(1.0)).countInside() >= s.countInside());
 }
+
+TEST_CASE("bad input: every prefix of a valid file is refused, corrupt bytes never crash") {
+    const std::string body = samples<int16_t>([](int v) { return int16_t(v * 7 - 20); }, false);
+    const std::vector<std::pair<std::string, std::string>> files = {
+        {"p.nrrd",
+         nrrdHeader("short", "endian: little\nencoding: raw\nspacings: 1 1 2\n\n") + body},
+        {"p.inr", inrHeader(inrFields("signed fixed", 16, "decm")) + body},
+        {"p.mha",
+         "NDims = 3\nDimSize = 5 4 3\nElementType = MET_SHORT\nElementDataFile = LOCAL\n" + body},
+        {"p.nii", niftiHeader(4, 16, {1, 1, 1}, {0, 0, 0}, 0, 0, false) + body},
+        {"pz.nrrd", nrrdHeader("short", "endian: little\nencoding: gzip\n\n") + gzipBytes(body)},
+        {"pz.inr.gz", gzipBytes(inrHeader(inrFields("signed fixed", 16, "decm")) + body)},
+        {"pz.nii.gz", gzipBytes(niftiHeader(4, 16, {1, 1, 1}, {0, 0, 0}, 0, 0, false) + body)},
+    };
+    uint32_t rng = 12345;
+    for (const auto& [name, bytes] : files) {
+        const std::string path = tmpPath(name);
+        CAPTURE(name);
+        writeFile(path, bytes);
+        CHECK_NOTHROW(readVolume(path, {}));
+        size_t refused = 0;
+        for (size_t n = 0; n < bytes.size(); ++n) {
+            writeFile(path, bytes.substr(0, n));
+            try {
+                readVolume(path, {});
+            } catch (const InputError&) {
+                ++refused;
+            }
+        }
+        CHECK(refused == bytes.size());
+        for (int trial = 0; trial < 200; ++trial) {
+            std::string bad = bytes;
+            for (int f = 0; f < 3; ++f) {
+                rng = rng * 1664525u + 1013904223u;
+                bad[(rng >> 8) % bad.size()] = char(rng >> 24);
+            }
+            writeFile(path, bad);
+            try {
+                BinaryVolume v = readVolume(path, {});
+                CHECK(v.inside.size() == v.grid.voxelCount());
+            } catch (const InputError&) {
+            }
+        }
+        std::remove(path.c_str());
+    }
+}
