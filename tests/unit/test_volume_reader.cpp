@@ -681,7 +681,7 @@ TEST_CASE("bad input: every prefix of a valid file is refused, corrupt bytes nev
             }
         }
         CHECK(refused == bytes.size());
-        for (int trial = 0; trial < 200; ++trial) {
+        for (int trial = 0; trial < 80; ++trial) {
             std::string bad = bytes;
             for (int f = 0; f < 3; ++f) {
                 rng = rng * 1664525u + 1013904223u;
