@@ -79,8 +79,12 @@ void plotErrors(const Model& model, const std::string& out) {
         std::ofstream(json) << levelFiguresJson(model);
         std::ofstream(script) << kScript;
     }
+    // Debian's python3-matplotlib belongs to the system interpreter; a python3 found first on
+    // PATH (pyenv, venv) may lack it.
+    const std::string python =
+        std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
     const std::string cmd =
-        "python3 '" + script + "' '" + json + "' '" + image + "' " + ext.substr(1) + " 2>&1";
+        python + " '" + script + "' '" + json + "' '" + image + "' " + ext.substr(1) + " 1>&2";
     const int rc = std::system(cmd.c_str());
     std::filesystem::remove(json);
     std::filesystem::remove(script);
