@@ -59,8 +59,9 @@ WindingNumberTree::WindingNumberTree(const TriangleMesh& mesh, double beta) : be
         bx_[i] = b.x, by_[i] = b.y, bz_[i] = b.z;
         cx_[i] = c.x, cy_[i] = c.y, cz_[i] = c.z;
     }
-    for (Node& node : nodes_)
-        computeExpansion(node);
+    expansions_.resize(nodes_.size());
+    for (size_t i = 0; i < nodes_.size(); ++i)
+        computeExpansion(nodes_[i], expansions_[i]);
 }
 
 uint32_t WindingNumberTree::build(uint32_t first, uint32_t count, std::vector<double>& centroids) {
@@ -93,7 +94,7 @@ uint32_t WindingNumberTree::build(uint32_t first, uint32_t count, std::vector<do
     return index;
 }
 
-void WindingNumberTree::computeExpansion(Node& node) const {
+void WindingNumberTree::computeExpansion(Node& node, Expansion& e) const {
     const uint32_t first = node.first, count = node.count;
     // Expansion centre: area-weighted centroid (plain centroid when all triangles are degenerate).
     double p[3] = {0, 0, 0}, plain[3] = {0, 0, 0}, wsum = 0;
@@ -111,9 +112,9 @@ void WindingNumberTree::computeExpansion(Node& node) const {
     }
     for (int a = 0; a < 3; ++a)
         p[a] = wsum > 0 ? p[a] / wsum : plain[a] / double(count);
-    std::fill(std::begin(node.area), std::end(node.area), 0.0);
-    std::fill(std::begin(node.m), std::end(node.m), 0.0);
-    std::fill(std::begin(node.c), std::end(node.c), 0.0);
+    std::fill(std::begin(e.area), std::end(e.area), 0.0);
+    std::fill(std::begin(e.m), std::end(e.m), 0.0);
+    std::fill(std::begin(e.c), std::end(e.c), 0.0);
     double r2 = 0;
     for (uint32_t i = first; i < first + count; ++i) {
         const double v[3][3] = {{ax_[i] - p[0], ay_[i] - p[1], az_[i] - p[2]},
@@ -138,22 +139,21 @@ void WindingNumberTree::computeExpansion(Node& node) const {
                 (v[0][j] * v[0][k] + v[1][j] * v[1][k] + v[2][j] * v[2][k] + s[j] * s[k]) / 12.0;
         }
         for (int a = 0; a < 3; ++a) {
-            node.area[a] += an[a];
+            e.area[a] += an[a];
             for (int j = 0; j < 3; ++j)
-                node.m[3 * a + j] += an[a] * s[j] / 3.0;
+                e.m[3 * a + j] += an[a] * s[j] / 3.0;
             for (int q = 0; q < 6; ++q)
-                node.c[6 * a + q] += an[a] * sec[q];
+                e.c[6 * a + q] += an[a] * sec[q];
         }
     }
     for (int a = 0; a < 3; ++a)
         node.centre[a] = p[a];
-    node.traceM = node.m[0] + node.m[4] + node.m[8];
+    e.traceM = e.m[0] + e.m[4] + e.m[8];
     // u_k = sum_i C_iik ; v_i = sum_j C_ijj (jk index: xx 0, xy 1, xz 2, yy 3, yz 4, zz 5).
     const int sym[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
     for (int k = 0; k < 3; ++k) {
-        node.u[k] =
-            node.c[6 * 0 + sym[0][k]] + node.c[6 * 1 + sym[1][k]] + node.c[6 * 2 + sym[2][k]];
-        node.v[k] = node.c[6 * k + 0] + node.c[6 * k + 3] + node.c[6 * k + 5];
+        e.u[k] = e.c[6 * 0 + sym[0][k]] + e.c[6 * 1 + sym[1][k]] + e.c[6 * 2 + sym[2][k]];
+        e.v[k] = e.c[6 * k + 0] + e.c[6 * k + 3] + e.c[6 * k + 5];
     }
     node.radius2 = beta_ * beta_ * r2;
 }
@@ -166,29 +166,31 @@ double WindingNumberTree::evaluate(const Vec3& q) const {
     stack[top++] = 0;
     double far = 0, exact = 0;
     while (top > 0) {
-        const Node& n = nodes_[stack[--top]];
+        const uint32_t index = stack[--top];
+        const Node& n = nodes_[index];
         const double dx = n.centre[0] - q.x, dy = n.centre[1] - q.y, dz = n.centre[2] - q.z;
         const double d2 = dx * dx + dy * dy + dz * dz;
         if (d2 > n.radius2) {
             // Taylor expansion of (x - q) / |x - q|^3 about the node centre, up to second order.
+            const Expansion& e = expansions_[index];
             const double inv = 1.0 / std::sqrt(d2);
             const double inv2 = inv * inv, inv3 = inv2 * inv, inv5 = inv3 * inv2,
                          inv7 = inv5 * inv2;
             const double d[3] = {dx, dy, dz};
-            const double t0 = (n.area[0] * dx + n.area[1] * dy + n.area[2] * dz) * inv3;
+            const double t0 = (e.area[0] * dx + e.area[1] * dy + e.area[2] * dz) * inv3;
             double dMd = 0;
             for (int i = 0; i < 3; ++i)
-                dMd += d[i] * (n.m[3 * i] * dx + n.m[3 * i + 1] * dy + n.m[3 * i + 2] * dz);
-            const double t1 = n.traceM * inv3 - 3.0 * dMd * inv5;
+                dMd += d[i] * (e.m[3 * i] * dx + e.m[3 * i + 1] * dy + e.m[3 * i + 2] * dz);
+            const double t1 = e.traceM * inv3 - 3.0 * dMd * inv5;
             double cubic = 0;
             for (int i = 0; i < 3; ++i) {
-                const double* c = n.c + 6 * i;
+                const double* c = e.c + 6 * i;
                 const double quad = c[0] * dx * dx + c[3] * dy * dy + c[5] * dz * dz +
                                     2.0 * (c[1] * dx * dy + c[2] * dx * dz + c[4] * dy * dz);
                 cubic += d[i] * quad;
             }
-            const double ud = n.u[0] * dx + n.u[1] * dy + n.u[2] * dz;
-            const double vd = n.v[0] * dx + n.v[1] * dy + n.v[2] * dz;
+            const double ud = e.u[0] * dx + e.u[1] * dy + e.u[2] * dz;
+            const double vd = e.v[0] * dx + e.v[1] * dy + e.v[2] * dz;
             const double t2 = 0.5 * (-3.0 * (2.0 * ud + vd) * inv5 + 15.0 * cubic * inv7);
             far += t0 + t1 + t2;
         } else if (n.right == 0) {
@@ -198,7 +200,7 @@ double WindingNumberTree::evaluate(const Vec3& q) const {
                                            cz_[i] - q.z);
         } else {
             stack[top++] = n.right;
-            stack[top++] = uint32_t(&n - nodes_.data()) + 1;
+            stack[top++] = index + 1;
         }
     }
     return exact + far * kInv4Pi;

@@ -20,22 +20,27 @@ class WindingNumberTree {
     size_t nodeCount() const { return nodes_.size(); }
 
   private:
+    // Traversal data is kept apart from the expansion coefficients, which are read only for the
+    // nodes a query accepts: the hot array stays small in cache.
     struct Node {
-        double centre[3]; // area-weighted centroid, expansion point
-        double radius2;   // (beta * radius)^2: expand beyond this squared distance
-        double area[3];   // order 0: sum of vector areas
-        double m[9];      // order 1: sum of n_i * int (x - centre)_j dA, row-major
-        double traceM;
-        double u[3], v[3]; // order 2 contractions: u_k = C_iik, v_i = C_ijj
-        double c[18];      // order 2: C_ijk = n_i int (x-p)_j (x-p)_k dA, jk symmetric (6 per i)
+        double centre[3];      // area-weighted centroid, expansion point
+        double radius2;        // (beta * radius)^2: expand beyond this squared distance
         uint32_t first, count; // triangle range covered by the node
         uint32_t right;        // second child (the first is the next node); 0 for leaves
     };
+    struct Expansion {
+        double area[3]; // order 0: sum of vector areas
+        double m[9];    // order 1: sum of n_i * int (x - centre)_j dA, row-major
+        double traceM;
+        double u[3], v[3]; // order 2 contractions: u_k = C_iik, v_i = C_ijj
+        double c[18];      // order 2: C_ijk = n_i int (x-p)_j (x-p)_k dA, jk symmetric (6 per i)
+    };
     uint32_t build(uint32_t first, uint32_t count, std::vector<double>& centroids);
-    void computeExpansion(Node& node) const;
+    void computeExpansion(Node& node, Expansion& e) const;
 
     double beta_;
     std::vector<Node> nodes_;
+    std::vector<Expansion> expansions_;
     // Triangles in BVH order, as SoA of their vertex coordinates.
     std::vector<double> ax_, ay_, az_, bx_, by_, bz_, cx_, cy_, cz_;
     std::vector<uint32_t> order_;
