@@ -264,12 +264,11 @@ std::vector<EdgeCluster> clusterBoundary(const std::vector<BoundaryEdge>& edges)
         const std::array<int64_t, 3> key = {int64_t(std::floor(mid.x / 16)),
                                             int64_t(std::floor(mid.y / 16)),
                                             int64_t(std::floor(mid.z / 16))};
-        auto [it, fresh] = cells.try_emplace(key, EdgeCluster{vmin(e.a, e.b), vmax(e.a, e.b), 0.0});
+        auto it = cells.try_emplace(key, EdgeCluster{vmin(e.a, e.b), vmax(e.a, e.b), 0.0}).first;
         EdgeCluster& c = it->second;
         c.lo = vmin(c.lo, vmin(e.a, e.b));
         c.hi = vmax(c.hi, vmax(e.a, e.b));
         c.weightedLength += std::abs(e.multiplicity) * length(e.b - e.a);
-        (void)fresh;
     }
     std::vector<EdgeCluster> out;
     for (auto& [key, c] : cells)
