@@ -148,6 +148,8 @@ int runWindow(const DisplayOptions& opt) {
     uint64_t uploadedTiles = ~0ull, uploadedRequest = 0;
 
     bool coarseInFlight = false, requestDone = true;
+    uint64_t refineRequest = 0; // the full-quality frame that follows a motion
+    Clock::time_point motionStopped;
     uint64_t lastRequest = 0;
     Clock::time_point lastRequestTime = Clock::now(), lastTitle = Clock::now();
     std::deque<Clock::time_point> completions;
@@ -159,6 +161,12 @@ int runWindow(const DisplayOptions& opt) {
         if (link.poll(st.button >= 0 ? 1 : 4)) {
             completions.push_back(Clock::now());
             requestDone = true;
+            if (refineRequest != 0 && link.lastCompleted().requestId == refineRequest) {
+                spdlog::info("refined to full quality {:.0f} ms after the motion stopped",
+                             std::chrono::duration<double, std::milli>(Clock::now() - motionStopped)
+                                 .count());
+                refineRequest = 0;
+            }
         }
         if (link.lastCompleted().requestId == lastRequest)
             requestDone = true;
@@ -193,11 +201,16 @@ int runWindow(const DisplayOptions& opt) {
         } else if (!st.motion &&
                    ((coarseInFlight && still) || st.needFull ||
                     (requestDone && (texW != s.width || texH != s.height) && !coarseInFlight))) {
+            bool refine = coarseInFlight && still;
             lastRequest = link.request(s);
             lastRequestTime = now;
             requestDone = false;
             coarseInFlight = false;
             st.needFull = false;
+            if (refine) {
+                refineRequest = lastRequest;
+                motionStopped = st.lastMotion;
+            }
         }
 
         FrameCanvas& canvas = link.canvas();

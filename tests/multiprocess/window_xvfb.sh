@@ -49,6 +49,8 @@ changed=$(compare -metric AE -fuzz 2% "$WORK/before.png" "$WORK/after.png" null:
 note "pixels changed by the drag: $changed"
 [ "${changed%%.*}" -gt 500 ] 2>/dev/null || fail "the drag did not change the view ($changed pixels)"
 
+wait_for_log display "refined to full quality" 10
+note "$(grep -o "refined to full quality.*" "$LOGS/display.log" | tail -1)"
 title=$(xdotool getwindowname "$wid")
 note "title: $title"
 [[ "$title" == *"level 0"* && "$title" == *"2 clients"* && "$title" == *"fps"* ]] \
@@ -62,7 +64,9 @@ levels=$(sed -n 's/.*level [0-9]*\/\([0-9]*\).*/\1/p' <<< "$title")
 if [ "${levels:-0}" -gt 0 ]; then
     xdotool key --window "$wid" bracketleft
     sleep 1
-    title=$(xdotool getwindowname "$wid")
+    wait_for_log display "refined to full quality" 10
+note "$(grep -o "refined to full quality.*" "$LOGS/display.log" | tail -1)"
+title=$(xdotool getwindowname "$wid")
     [[ "$title" == *"level 1/"* ]] || fail "[ did not select level 1: $title"
     note "after [: $title"
 else
