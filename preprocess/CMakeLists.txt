@@ -8,4 +8,5 @@ target_link_libraries(k10_preprocess PUBLIC k10_common
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
   add_executable(k10-preprocess src/main.cpp)
   target_link_libraries(k10-preprocess PRIVATE k10_preprocess CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_compile_definitions(k10-preprocess PRIVATE K10_VERSION="${PROJECT_VERSION}")
 endif()

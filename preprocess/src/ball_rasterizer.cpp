@@ -7,46 +7,6 @@
 
 namespace k10 {
 
-void forEachBallSpan(const GridGeometry& g, double gx, double gy, double gz, double r2, int64_t kLo,
-                     int64_t kHi, const SpanFunction& span) {
-    if (!(r2 > 0))
-        return;
-    const double r = std::sqrt(r2);
-    const double sx = g.spacing[0], sy = g.spacing[1], sz = g.spacing[2];
-    const int64_t k0 = std::max<int64_t>(kLo, int64_t(std::ceil(gz - r / sz)) - 1);
-    const int64_t k1 = std::min<int64_t>(kHi - 1, int64_t(std::floor(gz + r / sz)) + 1);
-    for (int64_t k = k0; k <= k1; ++k) {
-        const double dz = (double(k) - gz) * sz;
-        const double remZ = r2 - dz * dz;
-        if (remZ <= 0)
-            continue;
-        const double ry = std::sqrt(remZ) / sy;
-        const int64_t j0 = std::max<int64_t>(0, int64_t(std::ceil(gy - ry)) - 1);
-        const int64_t j1 = std::min<int64_t>(g.dims[1] - 1, int64_t(std::floor(gy + ry)) + 1);
-        for (int64_t j = j0; j <= j1; ++j) {
-            const double dy = (double(j) - gy) * sy;
-            const double remY = remZ - dy * dy;
-            if (remY <= 0)
-                continue;
-            const double rx = std::sqrt(remY) / sx;
-            int64_t i0 = int64_t(std::ceil(gx - rx)) - 1, i1 = int64_t(std::floor(gx + rx)) + 1;
-            // Settle the ends with the exact membership test, same expression order as the EDT.
-            auto inside = [&](int64_t i) {
-                const double dx = (double(i) - gx) * sx;
-                return (dx * dx + dy * dy) + dz * dz < r2;
-            };
-            while (i0 <= i1 && !inside(i0))
-                ++i0;
-            while (i1 >= i0 && !inside(i1))
-                --i1;
-            i0 = std::max<int64_t>(i0, 0);
-            i1 = std::min<int64_t>(i1, g.dims[0] - 1);
-            if (i0 <= i1)
-                span(k, j, i0, i1 + 1);
-        }
-    }
-}
-
 BinaryVolume rasterizeBallUnion(const GridGeometry& g, const BallSet& balls) {
     BinaryVolume out(g);
     const int64_t nz = g.dims[2];
@@ -75,6 +35,7 @@ BinaryVolume rasterizeBallUnion(const GridGeometry& g, const BallSet& balls) {
                                 kHi, [&](int64_t k, int64_t j, int64_t i0, int64_t i1) {
                                     uint8_t* row = out.inside.data() + g.index(0, j, k);
                                     std::fill(row + i0, row + i1, uint8_t(1));
+                                    return true;
                                 });
             }
         }

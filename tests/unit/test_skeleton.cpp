@@ -25,6 +25,7 @@ BinaryVolume unionOf(const GridGeometry& g, const MedialBalls& m,
                         [&](int64_t k, int64_t j, int64_t i0, int64_t i1) {
                             for (int64_t i = i0; i < i1; ++i)
                                 v.at(i, j, k) = 1;
+                            return true;
                         });
     }
     return v;
@@ -42,6 +43,7 @@ bool everyBallHasPrivateVoxel(const GridGeometry& g, const MedialBalls& m,
                         [&](int64_t k, int64_t j, int64_t i0, int64_t i1) {
                             for (int64_t i = i0; i < i1; ++i)
                                 f(g.index(i, j, k));
+                            return true;
                         });
     };
     for (uint32_t b : ids)

@@ -1,9 +1,12 @@
 #pragma once
 // Minimality filter (paper §2, Borgefors & Nyström 1997): drop every ball whose voxels are all
-// covered by the remaining balls. A minimum subset is NP-hard; this is the greedy filter that
-// visits balls from the smallest radius up (ties by voxel index) and drops a ball when every voxel
-// it covers is covered at least twice, then decrements those counts. Every kept ball keeps a
-// voxel that no other kept ball covers, so no kept ball lies in the union of the others.
+// covered by the remaining balls. A minimum subset is NP-hard; this is greedy in two phases:
+// (1) a cover, visiting balls from the largest radius down (ties by voxel index) and keeping a
+// ball only when it reaches a voxel no kept ball covers yet; (2) the filter proper, visiting the
+// kept balls from the smallest up and dropping one when every voxel it covers is covered at least
+// twice (then decrementing those counts). Phase 1 makes phase 2 cheap (it sees a few thousand
+// balls instead of the whole medial axis). At the end every kept ball owns a voxel that no other
+// kept ball covers, so no kept ball lies in the union of the others, and the union is unchanged.
 #include <cstdint>
 #include <vector>
 

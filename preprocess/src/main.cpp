@@ -1,0 +1,317 @@
+// k10-preprocess: the offline pipeline (build) and the tools around model files (info, export).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <fmt/format.h>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sys/resource.h>
+
+#include "k10/atomic_file.hpp"
+#include "k10/input_error.hpp"
+#include "k10/logging.hpp"
+#include "k10/model_io.hpp"
+#include "k10/parallel_for.hpp"
+#include "k10/preprocess/input_loader.hpp"
+#include "k10/preprocess/model_export.hpp"
+#include "k10/preprocess/skeleton.hpp"
+#include "k10/preprocess/topology.hpp"
+#include "k10/timer.hpp"
+
+using nlohmann::json;
+using namespace k10;
+
+namespace {
+
+struct BuildArgs {
+    std::string input, output, report;
+    int resolution = 128;
+    std::optional<double> label, threshold;
+    std::string rawDims, rawType, rawSpacing;
+    bool relax = true;
+    bool quiet = false;
+};
+
+double peakRssMb() {
+    struct rusage usage {};
+    getrusage(RUSAGE_SELF, &usage);
+    return double(usage.ru_maxrss) / 1024.0; // ru_maxrss is in KiB on Linux
+}
+
+template <size_t N, class T> std::array<T, N> parseList(const std::string& text, const char* flag) {
+    std::array<T, N> out{};
+    std::stringstream in(text);
+    std::string item;
+    size_t n = 0;
+    while (std::getline(in, item, ',')) {
+        if (n >= N)
+            break;
+        try {
+            size_t used = 0;
+            if constexpr (std::is_integral_v<T>)
+                out[n] = T(std::stoll(item, &used));
+            else
+                out[n] = T(std::stod(item, &used));
+            if (used != item.size())
+                throw std::invalid_argument(item);
+        } catch (const std::exception&) {
+            throw InputError(flag,
+                             "'" + text + "' is not a list of " + std::to_string(N) + " numbers");
+        }
+        ++n;
+    }
+    if (n != N || std::getline(in, item))
+        throw InputError(flag, "'" + text + "' is not a list of " + std::to_string(N) + " numbers");
+    return out;
+}
+
+json levelsJson(const Model& m) {
+    json levels = json::array();
+    for (int l = 0; l < m.levelCount(); ++l) {
+        const LevelStats& s = m.levels[size_t(l)].stats;
+        json entry = {{"level", l}, {"primitives", s.primitives}};
+        if (s.measured) {
+            entry.update({{"coverage", s.coverage},
+                          {"iou", s.iou},
+                          {"hausdorff_vox", s.hausdorffVox},
+                          {"hausdorff_rel", s.hausdorffRel},
+                          {"b0", s.b0},
+                          {"b1", s.b1},
+                          {"iou_before_relax", s.iouBeforeRelax}});
+        }
+        levels.push_back(entry);
+    }
+    return levels;
+}
+
+int runBuild(const BuildArgs& a) {
+    Timer total;
+    json timings;
+    InputOptions options;
+    options.resolution = a.resolution;
+    options.selection.label = a.label;
+    options.selection.threshold = a.threshold;
+    if (!a.rawDims.empty())
+        options.raw.dims = parseList<3, int64_t>(a.rawDims, "--dims");
+    if (!a.rawSpacing.empty())
+        options.raw.spacing = parseList<3, double>(a.rawSpacing, "--spacing");
+    options.raw.type = a.rawType;
+    if (a.resolution <= 0 || a.resolution > 2048)
+        throw InputError("--resolution",
+                         fmt::format("{} is out of range (1 to 2048)", a.resolution));
+
+    LoadedInput loaded = loadInput(a.input, options);
+    timings["load"] = loaded.loadMs;
+    timings["voxelize"] = loaded.voxelizeMs;
+    const BinaryVolume& object = loaded.object;
+
+    Timer t;
+    const Topology topology = bettiNumbers(object);
+    const double topologyMs = t.elapsedMs();
+    spdlog::info("topology of the object: b0={} b1={} b2={} ({:.0f} ms)", topology.b0, topology.b1,
+                 topology.b2, topologyMs);
+
+    SkeletonResult skeleton = computeSkeleton(object, !a.quiet);
+    timings["edt"] = skeleton.edtMs;
+    timings["skeleton"] = skeleton.skeletonMs;
+    timings["minimality"] = skeleton.minimalityMs;
+    timings["reconstruction_check"] = skeleton.checkMs;
+    timings["topology"] = topologyMs;
+
+    Model model = Model::singleLevel(a.input, object.grid, std::move(skeleton.balls));
+    model.topology = topology;
+    model.voxelsInside = object.countInside();
+    model.createdBy = "k10-preprocess " K10_VERSION;
+
+    t.reset();
+    writeModel(model, a.output);
+    timings["write"] = t.elapsedMs();
+    timings["total"] = total.elapsedMs();
+
+    const auto& g = object.grid;
+    json report = {{"input",
+                    {{"path", a.input},
+                     {"kind", loaded.kind},
+                     {"dims", {g.dims[0], g.dims[1], g.dims[2]}},
+                     {"spacing", {g.spacing[0], g.spacing[1], g.spacing[2]}},
+                     {"origin", {g.origin[0], g.origin[1], g.origin[2]}},
+                     {"voxels_inside", model.voxelsInside}}},
+                   {"topology", {{"b0", topology.b0}, {"b1", topology.b1}, {"b2", topology.b2}}},
+                   {"skeleton",
+                    {{"dt_voxels", skeleton.dtVoxels},
+                     {"cmb", skeleton.cmb},
+                     {"minimal", skeleton.minimal},
+                     {"reconstruction_mismatch_voxels", skeleton.reconstructionMismatchVoxels}}},
+                   {"levels", levelsJson(model)},
+                   {"model", {{"path", a.output}, {"content_hash", model.contentHash}}},
+                   {"timings_ms", timings},
+                   {"peak_rss_mb", peakRssMb()}};
+    if (!a.report.empty()) {
+        if (a.report == "-")
+            std::cout << report.dump(2) << "\n";
+        else
+            writeFileAtomically(a.report,
+                                [&](std::ostream& out) { out << report.dump(2) << "\n"; });
+    }
+    if (!a.quiet && a.report != "-") {
+        std::cout << fmt::format(
+            "{} -> {}\n  grid {}x{}x{}, {} voxels inside, b0={} b1={} b2={}\n"
+            "  {} maximal balls -> {} minimal balls, reconstruction mismatch {} voxels\n"
+            "  edt {:.0f} ms, skeleton {:.0f} ms, minimality {:.0f} ms, total {:.0f} ms, peak "
+            "{:.0f} MB\n",
+            a.input, a.output, g.dims[0], g.dims[1], g.dims[2], model.voxelsInside, topology.b0,
+            topology.b1, topology.b2, skeleton.cmb, skeleton.minimal,
+            skeleton.reconstructionMismatchVoxels, skeleton.edtMs, skeleton.skeletonMs,
+            skeleton.minimalityMs, total.elapsedMs(), peakRssMb());
+    }
+    return skeleton.reconstructionMismatchVoxels == 0 ? 0 : 1;
+}
+
+int runInfo(const std::string& path, bool asJson) {
+    const Model m = readModel(path);
+    const auto& g = m.grid;
+    json info = {
+        {"path", path},
+        {"source", m.source},
+        {"content_hash", m.contentHash},
+        {"created_by", m.createdBy},
+        {"dims", {g.dims[0], g.dims[1], g.dims[2]}},
+        {"spacing", {g.spacing[0], g.spacing[1], g.spacing[2]}},
+        {"origin", {g.origin[0], g.origin[1], g.origin[2]}},
+        {"voxels_inside", m.voxelsInside},
+        {"topology", {{"b0", m.topology.b0}, {"b1", m.topology.b1}, {"b2", m.topology.b2}}},
+        {"kernel",
+         {{"type", "blob"},
+          {"radius_factor", m.kernel.radiusFactor},
+          {"threshold", m.kernel.threshold},
+          {"fitted", m.kernel.fitted}}},
+        {"balls", m.balls.size()},
+        {"levels", levelsJson(m)}};
+    if (asJson) {
+        std::cout << info.dump(2) << "\n";
+        return 0;
+    }
+    std::cout << fmt::format("{}\n  source {}\n  hash {}\n  grid {}x{}x{}, spacing {} {} {}\n"
+                             "  object: {} voxels, b0={} b1={} b2={}\n"
+                             "  kernel: blob, k={} eps={}{}\n  {} balls, {} level(s)\n",
+                             path, m.source, m.contentHash, g.dims[0], g.dims[1], g.dims[2],
+                             g.spacing[0], g.spacing[1], g.spacing[2], m.voxelsInside,
+                             m.topology.b0, m.topology.b1, m.topology.b2, m.kernel.radiusFactor,
+                             m.kernel.threshold, m.kernel.fitted ? " (fitted)" : "", m.balls.size(),
+                             m.levelCount());
+    for (int l = 0; l < m.levelCount(); ++l) {
+        const LevelStats& s = m.levels[size_t(l)].stats;
+        std::cout << fmt::format("  level {:3d}: {:7d} primitives", l, s.primitives);
+        if (s.measured)
+            std::cout << fmt::format("  iou {:.4f}  coverage {:.4f}  hausdorff {:.2f} vox "
+                                     "({:.4f})  b0={} b1={}",
+                                     s.iou, s.coverage, s.hausdorffVox, s.hausdorffRel, s.b0, s.b1);
+        std::cout << "\n";
+    }
+    return 0;
+}
+
+struct ExportArgs {
+    std::string model, format, output;
+    int level = 0;
+};
+
+int runExport(const ExportArgs& a) {
+    const Model m = readModel(a.model);
+    if (a.level < 0 || a.level >= m.levelCount())
+        throw InputError("--level", fmt::format("{} is out of range: {} has levels 0 to {}",
+                                                a.level, a.model, m.levelCount() - 1));
+    if (a.format == "balls-csv")
+        exportBallsCsv(m, a.level, a.output);
+    else if (a.format == "ply")
+        exportBallsPly(m, a.level, a.output);
+    else if (a.format == "nrrd")
+        exportUnionNrrd(m, a.level, a.output);
+    else
+        throw InputError("--format", "unknown format '" + a.format + "'");
+    spdlog::info("wrote {} ({}, level {})", a.output, a.format, a.level);
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"k10-preprocess: segmented volumes and meshes to multiresolution implicit "
+                 "skeletal models"};
+    app.require_subcommand(1);
+    int threads = 0;
+    bool quiet = false;
+    app.add_option("--threads", threads, "worker threads (default: all cores)")
+        ->check(CLI::Range(1, 256));
+
+    BuildArgs build;
+    auto* buildCmd =
+        app.add_subcommand("build", "build a model file from a volume, a mesh or synth:NAME");
+    buildCmd
+        ->add_option("INPUT", build.input,
+                     "volume (.nrrd .nhdr .nii[.gz] .inr[.gz] .mha .mhd .raw), mesh (.off .ply "
+                     ".obj .stl) or synth:sphere|torus|genus2|hollow|tube-knot")
+        ->required();
+    buildCmd->add_option("-o,--output", build.output, "model file to write (MODEL.k10)")
+        ->required();
+    buildCmd
+        ->add_option("--resolution", build.resolution,
+                     "voxels along the longest side, for meshes and synth: shapes")
+        ->capture_default_str();
+    auto* labelOpt = buildCmd->add_option("--label", build.label, "object = voxels equal to V");
+    buildCmd->add_option("--threshold", build.threshold, "object = voxels >= T")
+        ->excludes(labelOpt);
+    buildCmd->add_option("--dims", build.rawDims, "raw volumes: X,Y,Z");
+    buildCmd->add_option("--type", build.rawType, "raw volumes: uint8|int16|uint16|float32");
+    buildCmd->add_option("--spacing", build.rawSpacing, "raw volumes: SX,SY,SZ (default 1,1,1)");
+    auto* relaxFlag = buildCmd->add_flag("--relax", build.relax,
+                                         "optimise the primitives of each level (default)");
+    buildCmd->add_flag("--no-relax{false}", build.relax, "skip relaxation")->excludes(relaxFlag);
+    buildCmd->add_option("--report", build.report, "write the build report as JSON ('-' = stdout)");
+    buildCmd->add_flag("--quiet", quiet, "only warnings and errors");
+    buildCmd->add_option("--threads", threads, "worker threads")->check(CLI::Range(1, 256));
+
+    std::string infoPath;
+    bool infoJson = false;
+    auto* infoCmd = app.add_subcommand("info", "describe a model file and its levels");
+    infoCmd->add_option("MODEL", infoPath, "model file")->required();
+    infoCmd->add_flag("--json", infoJson, "print one JSON object");
+
+    ExportArgs exp;
+    auto* exportCmd = app.add_subcommand("export", "export one level of a model");
+    exportCmd->add_option("MODEL", exp.model, "model file")->required();
+    exportCmd->add_option("--level", exp.level, "level of detail")->capture_default_str();
+    exportCmd->add_option("--format", exp.format, "balls-csv | ply | nrrd")
+        ->required()
+        ->check(CLI::IsMember({"balls-csv", "ply", "nrrd"}));
+    exportCmd->add_option("-o,--output", exp.output, "file to write")->required();
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::cerr << "k10-preprocess: " << e.what() << "\n";
+        return 2;
+    }
+    build.quiet = quiet;
+    setupLogging("k10-preprocess", quiet);
+    if (threads > 0)
+        setThreadCount(threads);
+    try {
+        if (*buildCmd)
+            return runBuild(build);
+        if (*infoCmd)
+            return runInfo(infoPath, infoJson);
+        if (*exportCmd)
+            return runExport(exp);
+    } catch (const InputError& e) {
+        std::cerr << "k10-preprocess: " << e.what() << "\n";
+        return 2;
+    } catch (const std::exception& e) {
+        std::cerr << "k10-preprocess: internal error: " << e.what() << "\n";
+        return 1;
+    }
+    return 2;
+}

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Every synth: shape builds a model whose balls reconstruct the object exactly, with the right
+# topology in the report; info and export read the model back.
+source "$(dirname "$0")/lib.bash"
+P="$BIN/k10-preprocess"
+check_shape() {
+  local shape="$1" res="$2" b0="$3" b1="$4" b2="$5"
+  if ! "$P" build "synth:$shape" --resolution "$res" -o "$WORK/$shape.k10" --report "$WORK/$shape.json" --quiet; then
+    fail "build synth:$shape failed"; return
+  fi
+  expect_eq "$(json_get "$WORK/$shape.json" "d['skeleton']['reconstruction_mismatch_voxels']")" 0 "$shape mismatch"
+  expect_eq "$(json_get "$WORK/$shape.json" "d['topology']['b0'], d['topology']['b1'], d['topology']['b2']")" "($b0, $b1, $b2)" "$shape topology"
+  expect_eq "$(json_get "$WORK/$shape.json" "d['skeleton']['minimal'] <= d['skeleton']['cmb'] and d['skeleton']['minimal'] > 0")" True "$shape minimal <= cmb"
+  # The NRRD export is the union of balls on the input grid: it must hold exactly voxels_inside ones.
+  "$P" export "$WORK/$shape.k10" --level 0 --format nrrd -o "$WORK/$shape.nrrd" || fail "export nrrd $shape"
+  local ones
+  ones=$(python3 -c "
+import sys
+data = open(sys.argv[1], 'rb').read()
+body = data[data.index(b'\n\n') + 2:]
+print(sum(1 for b in body if b))" "$WORK/$shape.nrrd")
+  expect_eq "$ones" "$(json_get "$WORK/$shape.json" "d['input']['voxels_inside']")" "$shape nrrd export voxel count"
+}
+check_shape sphere 40 1 0 0
+check_shape torus 48 1 1 0
+check_shape genus2 56 1 2 0
+check_shape hollow 40 1 0 1
+check_shape tube-knot 64 1 1 0
+
+"$P" info "$WORK/torus.k10" --json > "$WORK/info.json" || fail "info --json"
+expect_eq "$(json_get "$WORK/info.json" "d['balls'] == d['levels'][0]['primitives']")" True "info balls"
+"$P" export "$WORK/torus.k10" --level 0 --format balls-csv -o "$WORK/torus.csv" || fail "export csv"
+expect_eq "$(($(wc -l < "$WORK/torus.csv") - 1))" "$(json_get "$WORK/info.json" "d['balls']")" "csv rows"
+"$P" export "$WORK/torus.k10" --level 0 --format ply -o "$WORK/torus.ply" || fail "export ply"
+grep -q "element vertex $(json_get "$WORK/info.json" "d['balls']")" "$WORK/torus.ply" && pass || fail "ply header"
+finish
