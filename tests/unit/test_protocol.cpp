@@ -50,7 +50,7 @@ TEST_CASE("a tile job survives the round trip with every field") {
     CHECK(in.envelope().getVersion() == proto::PROTOCOL_VERSION);
 }
 
-TEST_CASE("empty, unaligned, truncated and oversized messages are rejected") {
+TEST_CASE("empty and unaligned and truncated and oversized messages are rejected") {
     zmq::message_t z = sampleJob();
     CHECK_THROWS_AS(IncomingMessage(z.data(), 0, {}), DecodeError);
     CHECK_THROWS_AS(IncomingMessage(z.data(), 7, {}), DecodeError);
@@ -135,7 +135,7 @@ TEST_CASE("only local endpoints are accepted") {
     CHECK_THROWS_AS(checkLocalEndpoint("ipc://", "--server"), InputError);
 }
 
-TEST_CASE("tiles cover the frame exactly once, centre first") {
+TEST_CASE("tiles cover the frame exactly once and centre first") {
     for (auto [w, h, t] : {std::tuple{256, 256, 32}, {100, 70, 32}, {513, 17, 64}, {5, 5, 64}}) {
         auto tiles = planTiles(w, h, t);
         std::vector<int> cover(size_t(w) * h, 0);

@@ -128,7 +128,7 @@ void expectWelcome(Peer& c, bool accepted) {
 
 } // namespace
 
-TEST_CASE("server: credits bound the tiles in flight, tiles come centre first, frame completes") {
+TEST_CASE("server: credits bound the tiles in flight and tiles come centre first and frame completes") {
     Harness h;
     Peer display(h.ctx, h.displayEp), client(h.ctx, h.clientsEp);
     hello(client, "abc", 2);
@@ -167,7 +167,7 @@ TEST_CASE("server: credits bound the tiles in flight, tiles come centre first, f
     CHECK(c.tilesCompleted == 8);
 }
 
-TEST_CASE("server: a new camera supersedes the frame; late tiles are dropped, never forwarded") {
+TEST_CASE("server: a new camera supersedes the frame - late tiles are dropped and never forwarded") {
     Harness h;
     Peer display(h.ctx, h.displayEp), client(h.ctx, h.clientsEp);
     hello(client, "abc", 3);

@@ -7,7 +7,7 @@
 
 using namespace k10;
 
-TEST_CASE("arcball points lie on the unit sphere, continuous at the rim") {
+TEST_CASE("arcball points lie on the unit sphere and continuous at the rim") {
     for (double x = -2; x <= 2; x += 0.25)
         for (double y = -2; y <= 2; y += 0.25)
             CHECK(length(arcballPoint(x, y)) == doctest::Approx(1));
@@ -37,7 +37,7 @@ TEST_CASE("eye direction and view convert both ways") {
     CHECK(w.distance == 2.5);
 }
 
-TEST_CASE("horizontal drags turn the azimuth, vertical drags the elevation") {
+TEST_CASE("horizontal drags turn the azimuth and vertical drags the elevation") {
     Trackball tb(ViewSpec{30, 0, 3});
     tb.rotate(256, 256, 306, 256, 512, 512); // drag right: the object turns right
     CHECK(tb.view().elevationDeg == doctest::Approx(0).epsilon(1e-9));
@@ -52,7 +52,7 @@ TEST_CASE("horizontal drags turn the azimuth, vertical drags the elevation") {
     CHECK(up.view().azimuthDeg == doctest::Approx(30));
 }
 
-TEST_CASE("elevation stays off the poles, zoom is clamped, reset restores home") {
+TEST_CASE("elevation stays off the poles and zoom is clamped and reset restores home") {
     Trackball tb(ViewSpec{0, 80, 3});
     for (int i = 0; i < 20; ++i)
         tb.rotate(256, 100, 256, 400, 512, 512);
