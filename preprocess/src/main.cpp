@@ -12,10 +12,15 @@
 #include "k10/model_io.hpp"
 #include "k10/parallel_for.hpp"
 #include "k10/preprocess/input_loader.hpp"
+#include "k10/preprocess/error_plot.hpp"
+#include "k10/preprocess/level_select.hpp"
 #include "k10/preprocess/model_export.hpp"
+#include "k10/preprocess/pov_export.hpp"
+#include "k10/preprocess/pyramid_builder.hpp"
 #include "k10/preprocess/skeleton.hpp"
 #include "k10/preprocess/topology.hpp"
 #include "k10/timer.hpp"
+#include "k10/view_parse.hpp"
 
 using nlohmann::json;
 using namespace k10;
@@ -62,6 +67,25 @@ template <size_t N, class T> std::array<T, N> parseList(const std::string& text,
     if (n != N || std::getline(in, item))
         throw InputError(flag, "'" + text + "' is not a list of " + std::to_string(N) + " numbers");
     return out;
+}
+
+// Connected components of a level's graph (union-find over its edges).
+int64_t graphComponents(const Level& level, size_t nodes) {
+    std::vector<uint32_t> parent(nodes);
+    for (size_t i = 0; i < nodes; ++i) parent[i] = uint32_t(i);
+    auto find = [&](uint32_t x) {
+        while (parent[x] != x) x = parent[x] = parent[parent[x]];
+        return x;
+    };
+    int64_t components = int64_t(nodes);
+    for (size_t e = 0; e < level.edgeA.size(); ++e) {
+        const uint32_t a = find(level.edgeA[e]), b = find(level.edgeB[e]);
+        if (a != b) {
+            parent[a] = b;
+            --components;
+        }
+    }
+    return components;
 }
 
 json levelsJson(const Model& m) {
@@ -122,6 +146,18 @@ int runBuild(const BuildArgs& a) {
     model.voxelsInside = object.countInside();
     model.createdBy = "k10-preprocess " K10_VERSION;
 
+    PyramidOptions pyramidOptions;
+    pyramidOptions.relax = a.relax;
+    pyramidOptions.quiet = a.quiet;
+    const PyramidTimings pyramid = buildPyramid(model, object, topology, pyramidOptions);
+    timings["graph"] = pyramid.graph;
+    timings["pyramid"] = pyramid.pyramid;
+    timings["relax"] = pyramid.relax;
+    const size_t graphNodes = model.balls.size();
+    const size_t graphEdges = model.levels[0].edgeA.size();
+    const int64_t cycleRank =
+        int64_t(graphEdges) - int64_t(graphNodes) + graphComponents(model.levels[0], graphNodes);
+
     t.reset();
     writeModel(model, a.output);
     timings["write"] = t.elapsedMs();
@@ -156,11 +192,13 @@ int runBuild(const BuildArgs& a) {
         std::cout << fmt::format(
             "{} -> {}\n  grid {}x{}x{}, {} voxels inside, b0={} b1={} b2={}\n"
             "  {} maximal balls -> {} minimal balls, reconstruction mismatch {} voxels\n"
+            "  graph: {} nodes, {} edges, cycle rank {}; {} levels, kernel k={:.3f} eps={:.3f}\n"
             "  edt {:.0f} ms, skeleton {:.0f} ms, minimality {:.0f} ms, total {:.0f} ms, peak "
             "{:.0f} MB\n",
             a.input, a.output, g.dims[0], g.dims[1], g.dims[2], model.voxelsInside, topology.b0,
             topology.b1, topology.b2, skeleton.cmb, skeleton.minimal,
-            skeleton.reconstructionMismatchVoxels, skeleton.edtMs, skeleton.skeletonMs,
+            skeleton.reconstructionMismatchVoxels, graphNodes, graphEdges, cycleRank,
+            model.levelCount(), model.kernel.radiusFactor, model.kernel.threshold, skeleton.edtMs, skeleton.skeletonMs,
             skeleton.minimalityMs, total.elapsedMs(), peakRssMb());
     }
     return skeleton.reconstructionMismatchVoxels == 0 ? 0 : 1;
@@ -211,7 +249,7 @@ int runInfo(const std::string& path, bool asJson) {
 }
 
 struct ExportArgs {
-    std::string model, format, output;
+    std::string model, format, output, size = "512x512", view = "30,20,3";
     int level = 0;
 };
 
@@ -226,6 +264,14 @@ int runExport(const ExportArgs& a) {
         exportBallsPly(m, a.level, a.output);
     else if (a.format == "nrrd")
         exportUnionNrrd(m, a.level, a.output);
+    else if (a.format == "pov" || a.format == "pov-mask") {
+        FrameSettings frame;
+        parseSize(a.size, frame.width, frame.height);
+        frame.view = parseView(a.view);
+        frame.level = a.level;
+        frame.mask = a.format == "pov-mask";
+        writePovScene(m, a.level, frame, a.output);
+    }
     else
         throw InputError("--format", "unknown format '" + a.format + "'");
     spdlog::info("wrote {} ({}, level {})", a.output, a.format, a.level);
@@ -280,10 +326,27 @@ int main(int argc, char** argv) {
     auto* exportCmd = app.add_subcommand("export", "export one level of a model");
     exportCmd->add_option("MODEL", exp.model, "model file")->required();
     exportCmd->add_option("--level", exp.level, "level of detail")->capture_default_str();
-    exportCmd->add_option("--format", exp.format, "balls-csv | ply | nrrd")
+    exportCmd->add_option("--format", exp.format, "balls-csv | ply | nrrd | pov | pov-mask")
         ->required()
-        ->check(CLI::IsMember({"balls-csv", "ply", "nrrd"}));
+        ->check(CLI::IsMember({"balls-csv", "ply", "nrrd", "pov", "pov-mask"}));
+    exportCmd->add_option("--size", exp.size, "image size WxH (pov, pov-mask)")
+        ->capture_default_str();
+    exportCmd->add_option("--view", exp.view, "AZ,EL,DIST as in k10-render (pov, pov-mask)")
+        ->capture_default_str();
     exportCmd->add_option("-o,--output", exp.output, "file to write")->required();
+
+    std::string selectPath;
+    std::optional<double> minIou, maxHausdorffRel;
+    auto* selectCmd = app.add_subcommand("select", "print the coarsest level that meets a bound");
+    selectCmd->add_option("MODEL", selectPath, "model file")->required();
+    selectCmd->add_option("--min-iou", minIou, "the level's IoU must be at least X (0..1)");
+    selectCmd->add_option("--max-hausdorff-rel", maxHausdorffRel,
+                          "the level's Hausdorff distance over the diagonal at most Y (0..1)");
+
+    std::string plotPath, plotOut;
+    auto* plotCmd = app.add_subcommand("plot", "plot IoU and Hausdorff against primitives");
+    plotCmd->add_option("MODEL", plotPath, "model file")->required();
+    plotCmd->add_option("-o,--output", plotOut, "errors.png or errors.svg")->required();
 
     try {
         app.parse(argc, argv);
