@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "k10/blob_kernel.hpp"
 #include "k10/quartic_root.hpp"
 
 namespace k10 {
@@ -20,17 +21,18 @@ struct NodeEntry {
     float t;
     uint32_t node;
 };
-
-// Per-thread scratch reused across rays, so tracing does not allocate.
-struct Pending {
-    double t0;
+// An event of the sweep: time and the interval it belongs to.
+struct Event {
+    double t;
     uint32_t index;
 };
+
+// Per-thread scratch reused across rays, so tracing does not allocate.
 struct Scratch {
-    std::vector<NodeEntry> nodes;
-    std::vector<Interval> ivals;  // every support met by this ray so far
-    std::vector<Pending> pending; // min-heap on t0, indices into ivals
-    std::vector<uint32_t> active; // indices into ivals
+    std::vector<NodeEntry> stack;
+    std::vector<Interval> ivals; // every support met by this ray before the hit bound
+    std::vector<Event> entries, exits, buffer;
+    std::vector<uint32_t> bucketStart;
 };
 thread_local Scratch tlsScratch;
 
@@ -49,18 +51,32 @@ RaySetup setupRay(const Vec3& o, const Vec3& d) {
     return r;
 }
 
-struct NodeAfter {
-    bool operator()(const NodeEntry& a, const NodeEntry& b) const { return a.t > b.t; }
-};
-struct IntervalAfter {
-    bool operator()(const Pending& a, const Pending& b) const { return a.t0 > b.t0; }
+// Min-heap order on (t, index): the index breaks ties so the sweep is a pure function of the
+// gathered set, whatever order the walk met the supports in.
+// Insertion sort on (t, index): buckets hold a handful of entries.
+void sortEvents(Event* begin, Event* end) {
+    for (Event* i = begin + 1; i < end; ++i) {
+        const Event e = *i;
+        Event* j = i;
+        while (j > begin && (j[-1].t > e.t || (j[-1].t == e.t && j[-1].index > e.index))) {
+            *j = j[-1];
+            --j;
+        }
+        *j = e;
+    }
+}
+
+struct EventAfter {
+    bool operator()(const Event& a, const Event& b) const {
+        return a.t > b.t || (a.t == b.t && a.index > b.index);
+    }
 };
 
 Vec3 blendNormal(const PreparedLevel& L, const Scratch& S, const Vec3& p, const Vec3& dir) {
     // Every kernel that is non-zero at p is active on the span that holds p.
     Vec3 g{0, 0, 0};
-    for (const uint32_t k : S.active) {
-        const Interval& a = S.ivals[k];
+    for (const Event& ev : S.exits) {
+        const Interval& a = S.ivals[ev.index];
         const uint32_t i = a.slot;
         const Vec3 q{p.x - L.cx[i], p.y - L.cy[i], p.z - L.cz[i]};
         const double u = 1.0 - dot(q, q) * a.invR2;
@@ -102,6 +118,73 @@ inline double bernsteinMax(const double P[5], double eps, double w) {
     return std::max(std::max(a0, b1), std::max(std::max(b2, b3), b4));
 }
 
+// Gathers the supports the ray crosses before the hit bound. The kernels are non-negative, so
+// once the ray enters the core of one ball (where that kernel alone reaches eps) the surface is
+// met at or before that entry: `bound` shrinks as cores are found, and the ordered stack walk
+// (near child first) prunes every node that starts beyond it.
+void gatherSupports(const PreparedLevel& L, const RaySetup& rs, const Vec3& o, const Vec3& d,
+                    Scratch& S, double& bound) {
+    float tn, tf;
+    if (!rayBox(L.bvh.nodes[0], rs.org, rs.invDir, tn, tf) || tf < 0)
+        return;
+    S.stack.clear();
+    S.stack.push_back({std::max(tn, 0.0f), 0});
+    const BvhNode* nodes = L.bvh.nodes.data();
+    while (!S.stack.empty()) {
+        const NodeEntry e = S.stack.back();
+        S.stack.pop_back();
+        if (double(e.t) > bound)
+            continue;
+        const BvhNode& n = nodes[e.node];
+        if (n.count > 0) {
+            for (uint32_t i = n.first; i < n.first + n.count; ++i) {
+                const double ox = double(L.cx[i]) - o.x, oy = double(L.cy[i]) - o.y,
+                             oz = double(L.cz[i]) - o.z;
+                const double tc = ox * d.x + oy * d.y + oz * d.z;
+                const double px = ox - tc * d.x, py = oy - tc * d.y, pz = oz - tc * d.z;
+                const double h2 = px * px + py * py + pz * pz;
+                const double R2 = L.support2[i];
+                if (h2 >= R2)
+                    continue;
+                const double half = std::sqrt(R2 - h2);
+                const double t1 = tc + half;
+                if (t1 <= 0)
+                    continue;
+                const double t0 = std::max(tc - half, 0.0);
+                S.ivals.push_back({t0, t1, tc, h2, L.invSupport2[i], double(L.strength[i]), i});
+                const double c2 = L.core2[i];
+                if (h2 < c2) {
+                    const double tCore = std::max(tc - std::sqrt(c2 - h2), 0.0);
+                    // Padded so rounding in the core radius never cuts the true root off.
+                    const double padded = tCore + 1e-9 * (tCore + L.sceneRadius);
+                    if (padded < bound)
+                        bound = padded;
+                }
+            }
+        } else {
+            const uint32_t a = n.first, b = n.first + 1;
+            float ta, tfa, tb, tfb;
+            const bool ha =
+                rayBox(nodes[a], rs.org, rs.invDir, ta, tfa) && tfa >= 0 && double(ta) <= bound;
+            const bool hb =
+                rayBox(nodes[b], rs.org, rs.invDir, tb, tfb) && tfb >= 0 && double(tb) <= bound;
+            if (ha && hb) {
+                if (ta <= tb) {
+                    S.stack.push_back({tb, b});
+                    S.stack.push_back({ta, a});
+                } else {
+                    S.stack.push_back({ta, a});
+                    S.stack.push_back({tb, b});
+                }
+            } else if (ha) {
+                S.stack.push_back({ta, a});
+            } else if (hb) {
+                S.stack.push_back({tb, b});
+            }
+        }
+    }
+}
+
 RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
     RayHit hit;
     if (L.bvh.nodes.empty())
@@ -110,42 +193,72 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
     const double eps = L.kernel.threshold;
     const double tol = 1e-7 * L.sceneRadius;
     Scratch& S = tlsScratch;
-    S.nodes.clear();
-    S.pending.clear();
-    S.active.clear();
     S.ivals.clear();
-    float tn, tf;
-    if (!rayBox(L.bvh.nodes[0], rs.org, rs.invDir, tn, tf) || tf < 0)
+    double bound = kInf;
+    gatherSupports(L, rs, o, d, S, bound);
+    if (S.ivals.empty())
         return hit;
-    S.nodes.push_back({std::max(tn, 0.0f), 0});
-    double tcur = 0;
+    // Only supports starting before the bound can shape the surface in front of it. The hit
+    // usually comes after a fraction of them, so they are ordered lazily: a heap of entries,
+    // and a heap of the active kernels' exits (which is also the active set).
+    // Entries are put in buckets of equal length along the ray (a counting sort, O(n)); a
+    // bucket is sorted only when the sweep reaches it, so the supports behind the hit are
+    // never ordered.
+    S.buffer.clear();
+    S.exits.clear();
+    double tFirst = kInf, tLast = 0;
+    for (uint32_t k = 0; k < uint32_t(S.ivals.size()); ++k) {
+        const double t0 = S.ivals[k].t0;
+        if (t0 >= bound)
+            continue;
+        S.buffer.push_back({t0, k});
+        tFirst = std::min(tFirst, t0);
+        tLast = std::max(tLast, t0);
+    }
+    const size_t ne = S.buffer.size();
+    const uint32_t nb = uint32_t(std::max<size_t>(1, ne / 4));
+    const double scale = tLast > tFirst ? double(nb) / (tLast - tFirst) : 0.0;
+    S.bucketStart.assign(nb + 2, 0);
+    auto bucketOf = [&](double t) {
+        return std::min(nb - 1, uint32_t(std::max(0.0, (t - tFirst) * scale)));
+    };
+    for (const Event& e : S.buffer)
+        ++S.bucketStart[bucketOf(e.t) + 2];
+    for (uint32_t b = 2; b < nb + 2; ++b)
+        S.bucketStart[b] += S.bucketStart[b - 1];
+    S.entries.resize(ne);
+    for (const Event& e : S.buffer)
+        S.entries[S.bucketStart[bucketOf(e.t) + 1]++] = e;
+    // bucketStart[b] is now the start of bucket b; bucketStart[nb] == ne.
+    uint32_t sortedUpTo = 0, nextBucket = 0;
     // Running sum of the active kernels' quartics, expanded around `ref`: entries and exits
     // update it in O(1), so most spans are rejected without touching every active kernel. It
     // only rejects (with a margin for its rounding); candidate spans are recomputed exactly.
     double P[5] = {0, 0, 0, 0, 0};
-    double ref = 0;
+    double ref = 0, tcur = 0;
     const double margin = 1e-9 * (1.0 + eps);
-    // Earliest exit among the active kernels, kept up to date as the set changes.
-    double nextExit = kInf;
-    size_t exitIdx = 0;
-    for (;;) {
-        const double F = S.nodes.empty() ? kInf : double(S.nodes.front().t);
-        const double nextEntry = S.pending.empty() ? kInf : S.pending.front().t0;
-        const double tEvent = std::min(nextEntry, nextExit);
-        // A span can only be solved once no unexpanded node could add a kernel inside it.
-        const bool expand = F < tEvent;
-        const double tEnd = expand ? F : tEvent;
-        if (tEnd == kInf)
-            return hit;
-        if (!expand && tEnd > tcur && !S.active.empty()) {
+    size_t ie = 0;
+    while (ie < ne || !S.exits.empty()) {
+        if (ie < ne && ie >= sortedUpTo) {
+            const uint32_t end = S.bucketStart[nextBucket + 1];
+            sortEvents(S.entries.data() + sortedUpTo, S.entries.data() + end);
+            sortedUpTo = end;
+            ++nextBucket;
+            continue;
+        }
+        const double nextEntry = ie < ne ? S.entries[ie].t : kInf;
+        const double nextExit = S.exits.empty() ? kInf : S.exits.front().t;
+        const double tEvent = std::min(std::min(nextEntry, nextExit), bound);
+        if (!S.exits.empty() && tEvent > tcur) {
             if (ref != tcur) {
                 shiftQuartic(P, tcur - ref);
                 ref = tcur;
             }
-            if (bernsteinMax(P, eps, tEnd - tcur) >= -margin) {
+            if (bernsteinMax(P, eps, tEvent - tcur) >= -margin) {
+                // Exact coefficients from the kernels active on [tcur, tEvent].
                 double c[5] = {-eps, 0, 0, 0, 0};
-                for (const uint32_t k : S.active) {
-                    const Interval& a = S.ivals[k];
+                for (const Event& ev : S.exits) {
+                    const Interval& a = S.ivals[ev.index];
                     const double e = tcur - a.tc;
                     const double al = 1.0 - (e * e + a.h2) * a.invR2;
                     const double be = -2.0 * e * a.invR2;
@@ -157,7 +270,7 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
                     c[4] += a.s * ga * ga;
                 }
                 double tau;
-                if (firstQuarticRoot(c, tEnd - tcur, tol, tau)) {
+                if (firstQuarticRoot(c, tEvent - tcur, tol, tau)) {
                     hit.hit = true;
                     hit.t = tcur + tau;
                     hit.normal = blendNormal(L, S, o + d * hit.t, d);
@@ -165,70 +278,30 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
                 }
             }
         }
-        if (expand) {
-            std::pop_heap(S.nodes.begin(), S.nodes.end(), NodeAfter{});
-            const uint32_t ni = S.nodes.back().node;
-            S.nodes.pop_back();
-            const BvhNode& n = L.bvh.nodes[ni];
-            if (n.count > 0) {
-                for (uint32_t i = n.first; i < n.first + n.count; ++i) {
-                    const double ox = double(L.cx[i]) - o.x, oy = double(L.cy[i]) - o.y,
-                                 oz = double(L.cz[i]) - o.z;
-                    const double tc = ox * d.x + oy * d.y + oz * d.z;
-                    const double px = ox - tc * d.x, py = oy - tc * d.y, pz = oz - tc * d.z;
-                    const double h2 = px * px + py * py + pz * pz;
-                    const double R2 = L.support2[i];
-                    if (h2 >= R2)
-                        continue;
-                    const double half = std::sqrt(R2 - h2);
-                    const double t1 = tc + half;
-                    if (t1 <= tcur)
-                        continue;
-                    // Box rounding may put an entry a hair before the processed front; the
-                    // kernel vanishes (with its slope) at its boundary, so clamping is harmless.
-                    const double t0 = std::max(tc - half, tcur);
-                    S.pending.push_back({t0, uint32_t(S.ivals.size())});
-                    S.ivals.push_back({t0, t1, tc, h2, 1.0 / R2, double(L.strength[i]), i});
-                    std::push_heap(S.pending.begin(), S.pending.end(), IntervalAfter{});
-                }
-            } else {
-                for (uint32_t c = n.first; c < n.first + 2; ++c) {
-                    if (!rayBox(L.bvh.nodes[c], rs.org, rs.invDir, tn, tf))
-                        continue;
-                    if (double(tf) < tcur)
-                        continue;
-                    S.nodes.push_back({std::max(tn, float(tcur)), c});
-                    std::push_heap(S.nodes.begin(), S.nodes.end(), NodeAfter{});
-                }
-            }
-            continue;
-        }
-        if (tEnd > tcur)
-            tcur = tEnd;
+        if (tEvent >= bound)
+            break;
+        tcur = tEvent;
         if (nextExit <= nextEntry) {
-            addKernel(P, S.ivals[S.active[exitIdx]], ref, -1.0);
-            S.active[exitIdx] = S.active.back();
-            S.active.pop_back();
-            if (S.active.empty()) { // drop the accumulated rounding
+            std::pop_heap(S.exits.begin(), S.exits.end(), EventAfter{});
+            addKernel(P, S.ivals[S.exits.back().index], ref, -1.0);
+            S.exits.pop_back();
+            if (S.exits.empty()) { // drop the accumulated rounding
                 P[0] = P[1] = P[2] = P[3] = P[4] = 0;
             }
-            nextExit = kInf;
-            for (size_t k = 0; k < S.active.size(); ++k)
-                if (S.ivals[S.active[k]].t1 < nextExit) {
-                    nextExit = S.ivals[S.active[k]].t1;
-                    exitIdx = k;
-                }
         } else {
-            std::pop_heap(S.pending.begin(), S.pending.end(), IntervalAfter{});
-            S.active.push_back(S.pending.back().index);
-            S.pending.pop_back();
-            addKernel(P, S.ivals[S.active.back()], ref, 1.0);
-            if (S.ivals[S.active.back()].t1 < nextExit) {
-                nextExit = S.ivals[S.active.back()].t1;
-                exitIdx = S.active.size() - 1;
-            }
+            const uint32_t k = S.entries[ie++].index;
+            addKernel(P, S.ivals[k], ref, 1.0);
+            S.exits.push_back({S.ivals[k].t1, k});
+            std::push_heap(S.exits.begin(), S.exits.end(), EventAfter{});
         }
     }
+    if (bound < kInf) {
+        // A core was entered, so f reaches eps there even if rounding hid the crossing.
+        hit.hit = true;
+        hit.t = bound;
+        hit.normal = blendNormal(L, S, o + d * hit.t, d);
+    }
+    return hit;
 }
 
 RayHit traceUnion(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
@@ -350,6 +423,8 @@ std::shared_ptr<const PreparedLevel> prepareBalls(const BallSet& balls, const Bl
     L->support2.resize(m);
     L->radius2.resize(m);
     L->strength.resize(m);
+    L->invSupport2.resize(m);
+    L->core2.resize(m);
     for (size_t slot = 0; slot < m; ++slot) {
         const uint32_t j = L->bvh.order[slot];
         const uint32_t i = src[j];
@@ -360,6 +435,9 @@ std::shared_ptr<const PreparedLevel> prepareBalls(const BallSet& balls, const Bl
         L->support2[slot] = R * R;
         L->radius2[slot] = r * r;
         L->strength[slot] = balls.strength.size() == n ? balls.strength[i] : 1.0f;
+        L->invSupport2[slot] = 1.0 / L->support2[slot];
+        const double iso = isolatedBlobRadius(R, L->strength[slot], kernel.threshold);
+        L->core2[slot] = iso * iso;
     }
     return L;
 }

@@ -28,11 +28,13 @@ class PreparedLevel {
     GridGeometry grid;
     BlendKernel kernel;
     std::vector<float> cx, cy, cz;
-    std::vector<double> support2; // R_i^2 = (k r_i)^2, blend support (double: exact depths)
-    std::vector<double> radius2;  // r_i^2, union ball
-    std::vector<float> strength;  // s_i
-    BallBvh bvh;                  // over spheres of radius max(R_i, r_i)
-    double sceneRadius = 1;       // root-finding tolerances scale with it
+    std::vector<double> support2;    // R_i^2 = (k r_i)^2, blend support (double: exact depths)
+    std::vector<double> radius2;     // r_i^2, union ball
+    std::vector<float> strength;     // s_i
+    std::vector<double> invSupport2; // 1 / R_i^2
+    std::vector<double> core2;       // squared radius where kernel i alone reaches eps (0: never)
+    BallBvh bvh;                     // over spheres of radius max(R_i, r_i)
+    double sceneRadius = 1;          // root-finding tolerances scale with it
     size_t size() const { return cx.size(); }
 };
 
