@@ -6,68 +6,260 @@
 
 #include "k10/logging.hpp"
 #include "k10/parallel_for.hpp"
-#include "k10/preprocess/potential_grid.hpp"
+#include "k10/timer.hpp"
 
 namespace k10 {
+namespace {
 
-double bestThreshold(const BinaryVolume& object, const std::vector<float>& field, double* eps) {
-    constexpr double lo = 0.05, hi = 0.95;
-    constexpr int bins = 4096;
-    std::vector<int64_t> objHist(bins + 1, 0), bgHist(bins + 1, 0);
-    int64_t objTotal = 0, objBelow = 0;
+constexpr double kEpsLo = 0.05, kEpsHi = 0.95;
+constexpr int kBins = 4096;
+
+// Weighted histograms of a field over object and background samples; bin b holds values in
+// [lo + b w, lo + (b+1) w), bin kBins holds values >= hi, values below lo are dropped (they are
+// outside the surface for every candidate threshold).
+struct ThresholdHistogram {
+    std::vector<double> obj = std::vector<double>(kBins + 1, 0.0),
+                        bg = std::vector<double>(kBins + 1, 0.0);
+    double objTotal = 0;
+    void add(float f, bool isObject, double weight) {
+        objTotal += isObject ? weight : 0.0;
+        if (f < kEpsLo)
+            return;
+        const int bin = std::min(kBins, int((f - kEpsLo) / ((kEpsHi - kEpsLo) / kBins)));
+        (isObject ? obj : bg)[size_t(bin)] += weight;
+    }
+    void merge(const ThresholdHistogram& o) {
+        for (int t = 0; t <= kBins; ++t) {
+            obj[size_t(t)] += o.obj[size_t(t)];
+            bg[size_t(t)] += o.bg[size_t(t)];
+        }
+        objTotal += o.objTotal;
+    }
+    // Sweep eps = lo + b w from the top: TP, FP = (weighted) samples with field >= eps.
+    double best(double* eps) const {
+        const double w = (kEpsHi - kEpsLo) / kBins;
+        double tp = 0, fp = 0, bestIou = -1, bestEps = 0.5;
+        for (int b = kBins; b >= 0; --b) {
+            tp += obj[size_t(b)];
+            fp += bg[size_t(b)];
+            const double iou = objTotal + fp > 0 ? tp / (objTotal + fp) : 0.0;
+            if (iou > bestIou) {
+                bestIou = iou;
+                bestEps = kEpsLo + b * w;
+            }
+        }
+        if (eps)
+            *eps = bestEps;
+        return std::max(0.0, bestIou);
+    }
+};
+
+// The voxels the fit looks at. Grids up to kExactVoxels: all of them (the fit is exact).
+// Larger grids: every voxel of the boundary band (within 1 voxel, 26-neighbourhood, of a voxel
+// of the other label), where the choice of (k, eps) decides, plus a regular lattice of stride
+// kStride elsewhere weighted kStride^3 — an unbiased estimate of the far counts, which barely
+// depend on (k, eps). Samples are stored per grid row (CSR) so a ball visits only its rows.
+constexpr size_t kExactVoxels = size_t(1) << 22;
+constexpr int64_t kStride = 3;
+
+struct FitSamples {
+    std::vector<uint32_t> rowStart; // per row (j + ny k): first sample
+    std::vector<int32_t> i;         // x index of each sample, increasing within a row
+    std::vector<float> x;           // its physical x coordinate
+    std::vector<float> weight;
+    std::vector<uint8_t> isObject;
+};
+
+FitSamples chooseSamples(const BinaryVolume& object) {
+    const GridGeometry& g = object.grid;
+    const int64_t nx = g.dims[0], ny = g.dims[1], nz = g.dims[2];
+    const bool exact = g.voxelCount() <= kExactVoxels;
+    std::vector<uint8_t> band;
+    if (!exact) {
+        // Boundary voxels, then a 3x3x3 dilation done as three separable passes.
+        band.assign(g.voxelCount(), 0);
+        parallelFor(size_t(nz), [&](size_t k0, size_t k1) {
+            for (int64_t k = int64_t(k0); k < int64_t(k1); ++k)
+                for (int64_t j = 0; j < ny; ++j)
+                    for (int64_t i = 0; i < nx; ++i) {
+                        const uint8_t c = object.inside[g.index(i, j, k)];
+                        bool edge = false;
+                        if (i > 0)
+                            edge |= object.inside[g.index(i - 1, j, k)] != c;
+                        if (i + 1 < nx)
+                            edge |= object.inside[g.index(i + 1, j, k)] != c;
+                        if (j > 0)
+                            edge |= object.inside[g.index(i, j - 1, k)] != c;
+                        if (j + 1 < ny)
+                            edge |= object.inside[g.index(i, j + 1, k)] != c;
+                        if (k > 0)
+                            edge |= object.inside[g.index(i, j, k - 1)] != c;
+                        if (k + 1 < nz)
+                            edge |= object.inside[g.index(i, j, k + 1)] != c;
+                        band[g.index(i, j, k)] = edge;
+                    }
+        });
+        const int64_t stride[3] = {1, nx, nx * ny};
+        const int64_t extent[3] = {nx, ny, nz};
+        for (int a = 0; a < 3; ++a) {
+            std::vector<uint8_t> next(band.size(), 0);
+            parallelFor(size_t(nz), [&](size_t k0, size_t k1) {
+                for (int64_t k = int64_t(k0); k < int64_t(k1); ++k)
+                    for (int64_t j = 0; j < ny; ++j)
+                        for (int64_t i = 0; i < nx; ++i) {
+                            const int64_t c[3] = {i, j, k};
+                            const int64_t v = int64_t(g.index(i, j, k));
+                            uint8_t m = band[size_t(v)];
+                            if (c[a] > 0)
+                                m |= band[size_t(v - stride[a])];
+                            if (c[a] + 1 < extent[a])
+                                m |= band[size_t(v + stride[a])];
+                            next[size_t(v)] = m;
+                        }
+            });
+            band.swap(next);
+        }
+    }
+    FitSamples s;
+    const size_t rows = size_t(ny * nz);
+    s.rowStart.assign(rows + 1, 0);
+    const float far = float(kStride * kStride * kStride);
+    for (int64_t k = 0; k < nz; ++k)
+        for (int64_t j = 0; j < ny; ++j) {
+            const bool lattice = j % kStride == 0 && k % kStride == 0;
+            for (int64_t i = 0; i < nx; ++i) {
+                const size_t v = g.index(i, j, k);
+                float w = 1.0f;
+                if (!exact && !band[v]) {
+                    if (!lattice || i % kStride != 0)
+                        continue;
+                    w = far;
+                }
+                s.i.push_back(int32_t(i));
+                s.x.push_back(float(g.origin[0] + double(i) * g.spacing[0]));
+                s.weight.push_back(w);
+                s.isObject.push_back(object.inside[v]);
+            }
+            s.rowStart[size_t(j + ny * k) + 1] = uint32_t(s.i.size());
+        }
+    return s;
+}
+
+// Blend field with radius factor k at every sample, threaded over z-slabs (each ball is splat
+// by the slabs its support crosses, into the rows of its support box only).
+void sampleField(const GridGeometry& g, const FitSamples& s, const BallSet& balls, double k,
+                 std::vector<float>& field) {
+    field.assign(s.i.size(), 0.0f);
+    const int64_t ny = g.dims[1], nz = g.dims[2];
+    constexpr int64_t slab = 4;
+    const int64_t slabs = (nz + slab - 1) / slab;
+    std::vector<std::vector<uint32_t>> bySlab(size_t(std::max<int64_t>(slabs, 0)));
+    for (size_t b = 0; b < balls.size(); ++b) {
+        const double gz = (balls.z[b] - g.origin[2]) / g.spacing[2];
+        const double rz = k * balls.radius[b] / g.spacing[2];
+        const int64_t s0 = std::clamp<int64_t>(int64_t(std::floor(gz - rz)), 0, nz - 1) / slab;
+        const int64_t s1 = std::clamp<int64_t>(int64_t(std::ceil(gz + rz)), 0, nz - 1) / slab;
+        for (int64_t t = s0; t <= s1; ++t)
+            bySlab[size_t(t)].push_back(uint32_t(b));
+    }
+    parallelFor(size_t(slabs), [&](size_t begin, size_t end) {
+        for (size_t sl = begin; sl < end; ++sl) {
+            const int64_t kLo = int64_t(sl) * slab, kHi = std::min<int64_t>(nz, kLo + slab);
+            for (uint32_t b : bySlab[sl]) {
+                const double R = k * double(balls.radius[b]);
+                const double R2 = R * R;
+                const float inv = float(1.0 / R2),
+                            str = balls.strength.empty() ? 1.0f : balls.strength[b];
+                const float cx = balls.x[b];
+                const double gy = (balls.y[b] - g.origin[1]) / g.spacing[1],
+                             gz = (balls.z[b] - g.origin[2]) / g.spacing[2];
+                const double gx = (balls.x[b] - g.origin[0]) / g.spacing[0];
+                const int64_t k0 =
+                    std::max<int64_t>(kLo, int64_t(std::ceil(gz - R / g.spacing[2])));
+                const int64_t k1 =
+                    std::min<int64_t>(kHi - 1, int64_t(std::floor(gz + R / g.spacing[2])));
+                for (int64_t kk = k0; kk <= k1; ++kk) {
+                    const double dz = (double(kk) - gz) * g.spacing[2];
+                    const double remZ = R2 - dz * dz;
+                    if (remZ <= 0)
+                        continue;
+                    const double ry = std::sqrt(remZ) / g.spacing[1];
+                    const int64_t j0 = std::max<int64_t>(0, int64_t(std::ceil(gy - ry)));
+                    const int64_t j1 = std::min<int64_t>(ny - 1, int64_t(std::floor(gy + ry)));
+                    for (int64_t j = j0; j <= j1; ++j) {
+                        const double dy = (double(j) - gy) * g.spacing[1];
+                        const double remY = remZ - dy * dy;
+                        if (remY <= 0)
+                            continue;
+                        const size_t row = size_t(j + ny * kk);
+                        uint32_t a = s.rowStart[row], e = s.rowStart[row + 1];
+                        if (a == e)
+                            continue;
+                        const double rx = std::sqrt(remY) / g.spacing[0];
+                        const int32_t i0 = int32_t(std::ceil(gx - rx)),
+                                      i1 = int32_t(std::floor(gx + rx));
+                        a = uint32_t(std::lower_bound(s.i.begin() + a, s.i.begin() + e, i0) -
+                                     s.i.begin());
+                        e = uint32_t(std::upper_bound(s.i.begin() + a, s.i.begin() + e, i1) -
+                                     s.i.begin());
+                        const float dyz = float(dy * dy + dz * dz);
+                        // Branch-free over the span so the loop vectorises.
+                        for (uint32_t t = a; t < e; ++t) {
+                            const float dx = s.x[t] - cx;
+                            const float u = std::max(0.0f, 1.0f - (dx * dx + dyz) * inv);
+                            field[t] += str * u * u;
+                        }
+                    }
+                }
+            }
+        }
+    });
+}
+
+double bestSampledThreshold(const FitSamples& s, const std::vector<float>& field, double* eps) {
+    ThresholdHistogram total;
     std::mutex m;
-    // Bin b holds values in [lo + b w, lo + (b+1) w); bin `bins` holds values >= hi.
-    const double w = (hi - lo) / bins;
     parallelFor(
         field.size(),
         [&](size_t b, size_t e) {
-            std::vector<int64_t> oh(bins + 1, 0), bh(bins + 1, 0);
-            int64_t ot = 0, ob = 0;
-            for (size_t v = b; v < e; ++v) {
-                const double f = field[v];
-                const bool obj = object.inside[v];
-                ot += obj;
-                if (f < lo) {
-                    ob += obj;
-                    continue;
-                }
-                const int bin = std::min(bins, int((f - lo) / w));
-                (obj ? oh : bh)[size_t(bin)]++;
-            }
+            ThresholdHistogram h;
+            for (size_t t = b; t < e; ++t)
+                h.add(field[t], s.isObject[t], s.weight[t]);
             std::lock_guard lock(m);
-            for (int t = 0; t <= bins; ++t) {
-                objHist[size_t(t)] += oh[size_t(t)];
-                bgHist[size_t(t)] += bh[size_t(t)];
-            }
-            objTotal += ot;
-            objBelow += ob;
+            total.merge(h);
         },
         1 << 20);
-    // Sweep eps = lo + b w from the top: TP, FP = voxels with field >= eps.
-    int64_t tp = 0, fp = 0;
-    double best = -1, bestEps = 0.5;
-    for (int b = bins; b >= 0; --b) {
-        tp += objHist[size_t(b)];
-        fp += bgHist[size_t(b)];
-        const double iou = double(tp) / double(objTotal + fp);
-        if (iou > best) {
-            best = iou;
-            bestEps = lo + b * w;
-        }
-    }
-    (void)objBelow;
-    if (eps)
-        *eps = bestEps;
-    return std::max(0.0, best);
+    return total.best(eps);
+}
+
+} // namespace
+
+double bestThreshold(const BinaryVolume& object, const std::vector<float>& field, double* eps) {
+    ThresholdHistogram total;
+    std::mutex m;
+    parallelFor(
+        field.size(),
+        [&](size_t b, size_t e) {
+            ThresholdHistogram h;
+            for (size_t v = b; v < e; ++v)
+                h.add(field[v], object.inside[v], 1.0);
+            std::lock_guard lock(m);
+            total.merge(h);
+        },
+        1 << 20);
+    return total.best(eps);
 }
 
 BlendFit fitBlend(const BinaryVolume& object, const BallSet& balls, double kMin, double kMax) {
     BlendFit fit;
+    Timer timer;
+    const FitSamples fitSamples = chooseSamples(object);
+    const double sampleMs = timer.elapsedMs();
+    std::vector<float> field;
     auto evaluate = [&](double k, double* eps) {
-        PotentialGrid g(object, k, 0.5);
-        g.build(balls);
+        sampleField(object.grid, fitSamples, balls, k, field);
         ++fit.evaluations;
-        return bestThreshold(object, g.field(), eps);
+        return bestSampledThreshold(fitSamples, field, eps);
     };
     // Coarse scan, then golden section around the best sample.
     const int samples = 5;
@@ -119,8 +311,11 @@ BlendFit fitBlend(const BinaryVolume& object, const BallSet& balls, double kMin,
     fit.kernel.threshold = bestEps;
     fit.kernel.fitted = true;
     fit.iou = bestIou;
-    spdlog::debug("blend fit: k = {:.4f}, eps = {:.4f}, IoU = {:.5f} ({} field evaluations)", bestK,
-                  bestEps, bestIou, fit.evaluations);
+    spdlog::debug(
+        "blend fit: k = {:.4f}, eps = {:.4f}, IoU = {:.5f} ({} field evaluations on {} of "
+        "{} voxels, samples chosen in {:.0f} ms, total {:.0f} ms)",
+        bestK, bestEps, bestIou, fit.evaluations, fitSamples.i.size(), object.grid.voxelCount(),
+        sampleMs, timer.elapsedMs());
     return fit;
 }
 

@@ -60,6 +60,7 @@ PyramidTimings buildPyramid(Model& model, const BinaryVolume& object,
     // Blend fit at level 0, then level 0's figures.
     t.reset();
     const BlendFit fit = fitBlend(object, model.balls);
+    spdlog::debug("blend fit in {:.0f} ms", t.elapsedMs());
     model.kernel = fit.kernel;
     PotentialGrid grid(object, model.kernel.radiusFactor, model.kernel.threshold);
     grid.build(model.balls);
@@ -95,6 +96,7 @@ PyramidTimings buildPyramid(Model& model, const BinaryVolume& object,
         removals = std::min(removals, alive - floorCount);
         t.reset();
         const DecimationPyramid::Step step = pyramid.decimate(grid, removals);
+        const double decimateMs = t.elapsedMs();
         if (step.removed.empty())
             break; // topology or the graph forbids any further removal
         const uint16_t level = uint16_t(model.levels.size());
@@ -109,6 +111,7 @@ PyramidTimings buildPyramid(Model& model, const BinaryVolume& object,
         ratio = double(pyramid.aliveCount()) / double(alive);
         timings.pyramid += t.elapsedMs();
 
+        double relaxMs = 0;
         if (options.relax) {
             t.reset();
             const double q = std::min(0.95, ratio);
@@ -117,6 +120,15 @@ PyramidTimings buildPyramid(Model& model, const BinaryVolume& object,
             const double allowance = 0.5 * (budget - spent - reserve) / kBytesPerChanged;
             RelaxOptions ro;
             ro.maxChangedBalls = allowance > 0 ? size_t(allowance) : 0;
+            if (options.relaxBudgetMs > 0) {
+                // Levels still to come (this one included) at the observed survivor ratio.
+                const double left =
+                    1.0 +
+                    std::max(0.0, std::log(double(floorCount) / double(pyramid.aliveCount())) /
+                                      std::log(std::max(0.05, q)));
+                ro.timeBudgetMs =
+                    std::max(1.0, (options.relaxBudgetMs - timings.relax) / std::ceil(left));
+            }
             if (ro.maxChangedBalls > 0) {
                 BallSet& values = pyramid.values();
                 const RelaxResult rr = relaxLevel(grid, values, pyramid.alive(), ro);
@@ -125,10 +137,14 @@ PyramidTimings buildPyramid(Model& model, const BinaryVolume& object,
                                           values.radius[i], values.strength[i]});
                 spent += kBytesPerChanged * double(rr.changed.size());
             }
-            timings.relax += t.elapsedMs();
+            relaxMs = t.elapsedMs();
+            timings.relax += relaxMs;
         }
         t.reset();
         LevelStats st = meter.measure(grid.surface());
+        spdlog::debug("level {}: decimation {:.0f} ms ({} removed), relaxation {:.0f} ms, errors "
+                      "{:.0f} ms",
+                      model.levels.size(), decimateMs, step.removed.size(), relaxMs, t.elapsedMs());
         st.primitives = uint32_t(pyramid.aliveCount());
         st.iouBeforeRelax = lv.stats.iouBeforeRelax;
         lv.stats = st;

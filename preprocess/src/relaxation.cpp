@@ -4,12 +4,17 @@
 #include <cmath>
 
 #include "k10/parallel_for.hpp"
+#include "k10/timer.hpp"
 
 namespace k10 {
 
 RelaxResult relaxLevel(PotentialGrid& grid, BallSet& balls, const std::vector<uint8_t>& alive,
                        const RelaxOptions& options) {
     RelaxResult res;
+    const Timer clock;
+    auto outOfTime = [&] {
+        return options.timeBudgetMs > 0 && clock.elapsedMs() > options.timeBudgetMs;
+    };
     std::vector<uint32_t> order;
     for (uint32_t i = 0; i < balls.size(); ++i)
         if (alive[i])
@@ -43,7 +48,7 @@ RelaxResult relaxLevel(PotentialGrid& grid, BallSet& balls, const std::vector<ui
             if (bad[t] == 0)
                 break;
             // A few failed tries per allowed change, so a small allowance stays cheap.
-            if (tried >= 2 * options.maxChangedBalls + 16)
+            if (tried >= 2 * options.maxChangedBalls + 16 || outOfTime())
                 break;
             ++tried;
             const uint32_t i = order[t];
@@ -104,7 +109,7 @@ RelaxResult relaxLevel(PotentialGrid& grid, BallSet& balls, const std::vector<ui
                 ++improvedThisSweep;
             }
         }
-        if (improvedThisSweep == 0)
+        if (improvedThisSweep == 0 || outOfTime())
             break;
     }
     for (uint32_t i = 0; i < balls.size(); ++i)

@@ -5,6 +5,7 @@
 
 #include "k10/logging.hpp"
 #include "k10/preprocess/hole_loops.hpp"
+#include "k10/timer.hpp"
 
 namespace k10 {
 namespace {
@@ -29,11 +30,14 @@ struct UnionFind {
 
 } // namespace
 
-SpanningGraph buildSpanningGraph(const BallSet& balls, int expectedHoles) {
+SpanningGraph buildSpanningGraph(const BallSet& balls, int expectedHoles, bool examineNerve) {
     SpanningGraph sg;
     sg.nodes = balls.size();
+    Timer timer;
     const OverlapGraph g = buildOverlapGraph(balls);
     sg.overlapEdges = g.edgeCount();
+    const double overlapMs = timer.elapsedMs();
+    timer.reset();
     // Kruskal on the relative centre distance.
     std::vector<uint32_t> order(g.edgeCount());
     std::iota(order.begin(), order.end(), 0u);
@@ -48,6 +52,23 @@ SpanningGraph buildSpanningGraph(const BallSet& balls, int expectedHoles) {
             ++treeEdges;
         }
     sg.components = int(balls.size() - treeEdges);
+    const double treeMs = timer.elapsedMs();
+    timer.reset();
+    // With b1 = 0 the forest alone has the right cycle rank (0) and no loop may be added, so
+    // the nerve reduction (the costly part: every non-tree edge against its common neighbours)
+    // has nothing to decide.
+    if (expectedHoles == 0 && !examineNerve) {
+        sg.nerveHoles = -1;
+        for (size_t e = 0; e < g.edgeCount(); ++e)
+            if (inTree[e]) {
+                sg.edgeA.push_back(g.edgeA[e]);
+                sg.edgeB.push_back(g.edgeB[e]);
+            }
+        spdlog::debug("spanning graph: {} nodes, {} overlap edges ({:.0f} ms), forest {:.0f} ms, "
+                      "b1 = 0: no loop search",
+                      balls.size(), g.edgeCount(), overlapMs, treeMs);
+        return sg;
+    }
     const HoleLoops loops = findHoleLoops(balls, g, inTree);
     sg.nerveHoles = int(loops.edges.size());
     size_t keep = loops.edges.size();
@@ -64,8 +85,10 @@ SpanningGraph buildSpanningGraph(const BallSet& balls, int expectedHoles) {
             sg.edgeA.push_back(g.edgeA[e]);
             sg.edgeB.push_back(g.edgeB[e]);
         }
-    spdlog::debug("spanning graph: {} nodes, {} overlap edges, {} nerve triangles, {} loops",
-                  balls.size(), g.edgeCount(), loops.triangles, keep);
+    spdlog::debug("spanning graph: {} nodes, {} overlap edges ({:.0f} ms), forest {:.0f} ms, {} "
+                  "nerve triangles, {} loops ({:.0f} ms)",
+                  balls.size(), g.edgeCount(), overlapMs, treeMs, loops.triangles, keep,
+                  timer.elapsedMs());
     return sg;
 }
 

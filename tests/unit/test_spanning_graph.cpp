@@ -55,10 +55,18 @@ static void checkCycleRank(const BinaryVolume& v, int expectedB1) {
     const BallSet balls = testshapes::minimalBalls(v);
     const Topology topo = bettiNumbers(v);
     REQUIRE(topo.b1 == expectedB1);
-    const SpanningGraph sg = buildSpanningGraph(balls, topo.b1);
+    const SpanningGraph sg = buildSpanningGraph(balls, topo.b1, true);
     CHECK(sg.components == topo.b0);
     CHECK(sg.nerveHoles == topo.b1);
     CHECK(sg.cycleRank() == topo.b1);
+    // The fast path (no nerve search when b1 = 0) gives the same graph.
+    const SpanningGraph fast = buildSpanningGraph(balls, topo.b1);
+    CHECK(fast.cycleRank() == topo.b1);
+    if (topo.b1 == 0) {
+        CHECK(fast.nerveHoles == -1);
+        CHECK(fast.edgeA == sg.edgeA);
+        CHECK(fast.edgeB == sg.edgeB);
+    }
 }
 
 TEST_CASE("spanning graph cycle rank equals b1 on synthetic shapes") {
@@ -81,7 +89,7 @@ TEST_CASE("spanning graph cycle rank equals b1 on random unions of rings") {
         const BinaryVolume v = testshapes::randomRings(seed, 3);
         const Topology topo = bettiNumbers(v);
         const BallSet balls = testshapes::minimalBalls(v);
-        const SpanningGraph sg = buildSpanningGraph(balls, topo.b1);
+        const SpanningGraph sg = buildSpanningGraph(balls, topo.b1, true);
         INFO("seed " << seed << " b0 " << topo.b0 << " b1 " << topo.b1);
         CHECK(topo.b0 >= 2);
         CHECK(sg.components == topo.b0);

@@ -11,6 +11,9 @@ struct PyramidOptions {
     double floorFraction = 0.01; // stop at this share of level 0's primitives
     int removalsPerStep = 0;     // 0 = automatic (40 % of the current level per step)
     bool quiet = false;
+    // Wall-clock budget of the relaxation over all levels (ms, <= 0: unlimited), shared out
+    // level by level over the levels still expected, so the coarse levels get their share.
+    double relaxBudgetMs = 3000;
 };
 
 struct PyramidTimings {

@@ -22,6 +22,10 @@ namespace k10 {
 struct RelaxOptions {
     int sweeps = 2;
     size_t maxChangedBalls = SIZE_MAX;
+    // Wall-clock cap (ms, <= 0: none). Balls are visited worst first, so stopping early keeps
+    // the most useful moves; every accepted move is complete and exact, so a cut never leaves a
+    // level half-updated.
+    double timeBudgetMs = 0;
 };
 
 struct RelaxResult {

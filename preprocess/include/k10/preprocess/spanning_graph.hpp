@@ -18,7 +18,7 @@ struct SpanningGraph {
     std::vector<uint32_t> edgeA, edgeB; // a < b, sorted
     size_t overlapEdges = 0;            // edges of the full overlap graph
     int components = 0;
-    int nerveHoles = 0; // independent loops found in the nerve of the balls
+    int nerveHoles = 0; // independent loops found in the nerve of the balls (-1: not examined)
     int64_t cycleRank() const {
         return int64_t(edgeA.size()) - int64_t(nodes) + int64_t(components);
     }
@@ -27,6 +27,9 @@ struct SpanningGraph {
 
 // expectedHoles: b1 of the object. When the nerve shows more loops (balls bridging a gap of less
 // than a voxel) only the expectedHoles most deeply overlapping loops are kept; fewer are all kept.
-SpanningGraph buildSpanningGraph(const BallSet& balls, int expectedHoles);
+// With expectedHoles == 0 the forest is the answer and the nerve is only examined (to report
+// nerveHoles) when examineNerve is set.
+SpanningGraph buildSpanningGraph(const BallSet& balls, int expectedHoles,
+                                 bool examineNerve = false);
 
 } // namespace k10
