@@ -117,7 +117,59 @@ LevelStats LevelErrorMeter::measure(const std::vector<uint8_t>& level, bool with
     // (its background), so the crop is grown by a margin larger than the answer; retried wider
     // when the answer reaches the margin.
     double objectToLevel2 = 0;
-    if (fn > 0) {
+    // Few missed voxels (the usual case for a good level): exact nearest level voxel by a local
+    // search in growing cubic shells, cheaper than a distance transform of the whole grid. A
+    // voxel outside the cube of Chebyshev radius r lies at least (r + 1) * minSpacing away, so the
+    // search stops once its best distance is below that. Far misses fall back to the EDT below.
+    constexpr int64_t kLocalRadius = 12;
+    bool settled = false;
+    if (fn > 0 && fn <= int64_t(level.size() / 64) && tp + fp > 0) {
+        const double minSpacing = std::min({g.spacing[0], g.spacing[1], g.spacing[2]});
+        std::atomic<bool> tooFar{false};
+        double worstAll = 0;
+        parallelFor(size_t(g.dims[2]), [&](size_t k0, size_t k1) {
+            double worst = 0;
+            for (int64_t k = int64_t(k0); k < int64_t(k1) && !tooFar; ++k)
+                for (int64_t j = 0; j < g.dims[1]; ++j)
+                    for (int64_t i = 0; i < g.dims[0]; ++i) {
+                        const size_t v = g.index(i, j, k);
+                        if (!object_.inside[v] || level[v])
+                            continue;
+                        double best = 1e300;
+                        int64_t r = 1;
+                        for (; r <= kLocalRadius; ++r) {
+                            for (int64_t dz = -r; dz <= r; ++dz)
+                                for (int64_t dy = -r; dy <= r; ++dy) {
+                                    const bool faceYZ = std::abs(dz) == r || std::abs(dy) == r;
+                                    for (int64_t dx = -r; dx <= r; dx += faceYZ ? 1 : 2 * r) {
+                                        const int64_t x = i + dx, y = j + dy, z = k + dz;
+                                        if (!g.contains(x, y, z) || !level[g.index(x, y, z)])
+                                            continue;
+                                        const double ex = double(dx) * g.spacing[0],
+                                                     ey = double(dy) * g.spacing[1],
+                                                     ez = double(dz) * g.spacing[2];
+                                        best = std::min(best, ex * ex + ey * ey + ez * ez);
+                                    }
+                                }
+                            const double reach = double(r + 1) * minSpacing;
+                            if (best <= reach * reach)
+                                break;
+                        }
+                        if (r > kLocalRadius) {
+                            tooFar = true;
+                            break;
+                        }
+                        worst = std::max(worst, best);
+                    }
+            std::lock_guard lock(m);
+            worstAll = std::max(worstAll, worst);
+        });
+        if (!tooFar) {
+            objectToLevel2 = worstAll;
+            settled = true;
+        }
+    }
+    if (fn > 0 && !settled) {
         bool anyLevel = tp + fp > 0;
         if (!anyLevel)
             objectToLevel2 = std::pow(g.diagonal(), 2);
