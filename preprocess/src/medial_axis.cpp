@@ -85,17 +85,20 @@ MedialBalls reducedMedialAxis(const GridGeometry& g, const std::vector<float>& d
     pass(1);
     pass(2);
 
-    // The labels of object voxels are the reduced medial axis. Mark them in a byte map so the
-    // result is sorted and free of duplicates without a sort.
-    std::vector<uint8_t> isCentre(count, 0);
+    // The labels of object voxels are the reduced medial axis. Counting the voxels each site
+    // labels (its power cell) gives them sorted and free of duplicates without a sort, and the
+    // cell sizes order the minimality filter. The power buffer is free by now.
+    power = {};
+    std::vector<uint32_t> cell(count, 0);
     for (size_t q = 0; q < count; ++q)
         if (dt[q] > 0 && label[q] != kNone)
-            isCentre[label[q]] = 1;
+            ++cell[label[q]];
     MedialBalls balls;
     for (size_t p = 0; p < count; ++p)
-        if (isCentre[p]) {
+        if (cell[p]) {
             balls.centre.push_back(uint32_t(p));
             balls.squaredRadius.push_back(dt[p]);
+            balls.cellVoxels.push_back(cell[p]);
         }
     return balls;
 }

@@ -61,7 +61,10 @@ std::vector<uint32_t> minimalBallCover(const GridGeometry& g, const MedialBalls&
     Timer timer;
     std::vector<uint32_t> byRadius(n);
     std::iota(byRadius.begin(), byRadius.end(), 0u);
+    const bool useCells = balls.cellVoxels.size() == n;
     std::stable_sort(byRadius.begin(), byRadius.end(), [&](uint32_t a, uint32_t b) {
+        if (useCells && balls.cellVoxels[a] != balls.cellVoxels[b])
+            return balls.cellVoxels[a] > balls.cellVoxels[b];
         return balls.squaredRadius[a] > balls.squaredRadius[b];
     });
     std::vector<RowRuns> covered(size_t(ny) * size_t(nz));
@@ -140,43 +143,39 @@ std::vector<uint32_t> minimalBallCover(const GridGeometry& g, const MedialBalls&
                 }
         }
     });
-    // A ball owning a voxel covered once keeps it (counts only fall, and never below 1 while the
-    // owner stays), so it survives the filter; only the other candidates need the greedy test.
+    // A ball owning a voxel covered once keeps it: counts only fall, and never below 1 while the
+    // owner stays. The removals below keep the id sums up to date and mark the owner of every voxel
+    // whose count falls to 1, so at its turn a candidate has a voxel covered once exactly when it
+    // is marked: the greedy test needs no scan, only a removal pays for its ball's volume.
     std::vector<uint8_t> kept(n, 0), owner(n, 0);
     for (uint32_t b : candidates)
         kept[b] = 1;
     for (size_t q = 0; q < cover.size(); ++q)
         if (cover[q] == 1)
             owner[idSum[q]] = 1;
-    idSum = {};
     spdlog::debug("minimality: counts and owners in {:.0f} ms", timer.elapsedMs());
     timer.reset();
-    size_t tested = 0;
+    size_t removed = 0;
     // Smallest first, as the candidates were found largest first.
     for (auto it = candidates.rbegin(); it != candidates.rend(); ++it) {
         const uint32_t b = *it;
         if (owner[b])
             continue;
-        ++tested;
-        const bool redundant =
-            eachSpan(b, 0, nz, [&](int64_t k, int64_t j, int64_t i0, int64_t i1) {
-                const int32_t* row = cover.data() + g.index(0, j, k);
-                int32_t lowest = row[i0];
-                for (int64_t i = i0 + 1; i < i1; ++i)
-                    lowest = std::min(lowest, row[i]);
-                return lowest >= 2;
-            });
-        if (!redundant)
-            continue;
         kept[b] = 0;
+        ++removed;
         eachSpan(b, 0, nz, [&](int64_t k, int64_t j, int64_t i0, int64_t i1) {
-            int32_t* row = cover.data() + g.index(0, j, k);
-            for (int64_t i = i0; i < i1; ++i)
-                --row[i];
+            const size_t row = g.index(0, j, k);
+            int32_t* count = cover.data() + row;
+            uint32_t* ids = idSum.data() + row;
+            for (int64_t i = i0; i < i1; ++i) {
+                ids[i] -= b;
+                if (--count[i] == 1)
+                    owner[ids[i]] = 1;
+            }
             return true;
         });
     }
-    spdlog::debug("minimality: {} greedy tests in {:.0f} ms", tested, timer.elapsedMs());
+    spdlog::debug("minimality: {} greedy removals in {:.0f} ms", removed, timer.elapsedMs());
     std::vector<uint32_t> result;
     for (size_t b = 0; b < n; ++b)
         if (kept[b])

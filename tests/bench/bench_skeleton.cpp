@@ -40,9 +40,12 @@ double scipyEdtMs(const BinaryVolume& v, int repeats) {
         out.write(reinterpret_cast<const char*>(v.inside.data()), std::streamsize(v.inside.size()));
     }
     const auto& g = v.grid;
-    const std::string cmd = fmt::format(
-        "python3 {}/tests/bench/scipy_edt.py {} {} {} {} {} {} {} {}", K10_SOURCE_DIR, raw,
-        g.dims[0], g.dims[1], g.dims[2], g.spacing[0], g.spacing[1], g.spacing[2], repeats);
+    const std::string cmd =
+        fmt::format("{} {}/tests/bench/scipy_edt.py {} {} {} {} {} {} {} {}",
+                    // Debian's python3 has python3-scipy; a python3 earlier on PATH may not.
+                    std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3",
+                    K10_SOURCE_DIR, raw, g.dims[0], g.dims[1], g.dims[2], g.spacing[0],
+                    g.spacing[1], g.spacing[2], repeats);
     FILE* pipe = popen(cmd.c_str(), "r");
     std::string output;
     char buffer[512];

@@ -13,6 +13,7 @@ namespace k10 {
 struct MedialBalls {
     std::vector<uint32_t> centre;     // voxel index of each ball centre, increasing
     std::vector<float> squaredRadius; // DT at the centre (physical units squared)
+    std::vector<uint32_t> cellVoxels; // object voxels the ball labels (its power cell)
 };
 
 // squaredDistance: the output of squaredDistanceTransform for the same grid.
