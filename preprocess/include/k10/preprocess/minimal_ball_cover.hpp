@@ -1,12 +1,13 @@
 #pragma once
 // Minimality filter (paper §2, Borgefors & Nyström 1997): drop every ball whose voxels are all
 // covered by the remaining balls. A minimum subset is NP-hard; this is greedy in two phases:
-// (1) a cover, visiting balls from the largest radius down (ties by voxel index) and keeping a
-// ball only when it reaches a voxel no kept ball covers yet; (2) the filter proper, visiting the
-// kept balls from the smallest up and dropping one when every voxel it covers is covered at least
-// twice (then decrementing those counts). Phase 1 makes phase 2 cheap (it sees a few thousand
-// balls instead of the whole medial axis). At the end every kept ball owns a voxel that no other
-// kept ball covers, so no kept ball lies in the union of the others, and the union is unchanged.
+// (1) a cover, visiting balls by decreasing power-cell size (the object voxels each ball labels
+// in the reverse distance transform; ties by larger radius, then voxel index) and keeping a ball
+// only when it reaches a voxel no kept ball covers yet (covered voxels kept as row runs);
+// (2) the filter proper, visiting the kept balls from the smallest up and dropping one when every
+// voxel it covers is covered at least twice. Phase 1 leaves phase 2 a few thousand balls instead
+// of the whole medial axis. At the end every kept ball owns a voxel that no other kept ball
+// covers, so no kept ball lies in the union of the others, and the union is unchanged.
 #include <cstdint>
 #include <vector>
 
