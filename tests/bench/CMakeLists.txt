@@ -18,3 +18,7 @@ target_link_libraries(k10-bench-voxelize PRIVATE k10_preprocess k10_common)
 # with clients that answer at once (no rendering): tiles/s and ms per frame.
 add_executable(k10-bench-tile-routing bench_tile_routing.cpp)
 target_link_libraries(k10-bench-tile-routing PRIVATE k10_image_server k10_common CLI11::CLI11)
+# Benchmarks on real data default to ../shared/data next to the source tree (else set K10_DATA).
+foreach(bench k10-bench-pyramid k10-bench-voxelize)
+  target_compile_definitions(${bench} PRIVATE K10_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endforeach()

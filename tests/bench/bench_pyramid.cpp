@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
     }
     if (input.empty()) {
         const char* env = std::getenv("K10_DATA");
-        const std::string data = env ? env : "/work/shared/data";
+        const std::string data = env ? env : K10_SOURCE_DIR "/../shared/data";
         input = data + "/meshes/bunny00.off";
         if (!std::filesystem::exists(input)) {
             std::printf("no input (%s missing); pass INPUT or set K10_DATA\n", input.c_str());

@@ -13,7 +13,7 @@ TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 command -v povray >/dev/null || { echo "povray is not installed"; exit 1; }
 if [ -z "$MODEL" ]; then
-    DATA=${K10_DATA:-/work/shared/data}
+    DATA=${K10_DATA:-$(cd "$(dirname "$0")/../../.." && pwd)/shared/data}
     if [ -f "$DATA/meshes/bunny00.off" ]; then
         MODEL=$TMP/bunny.k10
         echo "building the bunny at resolution 256 ..."

@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
     setupLogging("k10-bench-voxelize", true);
     std::string data =
         argc > 1 ? argv[1]
-                 : (std::getenv("K10_DATA") ? std::getenv("K10_DATA") : "/work/shared/data");
+                 : (std::getenv("K10_DATA") ? std::getenv("K10_DATA") : K10_SOURCE_DIR "/../shared/data");
     const std::string dir = data + "/meshes";
     if (!std::filesystem::exists(dir + "/bunny00.off")) {
         std::fprintf(stderr,

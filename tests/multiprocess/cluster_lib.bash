@@ -19,7 +19,7 @@ cleanup() {
         echo "---- $TEST_NAME failed (rc $rc); logs:"
         for f in "$LOGS"/*.log; do echo "== $f"; tail -n 25 "$f"; done
     fi
-    rm -rf "$WORK"
+    [ -n "${K10_KEEP:-}" ] || rm -rf "$WORK"
     exit $rc
 }
 trap cleanup EXIT

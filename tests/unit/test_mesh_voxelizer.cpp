@@ -118,7 +118,7 @@ void checkSolid(const BinaryVolume& v, int b1) {
 std::string dataDir() {
     if (const char* e = std::getenv("K10_DATA"))
         return e;
-    return "/work/shared/data";
+    return K10_SOURCE_DIR "/../shared/data";
 }
 
 } // namespace

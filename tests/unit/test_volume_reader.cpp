@@ -623,7 +623,7 @@ TEST_CASE("bad input: NaN, zero and negative spacing") {
 
 TEST_CASE("real volumes from K10_DATA (skipped when absent)") {
     const char* env = std::getenv("K10_DATA");
-    const std::string dir = env ? env : "/work/shared/data";
+    const std::string dir = env ? env : K10_SOURCE_DIR "/../shared/data";
     const std::string liver = dir + "/volumes/liver.inr.gz";
     const std::string skull = dir + "/volumes/skull_2.9.inr";
     if (!std::filesystem::exists(liver) || !std::filesystem::exists(skull)) {
