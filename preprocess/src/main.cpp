@@ -11,8 +11,8 @@
 #include "k10/logging.hpp"
 #include "k10/model_io.hpp"
 #include "k10/parallel_for.hpp"
-#include "k10/preprocess/input_loader.hpp"
 #include "k10/preprocess/error_plot.hpp"
+#include "k10/preprocess/input_loader.hpp"
 #include "k10/preprocess/level_select.hpp"
 #include "k10/preprocess/model_export.hpp"
 #include "k10/preprocess/pov_export.hpp"
@@ -72,9 +72,11 @@ template <size_t N, class T> std::array<T, N> parseList(const std::string& text,
 // Connected components of a level's graph (union-find over its edges).
 int64_t graphComponents(const Level& level, size_t nodes) {
     std::vector<uint32_t> parent(nodes);
-    for (size_t i = 0; i < nodes; ++i) parent[i] = uint32_t(i);
+    for (size_t i = 0; i < nodes; ++i)
+        parent[i] = uint32_t(i);
     auto find = [&](uint32_t x) {
-        while (parent[x] != x) x = parent[x] = parent[parent[x]];
+        while (parent[x] != x)
+            x = parent[x] = parent[parent[x]];
         return x;
     };
     int64_t components = int64_t(nodes);
@@ -164,23 +166,30 @@ int runBuild(const BuildArgs& a) {
     timings["total"] = total.elapsedMs();
 
     const auto& g = object.grid;
-    json report = {{"input",
-                    {{"path", a.input},
-                     {"kind", loaded.kind},
-                     {"dims", {g.dims[0], g.dims[1], g.dims[2]}},
-                     {"spacing", {g.spacing[0], g.spacing[1], g.spacing[2]}},
-                     {"origin", {g.origin[0], g.origin[1], g.origin[2]}},
-                     {"voxels_inside", model.voxelsInside}}},
-                   {"topology", {{"b0", topology.b0}, {"b1", topology.b1}, {"b2", topology.b2}}},
-                   {"skeleton",
-                    {{"dt_voxels", skeleton.dtVoxels},
-                     {"cmb", skeleton.cmb},
-                     {"minimal", skeleton.minimal},
-                     {"reconstruction_mismatch_voxels", skeleton.reconstructionMismatchVoxels}}},
-                   {"levels", levelsJson(model)},
-                   {"model", {{"path", a.output}, {"content_hash", model.contentHash}}},
-                   {"timings_ms", timings},
-                   {"peak_rss_mb", peakRssMb()}};
+    json report = {
+        {"input",
+         {{"path", a.input},
+          {"kind", loaded.kind},
+          {"dims", {g.dims[0], g.dims[1], g.dims[2]}},
+          {"spacing", {g.spacing[0], g.spacing[1], g.spacing[2]}},
+          {"origin", {g.origin[0], g.origin[1], g.origin[2]}},
+          {"voxels_inside", model.voxelsInside}}},
+        {"topology", {{"b0", topology.b0}, {"b1", topology.b1}, {"b2", topology.b2}}},
+        {"skeleton",
+         {{"dt_voxels", skeleton.dtVoxels},
+          {"cmb", skeleton.cmb},
+          {"minimal", skeleton.minimal},
+          {"reconstruction_mismatch_voxels", skeleton.reconstructionMismatchVoxels}}},
+        {"graph", {{"nodes", graphNodes}, {"edges", graphEdges}, {"cycle_rank", cycleRank}}},
+        {"kernel",
+         {{"type", "blob"},
+          {"radius_factor", model.kernel.radiusFactor},
+          {"threshold", model.kernel.threshold},
+          {"fitted", model.kernel.fitted}}},
+        {"levels", levelsJson(model)},
+        {"model", {{"path", a.output}, {"content_hash", model.contentHash}}},
+        {"timings_ms", timings},
+        {"peak_rss_mb", peakRssMb()}};
     if (!a.report.empty()) {
         if (a.report == "-")
             std::cout << report.dump(2) << "\n";
@@ -198,8 +207,8 @@ int runBuild(const BuildArgs& a) {
             a.input, a.output, g.dims[0], g.dims[1], g.dims[2], model.voxelsInside, topology.b0,
             topology.b1, topology.b2, skeleton.cmb, skeleton.minimal,
             skeleton.reconstructionMismatchVoxels, graphNodes, graphEdges, cycleRank,
-            model.levelCount(), model.kernel.radiusFactor, model.kernel.threshold, skeleton.edtMs, skeleton.skeletonMs,
-            skeleton.minimalityMs, total.elapsedMs(), peakRssMb());
+            model.levelCount(), model.kernel.radiusFactor, model.kernel.threshold, skeleton.edtMs,
+            skeleton.skeletonMs, skeleton.minimalityMs, total.elapsedMs(), peakRssMb());
     }
     return skeleton.reconstructionMismatchVoxels == 0 ? 0 : 1;
 }
@@ -271,8 +280,7 @@ int runExport(const ExportArgs& a) {
         frame.level = a.level;
         frame.mask = a.format == "pov-mask";
         writePovScene(m, a.level, frame, a.output);
-    }
-    else
+    } else
         throw InputError("--format", "unknown format '" + a.format + "'");
     spdlog::info("wrote {} ({}, level {})", a.output, a.format, a.level);
     return 0;
@@ -369,6 +377,22 @@ int main(int argc, char** argv) {
             return runInfo(infoPath, infoJson);
         if (*exportCmd)
             return runExport(exp);
+        if (*selectCmd) {
+            const Model m = readModel(selectPath);
+            const int level = selectLevel(m, minIou, maxHausdorffRel);
+            if (level < 0) {
+                std::cerr << "k10-preprocess: " << selectPath
+                          << ": no level meets the bound (see k10-preprocess info)\n";
+                return 2;
+            }
+            std::cout << level << "\n";
+            return 0;
+        }
+        if (*plotCmd) {
+            plotErrors(readModel(plotPath), plotOut);
+            spdlog::info("wrote {}", plotOut);
+            return 0;
+        }
     } catch (const InputError& e) {
         std::cerr << "k10-preprocess: " << e.what() << "\n";
         return 2;

@@ -11,6 +11,10 @@ check_shape() {
   expect_eq "$(json_get "$WORK/$shape.json" "d['skeleton']['reconstruction_mismatch_voxels']")" 0 "$shape mismatch"
   expect_eq "$(json_get "$WORK/$shape.json" "d['topology']['b0'], d['topology']['b1'], d['topology']['b2']")" "($b0, $b1, $b2)" "$shape topology"
   expect_eq "$(json_get "$WORK/$shape.json" "d['skeleton']['minimal'] <= d['skeleton']['cmb'] and d['skeleton']['minimal'] > 0")" True "$shape minimal <= cmb"
+  # The spanning graph carries one independent cycle per tunnel; every level keeps b0 and b1.
+  expect_eq "$(json_get "$WORK/$shape.json" "d['graph']['cycle_rank']")" "$b1" "$shape graph cycle rank"
+  expect_eq "$(json_get "$WORK/$shape.json" "d['graph']['nodes'] == d['skeleton']['minimal']")" True "$shape graph nodes"
+  expect_eq "$(json_get "$WORK/$shape.json" "all((l['b0'], l['b1']) == ($b0, $b1) for l in d['levels'])")" True "$shape topology of every level"
   # The NRRD export is the union of balls on the input grid: it must hold exactly voxels_inside ones.
   "$P" export "$WORK/$shape.k10" --level 0 --format nrrd -o "$WORK/$shape.nrrd" || fail "export nrrd $shape"
   local ones
@@ -33,4 +37,10 @@ expect_eq "$(json_get "$WORK/info.json" "d['balls'] == d['levels'][0]['primitive
 expect_eq "$(($(wc -l < "$WORK/torus.csv") - 1))" "$(json_get "$WORK/info.json" "d['balls']")" "csv rows"
 "$P" export "$WORK/torus.k10" --level 0 --format ply -o "$WORK/torus.ply" || fail "export ply"
 grep -q "element vertex $(json_get "$WORK/info.json" "d['balls']")" "$WORK/torus.ply" && pass || fail "ply header"
+# Level selection and the error plot.
+lvl=$("$P" select "$WORK/torus.k10" --min-iou 0.5 2>/dev/null)
+expect_eq "$(json_get "$WORK/torus.json" "any(l['level'] == int('$lvl') and l['iou'] >= 0.5 for l in d['levels'])")" True "select --min-iou"
+expect_eq "$(json_get "$WORK/torus.json" "all(l['iou'] < 0.5 for l in d['levels'] if l['level'] > int('$lvl'))")" True "select picks the coarsest"
+"$P" select "$WORK/torus.k10" --min-iou 1.5 >/dev/null 2>&1; expect_eq $? 2 "select out-of-range bound"
+"$P" plot "$WORK/torus.k10" -o "$WORK/errors.png" 2>/dev/null && [ -s "$WORK/errors.png" ] && pass || fail "plot errors.png"
 finish
