@@ -6,6 +6,7 @@
 
 #include "k10/blob_kernel.hpp"
 #include "k10/quartic_root.hpp"
+#include "k10/ray_beam.hpp"
 
 namespace k10 {
 namespace {
@@ -21,10 +22,12 @@ struct NodeEntry {
     float t;
     uint32_t node;
 };
-// An event of the sweep: time and the interval it belongs to.
+// An event of the sweep: time and the interval it belongs to. Ties are broken by the ball's
+// slot, so the sweep (and the order the normal sums in) is a pure function of the gathered set,
+// whatever order the supports were met in (single ray or beam).
 struct Event {
     double t;
-    uint32_t index;
+    uint32_t index, slot;
 };
 
 // Per-thread scratch reused across rays, so tracing does not allocate.
@@ -51,14 +54,12 @@ RaySetup setupRay(const Vec3& o, const Vec3& d) {
     return r;
 }
 
-// Min-heap order on (t, index): the index breaks ties so the sweep is a pure function of the
-// gathered set, whatever order the walk met the supports in.
-// Insertion sort on (t, index): buckets hold a handful of entries.
+// Insertion sort on (t, slot): buckets hold a handful of entries.
 void sortEvents(Event* begin, Event* end) {
     for (Event* i = begin + 1; i < end; ++i) {
         const Event e = *i;
         Event* j = i;
-        while (j > begin && (j[-1].t > e.t || (j[-1].t == e.t && j[-1].index > e.index))) {
+        while (j > begin && (j[-1].t > e.t || (j[-1].t == e.t && j[-1].slot > e.slot))) {
             *j = j[-1];
             --j;
         }
@@ -68,7 +69,7 @@ void sortEvents(Event* begin, Event* end) {
 
 struct EventAfter {
     bool operator()(const Event& a, const Event& b) const {
-        return a.t > b.t || (a.t == b.t && a.index > b.index);
+        return a.t > b.t || (a.t == b.t && a.slot > b.slot);
     }
 };
 
@@ -118,6 +119,34 @@ inline double bernsteinMax(const double P[5], double eps, double w) {
     return std::max(std::max(a0, b1), std::max(std::max(b2, b3), b4));
 }
 
+// Records the support of ball `i` if the ray crosses it before the hit bound, and lowers the
+// bound when the ray enters the ball's core. (ox, oy, oz) is the centre minus the ray origin.
+inline void considerSupport(const PreparedLevel& L, uint32_t i, double ox, double oy, double oz,
+                            const Vec3& d, Scratch& S, double& bound) {
+    const double tc = ox * d.x + oy * d.y + oz * d.z;
+    const double px = ox - tc * d.x, py = oy - tc * d.y, pz = oz - tc * d.z;
+    const double h2 = px * px + py * py + pz * pz;
+    const double R2 = L.support2[i];
+    if (h2 >= R2)
+        return;
+    const double half = std::sqrt(R2 - h2);
+    const double t1 = tc + half;
+    if (t1 <= 0)
+        return;
+    const double t0 = std::max(tc - half, 0.0);
+    if (t0 >= bound)
+        return; // starts behind a core already entered: cannot shape the first hit
+    S.ivals.push_back({t0, t1, tc, h2, L.invSupport2[i], double(L.strength[i]), i});
+    const double c2 = L.core2[i];
+    if (h2 < c2) {
+        const double tCore = std::max(tc - std::sqrt(c2 - h2), 0.0);
+        // Padded so rounding in the core radius never cuts the true root off.
+        const double padded = tCore + 1e-9 * (tCore + L.sceneRadius);
+        if (padded < bound)
+            bound = padded;
+    }
+}
+
 // Gathers the supports the ray crosses before the hit bound. The kernels are non-negative, so
 // once the ray enters the core of one ball (where that kernel alone reaches eps) the surface is
 // met at or before that entry: `bound` shrinks as cores are found, and the ordered stack walk
@@ -137,30 +166,9 @@ void gatherSupports(const PreparedLevel& L, const RaySetup& rs, const Vec3& o, c
             continue;
         const BvhNode& n = nodes[e.node];
         if (n.count > 0) {
-            for (uint32_t i = n.first; i < n.first + n.count; ++i) {
-                const double ox = double(L.cx[i]) - o.x, oy = double(L.cy[i]) - o.y,
-                             oz = double(L.cz[i]) - o.z;
-                const double tc = ox * d.x + oy * d.y + oz * d.z;
-                const double px = ox - tc * d.x, py = oy - tc * d.y, pz = oz - tc * d.z;
-                const double h2 = px * px + py * py + pz * pz;
-                const double R2 = L.support2[i];
-                if (h2 >= R2)
-                    continue;
-                const double half = std::sqrt(R2 - h2);
-                const double t1 = tc + half;
-                if (t1 <= 0)
-                    continue;
-                const double t0 = std::max(tc - half, 0.0);
-                S.ivals.push_back({t0, t1, tc, h2, L.invSupport2[i], double(L.strength[i]), i});
-                const double c2 = L.core2[i];
-                if (h2 < c2) {
-                    const double tCore = std::max(tc - std::sqrt(c2 - h2), 0.0);
-                    // Padded so rounding in the core radius never cuts the true root off.
-                    const double padded = tCore + 1e-9 * (tCore + L.sceneRadius);
-                    if (padded < bound)
-                        bound = padded;
-                }
-            }
+            for (uint32_t i = n.first; i < n.first + n.count; ++i)
+                considerSupport(L, i, double(L.cx[i]) - o.x, double(L.cy[i]) - o.y,
+                                double(L.cz[i]) - o.z, d, S, bound);
         } else {
             const uint32_t a = n.first, b = n.first + 1;
             float ta, tfa, tb, tfb;
@@ -185,17 +193,34 @@ void gatherSupports(const PreparedLevel& L, const RaySetup& rs, const Vec3& o, c
     }
 }
 
+RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3& d, double bound);
+
 RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
-    RayHit hit;
     if (L.bvh.nodes.empty())
-        return hit;
+        return RayHit{};
     const RaySetup rs = setupRay(o, d);
-    const double eps = L.kernel.threshold;
-    const double tol = 1e-7 * L.sceneRadius;
     Scratch& S = tlsScratch;
     S.ivals.clear();
     double bound = kInf;
     gatherSupports(L, rs, o, d, S, bound);
+    return solveBlend(L, S, o, d, bound);
+}
+
+RayHit traceBlendBeam(const PreparedLevel& L, const BeamCandidates& B, const Vec3& d) {
+    Scratch& S = tlsScratch;
+    S.ivals.clear();
+    double bound = kInf;
+    const size_t m = B.size();
+    for (size_t j = 0; j < m && B.key[j] < bound; ++j)
+        considerSupport(L, B.slot[j], B.ox[j], B.oy[j], B.oz[j], d, S, bound);
+    return solveBlend(L, S, B.eye, d, bound);
+}
+
+// The first root of f - eps among the gathered supports that start before `bound`.
+RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3& d, double bound) {
+    RayHit hit;
+    const double eps = L.kernel.threshold;
+    const double tol = 1e-7 * L.sceneRadius;
     if (S.ivals.empty())
         return hit;
     // Only supports starting before the bound can shape the surface in front of it. The hit
@@ -211,7 +236,7 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
         const double t0 = S.ivals[k].t0;
         if (t0 >= bound)
             continue;
-        S.buffer.push_back({t0, k});
+        S.buffer.push_back({t0, k, S.ivals[k].slot});
         tFirst = std::min(tFirst, t0);
         tLast = std::max(tLast, t0);
     }
@@ -291,7 +316,7 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
         } else {
             const uint32_t k = S.entries[ie++].index;
             addKernel(P, S.ivals[k], ref, 1.0);
-            S.exits.push_back({S.ivals[k].t1, k});
+            S.exits.push_back({S.ivals[k].t1, k, S.ivals[k].slot});
             std::push_heap(S.exits.begin(), S.exits.end(), EventAfter{});
         }
     }
@@ -304,57 +329,80 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
     return hit;
 }
 
-RayHit traceUnion(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
+// Closest ball entry met so far along a union ray. Equal distances go to the lower slot, so the
+// answer does not depend on the order the balls were met in.
+struct UnionBest {
+    double t = kInf;
+    uint32_t slot = 0;
+    bool inside = false;
+};
+
+inline void considerBall(const PreparedLevel& L, uint32_t i, double ox, double oy, double oz,
+                         const Vec3& d, UnionBest& u) {
+    const double tc = ox * d.x + oy * d.y + oz * d.z;
+    const double px = ox - tc * d.x, py = oy - tc * d.y, pz = oz - tc * d.z;
+    const double h2 = px * px + py * py + pz * pz;
+    const double r2 = L.radius2[i];
+    if (h2 >= r2)
+        return;
+    const double half = std::sqrt(r2 - h2);
+    if (tc + half < 0)
+        return;
+    double t = tc - half;
+    bool in = false;
+    if (t < 0) {
+        t = 0;
+        in = true;
+    }
+    if (t < u.t || (t == u.t && i < u.slot)) {
+        u.t = t;
+        u.slot = i;
+        u.inside = in;
+    }
+}
+
+RayHit finishUnion(const PreparedLevel& L, const UnionBest& u, const Vec3& o, const Vec3& d) {
     RayHit hit;
-    if (L.bvh.nodes.empty())
+    if (u.t == kInf)
         return hit;
+    hit.hit = true;
+    hit.t = u.t;
+    if (u.inside) {
+        hit.normal = -d;
+    } else {
+        const Vec3 p = o + d * u.t;
+        hit.normal = normalize(Vec3{p.x - L.cx[u.slot], p.y - L.cy[u.slot], p.z - L.cz[u.slot]});
+    }
+    return hit;
+}
+
+RayHit traceUnion(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
+    if (L.bvh.nodes.empty())
+        return RayHit{};
     const RaySetup rs = setupRay(o, d);
     NodeEntry stack[128];
     int top = 0;
     float tn, tf;
     if (!rayBox(L.bvh.nodes[0], rs.org, rs.invDir, tn, tf) || tf < 0)
-        return hit;
+        return RayHit{};
     stack[top++] = {tn, 0};
-    double best = kInf;
-    uint32_t bestSlot = 0;
-    bool inside = false;
+    UnionBest u;
     while (top > 0) {
         const NodeEntry e = stack[--top];
-        if (double(e.t) > best)
+        if (double(e.t) > u.t)
             continue;
         const BvhNode& n = L.bvh.nodes[e.node];
         if (n.count > 0) {
-            for (uint32_t i = n.first; i < n.first + n.count; ++i) {
-                const double ox = double(L.cx[i]) - o.x, oy = double(L.cy[i]) - o.y,
-                             oz = double(L.cz[i]) - o.z;
-                const double tc = ox * d.x + oy * d.y + oz * d.z;
-                const double px = ox - tc * d.x, py = oy - tc * d.y, pz = oz - tc * d.z;
-                const double h2 = px * px + py * py + pz * pz;
-                const double r2 = L.radius2[i];
-                if (h2 >= r2)
-                    continue;
-                const double half = std::sqrt(r2 - h2);
-                if (tc + half < 0)
-                    continue;
-                double t = tc - half;
-                bool in = false;
-                if (t < 0) {
-                    t = 0;
-                    in = true;
-                }
-                if (t < best) {
-                    best = t;
-                    bestSlot = i;
-                    inside = in;
-                }
-            }
+            for (uint32_t i = n.first; i < n.first + n.count; ++i)
+                considerBall(L, i, double(L.cx[i]) - o.x, double(L.cy[i]) - o.y,
+                             double(L.cz[i]) - o.z, d, u);
         } else {
             const uint32_t a = n.first, b = n.first + 1;
             float ta, tfa, tb, tfb;
-            const bool ha = rayBox(L.bvh.nodes[a], rs.org, rs.invDir, ta, tfa) && tfa >= 0 &&
-                            double(ta) <= best;
-            const bool hb = rayBox(L.bvh.nodes[b], rs.org, rs.invDir, tb, tfb) && tfb >= 0 &&
-                            double(tb) <= best;
+            const bool ha =
+                rayBox(L.bvh.nodes[a], rs.org, rs.invDir, ta, tfa) && tfa >= 0 && double(ta) <= u.t;
+            const bool hb =
+                rayBox(L.bvh.nodes[b], rs.org, rs.invDir, tb, tfb) && tfb >= 0 && double(tb) <= u.t;
             if (top + 2 > 128)
                 continue; // cannot happen for a balanced-enough tree
             if (ha && hb) {
@@ -372,18 +420,17 @@ RayHit traceUnion(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
             }
         }
     }
-    if (best == kInf)
-        return hit;
-    hit.hit = true;
-    hit.t = best;
-    if (inside) {
-        hit.normal = -d;
-    } else {
-        const Vec3 p = o + d * best;
-        hit.normal =
-            normalize(Vec3{p.x - L.cx[bestSlot], p.y - L.cy[bestSlot], p.z - L.cz[bestSlot]});
-    }
-    return hit;
+    return finishUnion(L, u, o, d);
+}
+
+RayHit traceUnionBeam(const PreparedLevel& L, const BeamCandidates& B, const Vec3& d) {
+    UnionBest u;
+    const size_t m = B.size();
+    // Keys are lower bounds of the entry distance: once one passes the best entry, so do all
+    // the rest. (A ball holding the eye has a negative key and is always considered.)
+    for (size_t j = 0; j < m && B.key[j] <= u.t; ++j)
+        considerBall(L, B.slot[j], B.ox[j], B.oy[j], B.oz[j], d, u);
+    return finishUnion(L, u, B.eye, d);
 }
 
 } // namespace
@@ -425,6 +472,8 @@ std::shared_ptr<const PreparedLevel> prepareBalls(const BallSet& balls, const Bl
     L->strength.resize(m);
     L->invSupport2.resize(m);
     L->core2.resize(m);
+    L->supportRadius.resize(m);
+    L->ballRadius.resize(m);
     for (size_t slot = 0; slot < m; ++slot) {
         const uint32_t j = L->bvh.order[slot];
         const uint32_t i = src[j];
@@ -433,6 +482,8 @@ std::shared_ptr<const PreparedLevel> prepareBalls(const BallSet& balls, const Bl
         L->cz[slot] = bz[j];
         const double r = balls.radius[i], R = kernel.radiusFactor * r;
         L->support2[slot] = R * R;
+        L->supportRadius[slot] = R;
+        L->ballRadius[slot] = r;
         L->radius2[slot] = r * r;
         L->strength[slot] = balls.strength.size() == n ? balls.strength[i] : 1.0f;
         L->invSupport2[slot] = 1.0 / L->support2[slot];
@@ -445,6 +496,12 @@ std::shared_ptr<const PreparedLevel> prepareBalls(const BallSet& balls, const Bl
 RayHit traceRay(const PreparedLevel& level, RenderMode mode, const Vec3& origin, const Vec3& dir) {
     return mode == RenderMode::Union ? traceUnion(level, origin, dir)
                                      : traceBlend(level, origin, dir);
+}
+
+RayHit traceBeamRay(const PreparedLevel& level, RenderMode mode, const BeamCandidates& beam,
+                    const Vec3& dir) {
+    return mode == RenderMode::Union ? traceUnionBeam(level, beam, dir)
+                                     : traceBlendBeam(level, beam, dir);
 }
 
 } // namespace k10

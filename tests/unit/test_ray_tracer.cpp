@@ -10,6 +10,7 @@
 #include "k10/input_error.hpp"
 #include "k10/parallel_for.hpp"
 #include "k10/quartic_root.hpp"
+#include "k10/ray_beam.hpp"
 #include "k10/ray_tracer.hpp"
 #include "k10/timer.hpp"
 
@@ -382,4 +383,63 @@ TEST_CASE("preparing a level of 50,000 balls is fast") {
     CHECK(primitiveCount(*L) == 50000);
     // Target well under 50 ms (see k10-bench-render); slack here for a loaded test machine.
     CHECK(ms < 400);
+}
+
+TEST_CASE("beam tracing gives the same hits as single rays from outside and inside") {
+    std::mt19937 rng(23);
+    std::uniform_real_distribution<double> pos(-1.5, 1.5), rad(0.1, 0.4), str(0.7, 1.5);
+    BallSet b;
+    for (int i = 0; i < 300; ++i)
+        b.push(float(pos(rng)), float(pos(rng)), float(pos(rng)), float(rad(rng)), float(str(rng)));
+    const GridGeometry g = gridAround(-2.5, 2.5);
+    const auto L = prepareBalls(b, kernelOf(1.4, 0.6), g);
+    // Views from afar and from inside the cloud (eye inside supports and balls).
+    const ViewSpec views[] = {{30, 20, 2.2}, {200, -40, 1.3}, {75, 10, 0.2}, {310, 60, 0.05}};
+    BeamCandidates beam;
+    size_t rays = 0, hits = 0, candidates = 0, beams = 0;
+    for (const ViewSpec& v : views) {
+        const Camera cam = makeCamera(g, v, 61, 47);
+        auto corner = [&](double x, double y) {
+            const double sx = (x / cam.width * 2.0 - 1.0) * cam.tanHalfV * cam.aspect;
+            const double sy = (1.0 - y / cam.height * 2.0) * cam.tanHalfV;
+            return cam.forward + cam.right * sx + cam.up * sy;
+        };
+        // Blocks of varied shapes, down to one pixel.
+        for (int by = 0; by < cam.height;) {
+            const int h = 1 + int(rng() % 9);
+            const int ey = std::min(cam.height, by + h);
+            for (int bx = 0; bx < cam.width;) {
+                const int w = 1 + int(rng() % 9);
+                const int ex = std::min(cam.width, bx + w);
+                const Vec3 corners[4] = {corner(bx, by), corner(ex, by), corner(ex, ey),
+                                         corner(bx, ey)};
+                for (RenderMode mode : {RenderMode::Blend, RenderMode::Union}) {
+                    gatherBeam(*L, mode, cam.eye, corners, beam);
+                    candidates += beam.size();
+                    ++beams;
+                    for (int y = by; y < ey; ++y)
+                        for (int x = bx; x < ex; ++x) {
+                            const Vec3 d = cam.rayDirection(x, y);
+                            const RayHit a = traceRay(*L, mode, cam.eye, d);
+                            const RayHit c = traceBeamRay(*L, mode, beam, d);
+                            ++rays;
+                            hits += a.hit;
+                            REQUIRE(a.hit == c.hit);
+                            if (a.hit) {
+                                CHECK(a.t == c.t);
+                                CHECK(a.normal.x == c.normal.x);
+                                CHECK(a.normal.y == c.normal.y);
+                                CHECK(a.normal.z == c.normal.z);
+                            }
+                        }
+                }
+                bx = ex;
+            }
+            by = ey;
+        }
+    }
+    CHECK(hits > rays / 4);
+    CHECK(hits < rays);
+    // The cull must actually cull: far fewer candidates per beam than balls.
+    CHECK(double(candidates) / double(beams) < 0.5 * double(b.size()));
 }

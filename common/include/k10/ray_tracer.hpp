@@ -8,6 +8,8 @@
 //    unexpanded node can start a support inside it, so the walk stops at the first hit without
 //    gathering the whole ray.
 //  - union: closest hit among the balls of radius r_i (ordered stack traversal with pruning).
+// Primary rays go through traceBeamRay: the supports are gathered once per block of pixels
+// (ray_beam.hpp) and each ray scans them front to back, with the same result as traceRay.
 // Normals come from the analytic gradient.
 #include <cstdint>
 #include <memory>
@@ -33,8 +35,9 @@ class PreparedLevel {
     std::vector<float> strength;     // s_i
     std::vector<double> invSupport2; // 1 / R_i^2
     std::vector<double> core2;       // squared radius where kernel i alone reaches eps (0: never)
-    BallBvh bvh;                     // over spheres of radius max(R_i, r_i)
-    double sceneRadius = 1;          // root-finding tolerances scale with it
+    std::vector<double> supportRadius, ballRadius; // R_i and r_i (beam culling)
+    BallBvh bvh;                                   // over spheres of radius max(R_i, r_i)
+    double sceneRadius = 1;                        // root-finding tolerances scale with it
     size_t size() const { return cx.size(); }
 };
 
@@ -50,5 +53,11 @@ struct RayHit {
 
 // `dir` must be unit length.
 RayHit traceRay(const PreparedLevel& level, RenderMode mode, const Vec3& origin, const Vec3& dir);
+
+// The same answer as traceRay from beam.eye, for a unit `dir` inside the cone the beam was
+// gathered for (ray_beam.hpp), scanning only the beam's candidates.
+struct BeamCandidates;
+RayHit traceBeamRay(const PreparedLevel& level, RenderMode mode, const BeamCandidates& beam,
+                    const Vec3& dir);
 
 } // namespace k10

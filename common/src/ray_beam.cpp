@@ -1,0 +1,112 @@
+#include "k10/ray_beam.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "k10/ray_tracer.hpp"
+
+namespace k10 {
+namespace {
+
+struct Plane {
+    double n[3]; // unit normal through the eye, pointing into the beam
+};
+
+// Largest signed distance of a box corner to the plane: below zero, the box is outside.
+inline double boxReach(const BvhNode& b, const Vec3& eye, const Plane& p) {
+    double s = 0;
+    for (int a = 0; a < 3; ++a) {
+        const double n = p.n[a];
+        s += n * ((n > 0 ? double(b.hi[a]) : double(b.lo[a])) - eye[a]);
+    }
+    return s;
+}
+
+struct Keyed {
+    double key;
+    uint32_t slot;
+};
+
+} // namespace
+
+void gatherBeam(const PreparedLevel& L, RenderMode mode, const Vec3& eye, const Vec3 corners[4],
+                BeamCandidates& out) {
+    out.eye = eye;
+    out.ox.clear();
+    out.oy.clear();
+    out.oz.clear();
+    out.key.clear();
+    out.slot.clear();
+    if (L.bvh.nodes.empty())
+        return;
+    const Vec3 centre = corners[0] + corners[1] + corners[2] + corners[3];
+    Plane planes[4];
+    for (int k = 0; k < 4; ++k) {
+        Vec3 n = cross(corners[k], corners[(k + 1) % 4]);
+        if (dot(n, centre) < 0)
+            n = -n;
+        const double len = length(n);
+        // A degenerate beam (one pixel wide, or coincident corners): no side plane to cull with.
+        n = len > 0 ? n / len : Vec3{0, 0, 0};
+        planes[k] = {{n.x, n.y, n.z}};
+    }
+    const bool blend = mode == RenderMode::Blend;
+    // Side tests are padded by a relative margin far above rounding, so culling stays
+    // conservative; the extra candidates it admits are rejected by the exact per-ray test.
+    const double pad = 1e-7 * (length(L.grid.boundsMax() - eye) + length(L.grid.boundsMin() - eye));
+    thread_local std::vector<Keyed> keyed;
+    keyed.clear();
+    uint32_t stack[128];
+    int top = 0;
+    stack[top++] = 0;
+    const BvhNode* nodes = L.bvh.nodes.data();
+    while (top > 0) {
+        const BvhNode& n = nodes[stack[--top]];
+        bool inside = true;
+        for (int k = 0; k < 4 && inside; ++k)
+            inside = boxReach(n, eye, planes[k]) >= -pad;
+        if (!inside)
+            continue;
+        if (n.count == 0) {
+            if (top + 2 > 128)
+                continue; // cannot happen: the SAH build is far shallower than 64 levels
+            stack[top++] = n.first + 1;
+            stack[top++] = n.first;
+            continue;
+        }
+        for (uint32_t i = n.first; i < n.first + n.count; ++i) {
+            const double r = blend ? L.supportRadius[i] : L.ballRadius[i];
+            const Vec3 oc{double(L.cx[i]) - eye.x, double(L.cy[i]) - eye.y,
+                          double(L.cz[i]) - eye.z};
+            bool in = true;
+            for (int k = 0; k < 4 && in; ++k)
+                in = oc.x * planes[k].n[0] + oc.y * planes[k].n[1] + oc.z * planes[k].n[2] >=
+                     -(r + pad);
+            if (!in)
+                continue;
+            // Every point of the ball is at least |oc| - r from the eye.
+            const double dist = length(oc);
+            keyed.push_back({dist - r - 1e-9 * (dist + r) - pad, i});
+        }
+    }
+    std::sort(keyed.begin(), keyed.end(), [](const Keyed& a, const Keyed& b) {
+        return a.key < b.key || (a.key == b.key && a.slot < b.slot);
+    });
+    const size_t m = keyed.size();
+    out.ox.resize(m);
+    out.oy.resize(m);
+    out.oz.resize(m);
+    out.key.resize(m);
+    out.slot.resize(m);
+    for (size_t j = 0; j < m; ++j) {
+        const uint32_t i = keyed[j].slot;
+        out.ox[j] = double(L.cx[i]) - eye.x;
+        out.oy[j] = double(L.cy[i]) - eye.y;
+        out.oz[j] = double(L.cz[i]) - eye.z;
+        out.key[j] = keyed[j].key;
+        out.slot[j] = i;
+    }
+}
+
+} // namespace k10
