@@ -34,8 +34,15 @@ struct Event {
 struct Scratch {
     std::vector<NodeEntry> stack;
     std::vector<Interval> ivals; // every support met by this ray before the hit bound
-    std::vector<Event> entries, exits, buffer;
-    std::vector<uint32_t> bucketStart;
+    std::vector<Event> pending;  // entries not reached yet, ascending from pendingHead
+    size_t pendingHead = 0;
+    std::vector<Event> active; // kernels active at the sweep point, descending: next exit last
+    void reset() {
+        ivals.clear();
+        pending.clear();
+        pendingHead = 0;
+        active.clear();
+    }
 };
 thread_local Scratch tlsScratch;
 
@@ -54,29 +61,36 @@ RaySetup setupRay(const Vec3& o, const Vec3& d) {
     return r;
 }
 
-// Insertion sort on (t, slot): buckets hold a handful of entries.
-void sortEvents(Event* begin, Event* end) {
-    for (Event* i = begin + 1; i < end; ++i) {
-        const Event e = *i;
-        Event* j = i;
-        while (j > begin && (j[-1].t > e.t || (j[-1].t == e.t && j[-1].slot > e.slot))) {
-            *j = j[-1];
-            --j;
-        }
-        *j = e;
-    }
+inline bool eventBefore(const Event& a, const Event& b) {
+    return a.t < b.t || (a.t == b.t && a.slot < b.slot);
 }
 
-struct EventAfter {
-    bool operator()(const Event& a, const Event& b) const {
-        return a.t > b.t || (a.t == b.t && a.slot > b.slot);
+// Supports arrive nearly in entry order (beam candidates are sorted by an entry lower bound),
+// so insertion from the back is short.
+inline void insertPending(Scratch& S, const Event& e) {
+    S.pending.push_back(e);
+    size_t j = S.pending.size() - 1;
+    while (j > S.pendingHead && eventBefore(e, S.pending[j - 1])) {
+        S.pending[j] = S.pending[j - 1];
+        --j;
     }
-};
+    S.pending[j] = e;
+}
+
+inline void insertActive(Scratch& S, const Event& e) {
+    S.active.push_back(e);
+    size_t j = S.active.size() - 1;
+    while (j > 0 && eventBefore(S.active[j - 1], e)) {
+        S.active[j] = S.active[j - 1];
+        --j;
+    }
+    S.active[j] = e;
+}
 
 Vec3 blendNormal(const PreparedLevel& L, const Scratch& S, const Vec3& p, const Vec3& dir) {
     // Every kernel that is non-zero at p is active on the span that holds p.
     Vec3 g{0, 0, 0};
-    for (const Event& ev : S.exits) {
+    for (const Event& ev : S.active) {
         const Interval& a = S.ivals[ev.index];
         const uint32_t i = a.slot;
         const Vec3 q{p.x - L.cx[i], p.y - L.cy[i], p.z - L.cz[i]};
@@ -121,21 +135,21 @@ inline double bernsteinMax(const double P[5], double eps, double w) {
 
 // Records the support of ball `i` if the ray crosses it before the hit bound, and lowers the
 // bound when the ray enters the ball's core. (ox, oy, oz) is the centre minus the ray origin.
-inline void considerSupport(const PreparedLevel& L, uint32_t i, double ox, double oy, double oz,
+inline bool considerSupport(const PreparedLevel& L, uint32_t i, double ox, double oy, double oz,
                             const Vec3& d, Scratch& S, double& bound) {
     const double tc = ox * d.x + oy * d.y + oz * d.z;
     const double px = ox - tc * d.x, py = oy - tc * d.y, pz = oz - tc * d.z;
     const double h2 = px * px + py * py + pz * pz;
     const double R2 = L.support2[i];
     if (h2 >= R2)
-        return;
+        return false;
     const double half = std::sqrt(R2 - h2);
     const double t1 = tc + half;
     if (t1 <= 0)
-        return;
+        return false;
     const double t0 = std::max(tc - half, 0.0);
     if (t0 >= bound)
-        return; // starts behind a core already entered: cannot shape the first hit
+        return false; // starts behind a core already entered: cannot shape the first hit
     S.ivals.push_back({t0, t1, tc, h2, L.invSupport2[i], double(L.strength[i]), i});
     const double c2 = L.core2[i];
     if (h2 < c2) {
@@ -145,6 +159,7 @@ inline void considerSupport(const PreparedLevel& L, uint32_t i, double ox, doubl
         if (padded < bound)
             bound = padded;
     }
+    return true;
 }
 
 // Gathers the supports the ray crosses before the hit bound. The kernels are non-negative, so
@@ -193,96 +208,43 @@ void gatherSupports(const PreparedLevel& L, const RaySetup& rs, const Vec3& o, c
     }
 }
 
-RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3& d, double bound);
-
-RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
-    if (L.bvh.nodes.empty())
-        return RayHit{};
-    const RaySetup rs = setupRay(o, d);
-    Scratch& S = tlsScratch;
-    S.ivals.clear();
-    double bound = kInf;
-    gatherSupports(L, rs, o, d, S, bound);
-    return solveBlend(L, S, o, d, bound);
-}
-
-RayHit traceBlendBeam(const PreparedLevel& L, const BeamCandidates& B, const Vec3& d) {
-    Scratch& S = tlsScratch;
-    S.ivals.clear();
-    double bound = kInf;
-    const size_t m = B.size();
-    for (size_t j = 0; j < m && B.key[j] < bound; ++j)
-        considerSupport(L, B.slot[j], B.ox[j], B.oy[j], B.oz[j], d, S, bound);
-    return solveBlend(L, S, B.eye, d, bound);
-}
-
-// The first root of f - eps among the gathered supports that start before `bound`.
-RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3& d, double bound) {
+// The first root of f - eps along the ray, sweeping the supports' entries and exits in order.
+// `src` feeds supports in nondecreasing order of a lower bound of their entry (key); a span is
+// solved once every support that can start inside it is known, so the scan stops soon after
+// the hit. Spans are cut at the core bound, where f >= eps is certain. The events up to the
+// hit, hence the result, depend only on the set of supports, not on how they were fed.
+template <class Source>
+RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3& d, Source& src,
+                  double bound) {
     RayHit hit;
     const double eps = L.kernel.threshold;
     const double tol = 1e-7 * L.sceneRadius;
-    if (S.ivals.empty())
-        return hit;
-    // Only supports starting before the bound can shape the surface in front of it. The hit
-    // usually comes after a fraction of them, so they are ordered lazily: a heap of entries,
-    // and a heap of the active kernels' exits (which is also the active set).
-    // Entries are put in buckets of equal length along the ray (a counting sort, O(n)); a
-    // bucket is sorted only when the sweep reaches it, so the supports behind the hit are
-    // never ordered.
-    S.buffer.clear();
-    S.exits.clear();
-    double tFirst = kInf, tLast = 0;
-    for (uint32_t k = 0; k < uint32_t(S.ivals.size()); ++k) {
-        const double t0 = S.ivals[k].t0;
-        if (t0 >= bound)
-            continue;
-        S.buffer.push_back({t0, k, S.ivals[k].slot});
-        tFirst = std::min(tFirst, t0);
-        tLast = std::max(tLast, t0);
-    }
-    const size_t ne = S.buffer.size();
-    const uint32_t nb = uint32_t(std::max<size_t>(1, ne / 4));
-    const double scale = tLast > tFirst ? double(nb) / (tLast - tFirst) : 0.0;
-    S.bucketStart.assign(nb + 2, 0);
-    auto bucketOf = [&](double t) {
-        return std::min(nb - 1, uint32_t(std::max(0.0, (t - tFirst) * scale)));
-    };
-    for (const Event& e : S.buffer)
-        ++S.bucketStart[bucketOf(e.t) + 2];
-    for (uint32_t b = 2; b < nb + 2; ++b)
-        S.bucketStart[b] += S.bucketStart[b - 1];
-    S.entries.resize(ne);
-    for (const Event& e : S.buffer)
-        S.entries[S.bucketStart[bucketOf(e.t) + 1]++] = e;
-    // bucketStart[b] is now the start of bucket b; bucketStart[nb] == ne.
-    uint32_t sortedUpTo = 0, nextBucket = 0;
     // Running sum of the active kernels' quartics, expanded around `ref`: entries and exits
     // update it in O(1), so most spans are rejected without touching every active kernel. It
     // only rejects (with a margin for its rounding); candidate spans are recomputed exactly.
     double P[5] = {0, 0, 0, 0, 0};
     double ref = 0, tcur = 0;
     const double margin = 1e-9 * (1.0 + eps);
-    size_t ie = 0;
-    while (ie < ne || !S.exits.empty()) {
-        if (ie < ne && ie >= sortedUpTo) {
-            const uint32_t end = S.bucketStart[nextBucket + 1];
-            sortEvents(S.entries.data() + sortedUpTo, S.entries.data() + end);
-            sortedUpTo = end;
-            ++nextBucket;
-            continue;
+    for (;;) {
+        double nextEntry, nextExit;
+        for (;;) {
+            nextEntry = S.pendingHead < S.pending.size() ? S.pending[S.pendingHead].t : kInf;
+            nextExit = S.active.empty() ? kInf : S.active.back().t;
+            if (!src.more() || src.key() >= std::min(std::min(nextEntry, nextExit), bound))
+                break;
+            src.take(S, bound);
         }
-        const double nextEntry = ie < ne ? S.entries[ie].t : kInf;
-        const double nextExit = S.exits.empty() ? kInf : S.exits.front().t;
-        const double tEvent = std::min(std::min(nextEntry, nextExit), bound);
-        if (!S.exits.empty() && tEvent > tcur) {
+        const double tEvent = std::min(nextEntry, nextExit);
+        const double spanEnd = std::min(tEvent, bound);
+        if (!S.active.empty() && spanEnd > tcur) {
             if (ref != tcur) {
                 shiftQuartic(P, tcur - ref);
                 ref = tcur;
             }
-            if (bernsteinMax(P, eps, tEvent - tcur) >= -margin) {
-                // Exact coefficients from the kernels active on [tcur, tEvent].
+            if (bernsteinMax(P, eps, spanEnd - tcur) >= -margin) {
+                // Exact coefficients from the kernels active on [tcur, spanEnd].
                 double c[5] = {-eps, 0, 0, 0, 0};
-                for (const Event& ev : S.exits) {
+                for (const Event& ev : S.active) {
                     const Interval& a = S.ivals[ev.index];
                     const double e = tcur - a.tc;
                     const double al = 1.0 - (e * e + a.h2) * a.invR2;
@@ -295,7 +257,7 @@ RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3&
                     c[4] += a.s * ga * ga;
                 }
                 double tau;
-                if (firstQuarticRoot(c, tEvent - tcur, tol, tau)) {
+                if (firstQuarticRoot(c, spanEnd - tcur, tol, tau)) {
                     hit.hit = true;
                     hit.t = tcur + tau;
                     hit.normal = blendNormal(L, S, o + d * hit.t, d);
@@ -303,30 +265,76 @@ RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3&
                 }
             }
         }
-        if (tEvent >= bound)
-            break;
+        if (bound <= tEvent) {
+            if (bound < kInf) {
+                // A core was entered, so f reaches eps there even if rounding hid the crossing.
+                hit.hit = true;
+                hit.t = bound;
+                hit.normal = blendNormal(L, S, o + d * hit.t, d);
+            }
+            return hit;
+        }
         tcur = tEvent;
         if (nextExit <= nextEntry) {
-            std::pop_heap(S.exits.begin(), S.exits.end(), EventAfter{});
-            addKernel(P, S.ivals[S.exits.back().index], ref, -1.0);
-            S.exits.pop_back();
-            if (S.exits.empty()) { // drop the accumulated rounding
+            addKernel(P, S.ivals[S.active.back().index], ref, -1.0);
+            S.active.pop_back();
+            if (S.active.empty()) { // drop the accumulated rounding
                 P[0] = P[1] = P[2] = P[3] = P[4] = 0;
             }
         } else {
-            const uint32_t k = S.entries[ie++].index;
-            addKernel(P, S.ivals[k], ref, 1.0);
-            S.exits.push_back({S.ivals[k].t1, k, S.ivals[k].slot});
-            std::push_heap(S.exits.begin(), S.exits.end(), EventAfter{});
+            const Event e = S.pending[S.pendingHead++];
+            const Interval& a = S.ivals[e.index];
+            addKernel(P, a, ref, 1.0);
+            insertActive(S, {a.t1, e.index, e.slot});
         }
     }
-    if (bound < kInf) {
-        // A core was entered, so f reaches eps there even if rounding hid the crossing.
-        hit.hit = true;
-        hit.t = bound;
-        hit.normal = blendNormal(L, S, o + d * hit.t, d);
+}
+
+// Feeds nothing: every support is already pending (single rays gather them up front).
+struct NoSource {
+    bool more() const { return false; }
+    double key() const { return kInf; }
+    void take(Scratch&, double&) {}
+};
+
+// Feeds a beam's candidates in key order, testing each against the ray.
+struct BeamSource {
+    const PreparedLevel& L;
+    const BeamCandidates& B;
+    const Vec3& d;
+    size_t j = 0;
+    bool more() const { return j < B.size(); }
+    double key() const { return B.key[j]; }
+    void take(Scratch& S, double& bound) {
+        if (considerSupport(L, B.slot[j], B.ox[j], B.oy[j], B.oz[j], d, S, bound)) {
+            const Interval& a = S.ivals.back();
+            insertPending(S, {a.t0, uint32_t(S.ivals.size() - 1), a.slot});
+        }
+        ++j;
     }
-    return hit;
+};
+
+RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
+    if (L.bvh.nodes.empty())
+        return RayHit{};
+    const RaySetup rs = setupRay(o, d);
+    Scratch& S = tlsScratch;
+    S.reset();
+    double bound = kInf;
+    gatherSupports(L, rs, o, d, S, bound);
+    for (uint32_t k = 0; k < uint32_t(S.ivals.size()); ++k)
+        if (S.ivals[k].t0 < bound)
+            S.pending.push_back({S.ivals[k].t0, k, S.ivals[k].slot});
+    std::sort(S.pending.begin(), S.pending.end(), eventBefore);
+    NoSource none;
+    return solveBlend(L, S, o, d, none, bound);
+}
+
+RayHit traceBlendBeam(const PreparedLevel& L, const BeamCandidates& B, const Vec3& d) {
+    Scratch& S = tlsScratch;
+    S.reset();
+    BeamSource src{L, B, d};
+    return solveBlend(L, S, B.eye, d, src, kInf);
 }
 
 // Closest ball entry met so far along a union ray. Equal distances go to the lower slot, so the
