@@ -1,6 +1,6 @@
 // k10-bench-skeleton: times each stage of the exact skeleton on real data and compares the EDT
 // with SciPy's distance_transform_edt in the same run. Usage:
-//   k10-bench-skeleton [--data DIR] [--repeats N] [--no-scipy]
+//   k10-bench-skeleton [--data DIR] [--repeats N] [--no-scipy] [--case NAME-PREFIX]
 // DIR defaults to $K10_DATA, else ../shared/data next to the source tree.
 #include <cstdio>
 #include <cstdlib>
@@ -67,7 +67,10 @@ int main(int argc, char** argv) {
     setupLogging("k10-bench-skeleton", true);
     int repeats = 3;
     bool scipy = true;
+    std::string only; // --case PREFIX: run only the cases whose name starts with it
     for (int i = 1; i < argc; ++i) {
+        if (std::string(argv[i]) == "--case" && i + 1 < argc)
+            only = argv[i + 1];
         if (std::string(argv[i]) == "--repeats" && i + 1 < argc)
             repeats = std::atoi(argv[i + 1]);
         if (std::string(argv[i]) == "--no-scipy")
@@ -91,6 +94,8 @@ int main(int argc, char** argv) {
         "grid", "load ms", "vox ms", "edt ms", "Mvox/s", "rdma ms", "min ms", "balls", "scipy ms",
         "speedup", "B/vox");
     for (const Case& c : cases) {
+        if (!only.empty() && c.name.rfind(only, 0) != 0)
+            continue;
         if (!std::filesystem::exists(c.input)) {
             std::cout << fmt::format("{:<11} skipped: {} not found (set K10_DATA)\n", c.name,
                                      c.input);
