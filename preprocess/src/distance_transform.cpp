@@ -2,15 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
+#include "k10/huge_pages.hpp"
 #include "k10/parallel_for.hpp"
 
 namespace k10 {
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int kBlock = 16; // columns gathered together so strided passes use whole cache lines
+constexpr int kBlock = 32; // columns gathered together so strided passes use whole cache lines
 } // namespace
 
 void lowerEnvelope(const double* f, int n, double w, double* out, int* arg, int* v, double* z) {
@@ -53,94 +55,221 @@ void lowerEnvelope(const double* f, int n, double w, double* out, int* arg, int*
     }
 }
 
-std::vector<float> squaredDistanceTransform(const BinaryVolume& vol) {
+namespace {
+
+// Lower envelope of the parabolas f[s] + ((u - s) * w)^2 over the sites s = 0 .. m-1 of a run of
+// object voxels closed by two background sites (f[0] = f[m-1] = 0), evaluated at u = 1 .. m-2:
+// best[u] = the minimising site. A site beyond a background voxel never wins (its f is >= 0 and it
+// is farther), so each run is independent, and background voxels need no envelope at all.
+// Scratch v and z hold m and m + 1 entries.
+void runEnvelope(const double* f, int m, double w2, int* v, double* z, int* best) {
+    int k = 0;
+    v[0] = 0;
+    z[0] = -kInf;
+    for (int q = 1; q < m; ++q) {
+        const double fq = f[q] + w2 * double(q) * double(q);
+        double s;
+        for (;;) {
+            const int p = v[k];
+            const double fp = f[p] + w2 * double(p) * double(p);
+            s = (fq - fp) / (2.0 * w2 * double(q - p));
+            if (s > z[k] || k == 0)
+                break;
+            --k;
+        }
+        ++k;
+        v[k] = q;
+        z[k] = s;
+    }
+    z[k + 1] = kInf;
+    int j = 0;
+    for (int u = 1; u < m - 1; ++u) {
+        while (z[j + 1] < double(u))
+            ++j;
+        // Near a crossing the rounded abscissa may name the wrong one of two neighbours: take the
+        // smaller value of the two, so the result is the minimum of the exact expressions.
+        int s = v[j];
+        if (j < k) {
+            const int t = v[j + 1];
+            const double a = double(u - s), b = double(u - t);
+            if (f[t] + w2 * b * b < f[s] + w2 * a * a)
+                s = t;
+        }
+        best[u] = s;
+    }
+}
+
+// Per-thread scratch of runEnvelope for runs up to n voxels.
+struct RunScratch {
+    std::vector<double> f;
+    std::vector<int> v, best;
+    std::vector<double> z;
+    explicit RunScratch(int n)
+        : f(size_t(n) + 2), v(size_t(n) + 2), best(size_t(n) + 2), z(size_t(n) + 3) {}
+};
+
+float towardZero(double d) {
+    float r = float(d);
+    if (double(r) > d)
+        r = std::nextafter(r, 0.0f);
+    return r;
+}
+
+// Offsets to the nearest background voxel found by the x and y passes, two per voxel, packed in
+// one word P (0 on background: an object voxel is at least one voxel from the background).
+// With 16-bit halves the words live in the output floats themselves and the z pass overwrites
+// them in place (5 bytes per voxel in all); otherwise a separate 64-bit buffer holds them.
+template <class P> struct OffsetStore;
+template <> struct OffsetStore<uint32_t> {
+    float* cells;
+    static constexpr int kShift = 16;
+    uint32_t load(size_t i) const {
+        uint32_t w;
+        std::memcpy(&w, cells + i, sizeof w);
+        return w;
+    }
+    void store(size_t i, uint32_t w) const { std::memcpy(cells + i, &w, sizeof w); }
+};
+template <> struct OffsetStore<uint64_t> {
+    uint64_t* cells;
+    static constexpr int kShift = 32;
+    uint64_t load(size_t i) const { return cells[i]; }
+    void store(size_t i, uint64_t w) const { cells[i] = w; }
+};
+
+template <class P> void separableEdt(const BinaryVolume& vol, OffsetStore<P> work, float* dt) {
     const auto& g = vol.grid;
     const int nx = int(g.dims[0]), ny = int(g.dims[1]), nz = int(g.dims[2]);
     const double sx = g.spacing[0], sy = g.spacing[1], sz = g.spacing[2];
-    // Intermediate passes stay in double so the result is the correctly rounded minimum; the
-    // final value is rounded towards zero, so a ball {q : |q-p|^2 < DT(p)} never reaches a
-    // background voxel centre.
-    std::vector<double> work(g.voxelCount());
-    std::vector<float> dt(g.voxelCount());
+    const size_t sliceSize = size_t(nx) * size_t(ny);
+    constexpr int shift = OffsetStore<P>::kShift;
+    constexpr P lowMask = (P(1) << shift) - 1;
 
-    // Pass 1, along x: distance to the nearest background voxel of the row (two scans).
+    // Passes 1 and 2 fused per z-slice, so the x distances never leave the cache: the distance
+    // along x to the nearest background voxel of the row, then the lower envelopes along y.
     parallelFor(
-        size_t(ny) * size_t(nz),
+        size_t(nz),
         [&](size_t begin, size_t end) {
-            for (size_t row = begin; row < end; ++row) {
-                const uint8_t* in = vol.inside.data() + row * size_t(nx);
-                double* out = work.data() + row * size_t(nx);
-                int last = -1; // virtual background just before the row
-                std::vector<int> dist(static_cast<size_t>(nx));
-                for (int i = 0; i < nx; ++i) {
-                    if (!in[i])
-                        last = i;
-                    dist[size_t(i)] = i - last;
+            std::vector<uint32_t> rowDist(sliceSize);
+            RunScratch scratch(ny);
+            for (size_t k = begin; k < end; ++k) {
+                const uint8_t* in = vol.inside.data() + k * sliceSize;
+                for (int j = 0; j < ny; ++j) {
+                    const uint8_t* row = in + size_t(j) * size_t(nx);
+                    uint32_t* d = rowDist.data() + size_t(j) * size_t(nx);
+                    int last = -1; // virtual background just before the row
+                    for (int i = 0; i < nx; ++i) {
+                        if (!row[i])
+                            last = i;
+                        d[i] = uint32_t(i - last);
+                    }
+                    last = nx; // and just after it
+                    for (int i = nx - 1; i >= 0; --i) {
+                        if (!row[i])
+                            last = i;
+                        d[i] = row[i] ? std::min(d[i], uint32_t(last - i)) : 0;
+                    }
                 }
-                last = nx; // virtual background just after the row
-                for (int i = nx - 1; i >= 0; --i) {
-                    if (!in[i])
-                        last = i;
-                    const int d = std::min(dist[size_t(i)], last - i);
-                    const double p = double(d) * sx;
-                    out[i] = in[i] ? p * p : 0.0;
+                const size_t base = k * sliceSize;
+                for (int i = 0; i < nx; ++i) {
+                    const uint32_t* col = rowDist.data() + i;
+                    for (int a = 0; a < ny;) {
+                        if (col[size_t(a) * size_t(nx)] == 0) {
+                            ++a;
+                            continue;
+                        }
+                        int b = a;
+                        while (b < ny && col[size_t(b) * size_t(nx)] != 0)
+                            ++b;
+                        // Sites a-1 .. b: background (or the plane outside the grid) at both ends.
+                        const int m = b - a + 2;
+                        double* f = scratch.f.data();
+                        f[0] = f[m - 1] = 0;
+                        for (int u = 1; u < m - 1; ++u) {
+                            const double p = double(col[size_t(a + u - 1) * size_t(nx)]) * sx;
+                            f[u] = p * p;
+                        }
+                        runEnvelope(f, m, sy * sy, scratch.v.data(), scratch.z.data(),
+                                    scratch.best.data());
+                        for (int u = 1; u < m - 1; ++u) {
+                            const int s = scratch.best[size_t(u)];
+                            const P dx =
+                                (s == 0 || s == m - 1) ? 0 : P(col[size_t(a + s - 1) * size_t(nx)]);
+                            const P dy = P(u > s ? u - s : s - u);
+                            work.store(base + size_t(a + u - 1) * size_t(nx) + size_t(i),
+                                       dx | (dy << shift));
+                        }
+                        a = b;
+                    }
                 }
             }
         },
-        64);
+        1);
 
-    // Passes 2 and 3, along y then z: lower envelopes of columns gathered in blocks of x.
-    auto columnPass = [&](int axis) {
-        const int n = axis == 1 ? ny : nz;
-        const double w = axis == 1 ? sy : sz;
-        const size_t stride = axis == 1 ? size_t(nx) : size_t(nx) * size_t(ny);
-        const int outer = axis == 1 ? nz : ny; // the other axis
-        const size_t outerStride = axis == 1 ? size_t(nx) * size_t(ny) : size_t(nx);
-        const int xBlocks = (nx + kBlock - 1) / kBlock;
-        parallelFor(
-            size_t(outer) * size_t(xBlocks),
-            [&](size_t begin, size_t end) {
-                std::vector<double> f(static_cast<size_t>(n) * kBlock), out(static_cast<size_t>(n)),
-                    z(static_cast<size_t>(n) + 1);
-                std::vector<int> arg(static_cast<size_t>(n)), v(static_cast<size_t>(n));
-                for (size_t task = begin; task < end; ++task) {
-                    const int o = int(task / size_t(xBlocks));
-                    const int x0 = int(task % size_t(xBlocks)) * kBlock;
-                    const int bw = std::min(kBlock, nx - x0);
-                    const size_t offset = size_t(o) * outerStride + size_t(x0);
-                    double* base = work.data() + offset;
-                    float* final = dt.data() + offset;
-                    for (int t = 0; t < n; ++t) {
-                        const double* src = base + size_t(t) * stride;
-                        // Every voxel of the column is a site (background ones with value 0).
-                        for (int b = 0; b < bw; ++b)
-                            f[size_t(b) * size_t(n) + size_t(t)] = src[b];
+    // Pass 3, along z, on columns gathered in blocks of x so that each z step reads whole cache
+    // lines. Values are exactly ((dx sx)^2 + (dy sy)^2) + (dz sz)^2, the brute-force expression.
+    const int xBlocks = (nx + kBlock - 1) / kBlock;
+    parallelFor(
+        size_t(ny) * size_t(xBlocks),
+        [&](size_t begin, size_t end) {
+            std::vector<double> column(size_t(nz) * kBlock);
+            RunScratch scratch(nz);
+            for (size_t task = begin; task < end; ++task) {
+                const int j = int(task / size_t(xBlocks));
+                const int x0 = int(task % size_t(xBlocks)) * kBlock;
+                const int bw = std::min(kBlock, nx - x0);
+                const size_t base = size_t(j) * size_t(nx) + size_t(x0);
+                for (int t = 0; t < nz; ++t)
+                    for (int c = 0; c < bw; ++c) {
+                        const P w = work.load(base + size_t(t) * sliceSize + size_t(c));
+                        const double dx = double(w & lowMask) * sx, dy = double(w >> shift) * sy;
+                        column[size_t(c) * size_t(nz) + size_t(t)] = dx * dx + dy * dy;
                     }
-                    for (int b = 0; b < bw; ++b) {
-                        double* col = f.data() + size_t(b) * size_t(n);
-                        lowerEnvelope(col, n, w, out.data(), arg.data(), v.data(), z.data());
-                        for (int t = 0; t < n; ++t) {
-                            // The planes just outside the grid are background too.
-                            const double border = double(std::min(t + 1, n - t)) * w;
-                            const double d = std::min(out[size_t(t)], border * border);
-                            const size_t at = size_t(t) * stride + size_t(b);
-                            if (axis == 1) {
-                                base[at] = d;
-                            } else {
-                                float r = float(d);
-                                if (double(r) > d)
-                                    r = std::nextafter(r, 0.0f);
-                                final[at] = r;
-                            }
+                for (int c = 0; c < bw; ++c) {
+                    const double* col = column.data() + size_t(c) * size_t(nz);
+                    float* out = dt + base + size_t(c);
+                    for (int a = 0; a < nz;) {
+                        if (col[a] == 0) {
+                            out[size_t(a) * sliceSize] = 0.0f;
+                            ++a;
+                            continue;
                         }
+                        int b = a;
+                        while (b < nz && col[b] != 0)
+                            ++b;
+                        const int m = b - a + 2;
+                        double* f = scratch.f.data();
+                        f[0] = f[m - 1] = 0;
+                        std::copy(col + a, col + b, f + 1);
+                        runEnvelope(f, m, sz * sz, scratch.v.data(), scratch.z.data(),
+                                    scratch.best.data());
+                        for (int u = 1; u < m - 1; ++u) {
+                            const int s = scratch.best[size_t(u)];
+                            const double d = double(u - s) * sz;
+                            out[size_t(a + u - 1) * sliceSize] = towardZero(f[s] + d * d);
+                        }
+                        a = b;
                     }
                 }
-            },
-            4);
-    };
-    if (ny > 0 && nz > 0 && nx > 0) {
-        columnPass(1);
-        columnPass(2);
+            }
+        },
+        4);
+}
+
+} // namespace
+
+std::vector<float> squaredDistanceTransform(const BinaryVolume& vol) {
+    const auto& g = vol.grid;
+    std::vector<float> dt = hugePageVector<float>(g.voxelCount());
+    if (g.voxelCount() == 0)
+        return dt;
+    // Offsets along x and y are at most half the row (the grid's outside is background).
+    const int64_t reach = std::max(g.dims[0], g.dims[1]) / 2 + 1;
+    if (reach < (int64_t(1) << 16)) {
+        separableEdt<uint32_t>(vol, OffsetStore<uint32_t>{dt.data()}, dt.data());
+    } else {
+        std::vector<uint64_t> wide = hugePageVector<uint64_t>(g.voxelCount());
+        separableEdt<uint64_t>(vol, OffsetStore<uint64_t>{wide.data()}, dt.data());
     }
     return dt;
 }

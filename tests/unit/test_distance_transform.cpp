@@ -99,3 +99,40 @@ TEST_CASE("lowerEnvelope finds the minimum of parabolas") {
     lowerEnvelope(none.data(), 6, 1.0, out.data(), arg.data(), v.data(), z.data());
     CHECK(arg[3] == -1);
 }
+
+TEST_CASE("EDT of a grid too long for 16-bit offsets equals a windowed brute force") {
+    // 140,000 voxels along x: the x and y offsets no longer fit 16 bits, so the transform keeps
+    // them in a separate 64-bit buffer. With spacing 4 across a 3 x 3 section, every distance is
+    // at most 8^2 (the plane outside the grid), so background beyond |dx| = 8 cannot matter.
+    GridGeometry g;
+    g.dims = {140000, 3, 3};
+    g.spacing = {1, 4, 4};
+    std::mt19937 rng(31);
+    BinaryVolume v(g);
+    std::bernoulli_distribution in(0.97);
+    for (auto& x : v.inside)
+        x = in(rng);
+    const auto dt = squaredDistanceTransform(v);
+    size_t differences = 0, positive = 0;
+    for (int64_t k = 0; k < 3; ++k)
+        for (int64_t j = 0; j < 3; ++j)
+            for (int64_t i = 0; i < g.dims[0]; ++i) {
+                double best = 0;
+                if (v.at(i, j, k)) {
+                    best = std::numeric_limits<double>::infinity();
+                    for (int64_t z = -1; z <= 3; ++z)
+                        for (int64_t y = -1; y <= 3; ++y)
+                            for (int64_t x = i - 9; x <= i + 9; ++x) {
+                                if (g.contains(x, y, z) && v.at(x, y, z))
+                                    continue;
+                                const double dx = double(i - x), dy = double(j - y) * 4.0,
+                                             dz = double(k - z) * 4.0;
+                                best = std::min(best, (dx * dx + dy * dy) + dz * dz);
+                            }
+                }
+                positive += best > 0;
+                differences += dt[g.index(i, j, k)] != float(best);
+            }
+    CHECK(positive > 1000000);
+    CHECK(differences == 0);
+}
