@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
+#include <limits>
 
 #include "k10/ray_tracer.hpp"
 
@@ -33,9 +33,11 @@ struct Keyed {
 void gatherBeam(const PreparedLevel& L, RenderMode mode, const Vec3& eye, const Vec3 corners[4],
                 BeamCandidates& out) {
     out.eye = eye;
+    out.count = 0;
     out.ox.clear();
     out.oy.clear();
     out.oz.clear();
+    out.r2.clear();
     out.key.clear();
     out.slot.clear();
     if (L.bvh.nodes.empty())
@@ -94,16 +96,20 @@ void gatherBeam(const PreparedLevel& L, RenderMode mode, const Vec3& eye, const 
         return a.key < b.key || (a.key == b.key && a.slot < b.slot);
     });
     const size_t m = keyed.size();
-    out.ox.resize(m);
-    out.oy.resize(m);
-    out.oz.resize(m);
-    out.key.resize(m);
-    out.slot.resize(m);
+    out.count = m;
+    const size_t padded = (m + kBeamPad - 1) / kBeamPad * kBeamPad;
+    out.ox.assign(padded, 0.0);
+    out.oy.assign(padded, 0.0);
+    out.oz.assign(padded, 0.0);
+    out.r2.assign(padded, -1.0);
+    out.key.assign(padded, std::numeric_limits<double>::infinity());
+    out.slot.assign(padded, 0);
     for (size_t j = 0; j < m; ++j) {
         const uint32_t i = keyed[j].slot;
         out.ox[j] = double(L.cx[i]) - eye.x;
         out.oy[j] = double(L.cy[i]) - eye.y;
         out.oz[j] = double(L.cz[i]) - eye.z;
+        out.r2[j] = blend ? L.support2[i] : L.radius2[i];
         out.key[j] = keyed[j].key;
         out.slot[j] = i;
     }

@@ -133,23 +133,28 @@ inline double bernsteinMax(const double P[5], double eps, double w) {
     return std::max(std::max(a0, b1), std::max(std::max(b2, b3), b4));
 }
 
-// Records the support of ball `i` if the ray crosses it before the hit bound, and lowers the
-// bound when the ray enters the ball's core. (ox, oy, oz) is the centre minus the ray origin.
-inline bool considerSupport(const PreparedLevel& L, uint32_t i, double ox, double oy, double oz,
-                            const Vec3& d, Scratch& S, double& bound) {
-    const double tc = ox * d.x + oy * d.y + oz * d.z;
+// Closest approach of the ray to a centre: (ox, oy, oz) is the centre minus the ray origin; tc
+// is the distance along the ray, h2 the squared distance from the centre. Every path computes it
+// with these same operations, so beam and single rays see bit-identical intervals.
+inline void closestApproach(double ox, double oy, double oz, const Vec3& d, double& tc,
+                            double& h2) {
+    tc = ox * d.x + oy * d.y + oz * d.z;
     const double px = ox - tc * d.x, py = oy - tc * d.y, pz = oz - tc * d.z;
-    const double h2 = px * px + py * py + pz * pz;
-    const double R2 = L.support2[i];
-    if (h2 >= R2)
-        return false;
-    const double half = std::sqrt(R2 - h2);
+    h2 = px * px + py * py + pz * pz;
+}
+
+// Records the support of ball `i` (crossed by the ray: h2 < R_i^2) unless it lies behind the
+// origin or starts behind a core already entered, and lowers the bound when the ray enters the
+// ball's core.
+inline bool acceptSupport(const PreparedLevel& L, uint32_t i, double tc, double h2, Scratch& S,
+                          double& bound) {
+    const double half = std::sqrt(L.support2[i] - h2);
     const double t1 = tc + half;
     if (t1 <= 0)
         return false;
     const double t0 = std::max(tc - half, 0.0);
     if (t0 >= bound)
-        return false; // starts behind a core already entered: cannot shape the first hit
+        return false; // cannot shape the first hit
     S.ivals.push_back({t0, t1, tc, h2, L.invSupport2[i], double(L.strength[i]), i});
     const double c2 = L.core2[i];
     if (h2 < c2) {
@@ -181,9 +186,13 @@ void gatherSupports(const PreparedLevel& L, const RaySetup& rs, const Vec3& o, c
             continue;
         const BvhNode& n = nodes[e.node];
         if (n.count > 0) {
-            for (uint32_t i = n.first; i < n.first + n.count; ++i)
-                considerSupport(L, i, double(L.cx[i]) - o.x, double(L.cy[i]) - o.y,
-                                double(L.cz[i]) - o.z, d, S, bound);
+            for (uint32_t i = n.first; i < n.first + n.count; ++i) {
+                double tc, h2;
+                closestApproach(double(L.cx[i]) - o.x, double(L.cy[i]) - o.y, double(L.cz[i]) - o.z,
+                                d, tc, h2);
+                if (h2 < L.support2[i])
+                    acceptSupport(L, i, tc, h2, S, bound);
+            }
         } else {
             const uint32_t a = n.first, b = n.first + 1;
             float ta, tfa, tb, tfb;
@@ -305,12 +314,25 @@ struct BeamSource {
     size_t j = 0;
     bool more() const { return j < B.size(); }
     double key() const { return B.key[j]; }
+    // Takes a block of candidates at once: the crossing tests run without branches, and a few
+    // candidates taken past the key limit change nothing (they start after the point the sweep
+    // needed, and the sweep is a function of the set of supports).
     void take(Scratch& S, double& bound) {
-        if (considerSupport(L, B.slot[j], B.ox[j], B.oy[j], B.oz[j], d, S, bound)) {
-            const Interval& a = S.ivals.back();
-            insertPending(S, {a.t0, uint32_t(S.ivals.size() - 1), a.slot});
+        // The arrays are padded to whole blocks with entries no ray crosses.
+        constexpr size_t kBlock = kBeamPad;
+        double tc[kBlock], h2[kBlock];
+        for (size_t k = 0; k < kBlock; ++k)
+            closestApproach(B.ox[j + k], B.oy[j + k], B.oz[j + k], d, tc[k], h2[k]);
+        const size_t n = std::min(kBlock, B.size() - j);
+        for (size_t k = 0; k < n; ++k) {
+            if (!(h2[k] < B.r2[j + k]))
+                continue;
+            if (acceptSupport(L, B.slot[j + k], tc[k], h2[k], S, bound)) {
+                const Interval& a = S.ivals.back();
+                insertPending(S, {a.t0, uint32_t(S.ivals.size() - 1), a.slot});
+            }
         }
-        ++j;
+        j += n;
     }
 };
 

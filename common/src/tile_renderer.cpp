@@ -13,7 +13,7 @@ namespace k10 {
 namespace {
 
 // Pixels per side of a beam: its rays share one candidate list (ray_beam.hpp).
-constexpr int kBeamSize = 8;
+constexpr int kBeamSize = 16;
 
 } // namespace
 

@@ -14,13 +14,18 @@ namespace k10 {
 
 class PreparedLevel;
 
+inline constexpr size_t kBeamPad = 4;
+
 // Candidate balls of one beam, structure of arrays sorted by (key, slot).
 struct BeamCandidates {
     Vec3 eye;
     std::vector<double> ox, oy, oz; // ball centre minus eye, as the per-ray path computes it
+    std::vector<double> r2;         // squared radius of the ball in this mode (R_i^2 or r_i^2)
     std::vector<double> key;        // no ray of the beam enters the ball before this distance
     std::vector<uint32_t> slot;     // ball slot in the prepared level
-    size_t size() const { return slot.size(); }
+    size_t count = 0;               // candidates; the arrays are padded to a multiple of
+                                    // kBeamPad with entries no ray crosses (r2 < 0, key = inf)
+    size_t size() const { return count; }
 };
 
 // Gathers the balls of `level` that may meet a ray from `eye` whose direction lies in the cone
