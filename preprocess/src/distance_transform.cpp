@@ -55,6 +55,45 @@ void lowerEnvelope(const double* f, int n, double w, double* out, int* arg, int*
     }
 }
 
+void lowerEnvelopeOfSites(const int* pos, const double* f, int count, double w2, int n, int* v,
+                          double* z, int* best) {
+    if (count == 0) {
+        std::fill(best, best + n, -1);
+        return;
+    }
+    int k = 0;
+    v[0] = 0;
+    z[0] = -kInf;
+    for (int q = 1; q < count; ++q) {
+        const double xq = double(pos[q]), fq = f[q] + w2 * xq * xq;
+        double s;
+        for (;;) {
+            const double xp = double(pos[v[k]]), fp = f[v[k]] + w2 * xp * xp;
+            s = (fq - fp) / (2.0 * w2 * (xq - xp));
+            if (s > z[k] || k == 0)
+                break;
+            --k;
+        }
+        ++k;
+        v[k] = q;
+        z[k] = s;
+    }
+    z[k + 1] = kInf;
+    int j = 0;
+    for (int u = 0; u < n; ++u) {
+        while (z[j + 1] < double(u))
+            ++j;
+        int s = v[j];
+        if (j < k) {
+            const int t = v[j + 1];
+            const double a = double(u - pos[s]), b = double(u - pos[t]);
+            if (f[t] + w2 * b * b < f[s] + w2 * a * a)
+                s = t;
+        }
+        best[u] = s;
+    }
+}
+
 namespace {
 
 // Lower envelope of the parabolas f[s] + ((u - s) * w)^2 over the sites s = 0 .. m-1 of a run of

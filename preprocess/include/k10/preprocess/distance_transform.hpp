@@ -9,12 +9,20 @@
 namespace k10 {
 
 // For every object voxel, the squared physical distance to the nearest background voxel centre
-// (0 on background). Values are computed in double and stored as float.
+// (0 on background): the exact minimum of the double expressions ((dx sx)^2 + (dy sy)^2) +
+// (dz sz)^2, rounded towards zero to float. Peak memory: the output plus a few per-thread rows.
 std::vector<float> squaredDistanceTransform(const BinaryVolume& volume);
 
 // Lower envelope of the parabolas f[s] + ((i - s) * w)^2 over the sites s with f[s] < +inf:
 // out[i] = min over s, arg[i] = the minimising s (-1 if there is no site). Linear time.
 // Scratch buffers v (int) and z (double) must hold n and n + 1 entries.
 void lowerEnvelope(const double* f, int n, double w, double* out, int* arg, int* v, double* z);
+
+// Lower envelope of the parabolas f[i] + ((u - pos[i]) * w)^2 over `count` sites at increasing
+// positions pos[i] (all finite), evaluated at u = 0 .. n-1: best[u] = the index of the minimising
+// site (of the two envelope neighbours around u, the smaller exact value). Linear time. Scratch v
+// and z must hold count and count + 1 entries.
+void lowerEnvelopeOfSites(const int* pos, const double* f, int count, double w2, int n, int* v,
+                          double* z, int* best);
 
 } // namespace k10
