@@ -1,7 +1,10 @@
 // k10-bench-render: times prepareLevel and whole frames of the renderer core.
-//   k10-bench-render [MODEL.k10] [--level L] [--balls 1000,3000,10000,50000] [--shape random|ring]
-//                    [--sizes 512,1024] [--threads 2] [--frames 5] [--mode blend|union]
-//                    [--view AZ,EL,DIST] [--save-model PATH]
+//   k10-bench-render [MODEL.k10] [--levels 0,2 | --level L] [--balls 1000,3000,10000,50000]
+//                    [--shape random|ring] [--sizes 512,1024] [--threads 2] [--frames 5]
+//                    [--mode blend|union] [--view AZ,EL,DIST] [--save-model PATH]
+// With a model and no level given it times level 0 and the level closest to 30 % of level 0's
+// primitives (the "~30 % level"). Every line carries the load average, and a summary
+// says how the frame time grew with the number of primitives.
 // Without a model it generates ball sets of growing size filling the same volume (like finer
 // and finer levels of one object), to show how the time grows with the number of primitives.
 // --save-model writes the generated set (first --balls value) as a model file and exits: the
@@ -12,6 +15,8 @@
 #include <cstdio>
 #include <ctime>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "k10/frame_renderer.hpp"
 #include "k10/input_error.hpp"
@@ -83,6 +88,29 @@ std::vector<int> parseList(const std::string& s) {
     return v;
 }
 
+std::string loadAverage() {
+    std::FILE* f = std::fopen("/proc/loadavg", "r");
+    if (!f)
+        return "?";
+    char buf[64] = {};
+    const size_t n = std::fread(buf, 1, sizeof buf - 1, f);
+    std::fclose(f);
+    std::string s(buf, n);
+    // The first three fields: 1, 5 and 15 minute averages.
+    size_t cut = 0;
+    for (int field = 0; field < 3 && cut != std::string::npos; ++field)
+        cut = s.find(' ', cut + (field > 0));
+    return s.substr(0, cut);
+}
+
+// One timed configuration, kept for the growth summary.
+struct Figure {
+    size_t primitives;
+    int size;
+    double meanMs, cpuMs;
+};
+std::vector<Figure> gFigures;
+
 void benchModel(const Model& model, int level, const std::vector<int>& sizes, int frames,
                 RenderMode mode, const ViewSpec& view) {
     // prepareLevel: best of a few runs (it is what a level change costs).
@@ -116,9 +144,12 @@ void benchModel(const Model& model, int level, const std::vector<int>& sizes, in
         const double rays = double(size) * size;
         std::printf("%-22s level %d  primitives %7zu  prepare %7.2f ms (cpu %6.2f)  %4dx%-4d  "
                     "frame %8.2f ms "
-                    "(best %8.2f)  %6.2f Mrays/s  %6.1f fps  threads %d  cpu/frame %8.2f ms\n",
+                    "(best %8.2f)  %6.2f Mrays/s  %6.1f fps (best %6.1f)  threads %d  cpu/frame "
+                    "%8.2f ms  load %s\n",
                     model.source.c_str(), level, primitiveCount(*L), prepBest, prepCpu, size, size,
-                    mean, best, rays / (mean * 1000.0), 1000.0 / mean, threadCount(), cpuPerFrame);
+                    mean, best, rays / (mean * 1000.0), 1000.0 / mean, 1000.0 / best, threadCount(),
+                    cpuPerFrame, loadAverage().c_str());
+        gFigures.push_back({primitiveCount(*L), size, mean, cpuPerFrame});
         std::fflush(stdout);
     }
 }
@@ -126,11 +157,12 @@ void benchModel(const Model& model, int level, const std::vector<int>& sizes, in
 int run(int argc, char** argv) {
     CLI::App app{"k10-bench-render: renderer core timings"};
     std::string modelPath, balls = "1000,3000,10000,50000", shape = "random", sizes = "512,1024",
-                           mode = "blend", view = "30,20,2.2", savePath;
-    int level = 0, threads = 2, frames = 5;
+                           mode = "blend", view = "30,20,2.2", savePath, levels;
+    int level = -1, threads = 2, frames = 5;
     uint32_t seed = 1;
     app.add_option("model", modelPath, "MODEL.k10 (default: generated ball sets)");
-    app.add_option("--level", level);
+    app.add_option("--level", level, "one level of the model");
+    app.add_option("--levels", levels, "levels of the model, e.g. 0,2");
     app.add_option("--balls", balls, "generated set sizes");
     app.add_option("--shape", shape, "random | ring");
     app.add_option("--seed", seed);
@@ -167,11 +199,42 @@ int run(int argc, char** argv) {
         return 0;
     }
     if (!modelPath.empty()) {
-        benchModel(readModel(modelPath), level, sz, frames, m, v);
-        return 0;
+        const Model model = readModel(modelPath);
+        std::vector<int> ls = parseList(levels);
+        if (level >= 0)
+            ls.push_back(level);
+        if (ls.empty()) {
+            // Level 0 and the level closest to 30 % of its primitives.
+            const double target = 0.3 * double(model.levels.at(0).stats.primitives);
+            int best = 0;
+            for (int l = 1; l < model.levelCount(); ++l)
+                if (std::fabs(double(model.levels[size_t(l)].stats.primitives) - target) <
+                    std::fabs(double(model.levels[size_t(best)].stats.primitives) - target))
+                    best = l;
+            ls = {0, best};
+        }
+        for (int l : ls)
+            benchModel(model, l, sz, frames, m, v);
+    } else {
+        for (int n : parseList(balls))
+            benchModel(generate(size_t(n)), 0, sz, frames, m, v);
     }
-    for (int n : parseList(balls))
-        benchModel(generate(size_t(n)), 0, sz, frames, m, v);
+    // Growth with the primitive count, per image size: first against last configuration.
+    for (int size : sz) {
+        const Figure *lo = nullptr, *hi = nullptr;
+        for (const Figure& f : gFigures)
+            if (f.size == size) {
+                if (!lo || f.primitives < lo->primitives)
+                    lo = &f;
+                if (!hi || f.primitives > hi->primitives)
+                    hi = &f;
+            }
+        if (lo && hi && hi->primitives > lo->primitives)
+            std::printf("growth %dx%d: %.1fx the primitives (%zu -> %zu) took %.2fx the frame time "
+                        "(%.2fx the cpu)\n",
+                        size, size, double(hi->primitives) / double(lo->primitives), lo->primitives,
+                        hi->primitives, hi->meanMs / lo->meanMs, hi->cpuMs / lo->cpuMs);
+    }
     return 0;
 }
 
