@@ -40,6 +40,8 @@ void writePng(const std::string& path, int width, int height, const std::vector<
         png_set_write_fn(png, &out, pngWrite, pngFlush);
         png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), 8, PNG_COLOR_TYPE_RGB,
                      PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+        // Fast deflate: at the default level, writing a 1024^2 frame took longer than tracing it.
+        png_set_compression_level(png, 1);
         png_write_info(png, info);
         for (int y = 0; y < height; ++y)
             png_write_row(png, const_cast<png_bytep>(rgb.data() + size_t(y) * size_t(width) * 3));

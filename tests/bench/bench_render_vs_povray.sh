@@ -3,7 +3,9 @@
 #   bench_render_vs_povray.sh BIN_DIR [MODEL.k10] [SIZES]
 # MODEL defaults to the bunny from K10_DATA (built at --resolution 256) when present, else a
 # generated blob of 3,000 balls; the level used is the one closest to 3,000 primitives.
-# Prints, per size, both wall times (process start to image written) and trace-only times.
+# Prints, per size, both wall times (process start to image written) and trace-only times, the
+# speed-up ratios (same run, same load) and the load average, since the machine may be shared.
+# LEVEL=N overrides the level.
 set -euo pipefail
 BIN=${1:?usage: bench_render_vs_povray.sh BIN_DIR [MODEL.k10] [SIZES]}
 MODEL=${2:-}
@@ -23,10 +25,10 @@ if [ -z "$MODEL" ]; then
         "$BIN/k10-bench-render" --shape random --balls 3000 --save-model "$MODEL"
     fi
 fi
-LEVEL=$("$BIN/k10-preprocess" info "$MODEL" --json | python3 -c '
+LEVEL=${LEVEL:-$("$BIN/k10-preprocess" info "$MODEL" --json | python3 -c '
 import json, sys
 levels = json.load(sys.stdin)["levels"]
-print(min(levels, key=lambda l: abs(l["primitives"] - 3000))["level"])')
+print(min(levels, key=lambda l: abs(l["primitives"] - 3000))["level"])')}
 now_ms() { date +%s%N | awk "{ printf \"%.1f\", \$1 / 1e6 }"; }
 for S in $SIZES; do
     "$BIN/k10-preprocess" export "$MODEL" --level "$LEVEL" --format pov --size "${S}x${S}" \
@@ -40,13 +42,15 @@ for S in $SIZES; do
         --out "$TMP/k10.png" --json >"$TMP/k10.json"
     t3=$(now_ms)
     python3 - "$TMP/k10.json" "$S" "$LEVEL" "$(echo "$t1 - $t0" | bc)" "$(echo "$t3 - $t2" | bc)" \
-        "$POV_TRACE" <<'PY'
+        "$POV_TRACE" "$(cut -d' ' -f1-3 /proc/loadavg)" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))
 size, level, pov_wall, k10_wall, pov_trace = sys.argv[2], sys.argv[3], float(sys.argv[4]), float(sys.argv[5]), float(sys.argv[6]) * 1000
+rays = int(size) ** 2
 print(f"{size}x{size} level {level} ({j['primitives']} primitives), 2 threads: "
-      f"POV-Ray wall {pov_wall:.0f} ms (trace {pov_trace:.0f} ms)  K10 wall {k10_wall:.0f} ms "
-      f"(trace {j['trace_ms']:.1f} ms, {j['mrays_per_s']:.2f} Mrays/s)  "
-      f"speed-up wall {pov_wall / k10_wall:.1f}x, trace {pov_trace / j['trace_ms']:.1f}x")
+      f"POV-Ray wall {pov_wall:.0f} ms (trace {pov_trace:.0f} ms, {rays / pov_trace / 1000:.2f} Mrays/s)  "
+      f"K10 wall {k10_wall:.0f} ms (trace {j['trace_ms']:.1f} ms, {j['mrays_per_s']:.2f} Mrays/s)  "
+      f"speed-up wall {pov_wall / k10_wall:.1f}x, trace {pov_trace / j['trace_ms']:.1f}x  "
+      f"load {sys.argv[7]}")
 PY
 done
