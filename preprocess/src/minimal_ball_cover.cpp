@@ -71,11 +71,19 @@ class BallSpans {
         std::sort(radii.begin(), radii.end());
         radii.erase(std::unique(radii.begin(), radii.end()), radii.end());
         tables_.resize(radii.size());
+        volume_.resize(radii.size());
         parallelFor(
             radii.size(),
             [&](size_t begin, size_t end) {
-                for (size_t r = begin; r < end; ++r)
-                    tables_[r] = buildRows(g, double(radii[r]));
+                for (size_t r = begin; r < end; ++r) {
+                    const BallRows& t = tables_[r] = buildRows(g, double(radii[r]));
+                    size_t v = 0;
+                    for (size_t dk = 0; dk + 1 < t.dkBegin.size(); ++dk)
+                        for (uint32_t i = t.dkBegin[dk]; i < t.dkBegin[dk + 1]; ++i)
+                            v += size_t(2 * t.rows[i].second + 1) * (t.rows[i].first ? 2 : 1) *
+                                 (dk ? 2 : 1);
+                    volume_[r] = v;
+                }
             },
             16);
         tableOf_.resize(balls.centre.size());
@@ -91,6 +99,8 @@ class BallSpans {
     }
 
     size_t distinctRadii() const { return tables_.size(); }
+    // Voxels of ball b ignoring the grid's edges (an upper bound, to size work).
+    size_t volume(uint32_t b) const { return volume_[tableOf_[b]]; }
     // z extent of ball b: slices [cz - maxDk, cz + maxDk].
     int64_t centreZ(uint32_t b) const { return centre_[b][2]; }
     int32_t maxDk(uint32_t b) const { return tables_[tableOf_[b]].maxDk(); }
@@ -135,6 +145,7 @@ class BallSpans {
   private:
     int64_t nx_, ny_;
     std::vector<BallRows> tables_;
+    std::vector<size_t> volume_;
     std::vector<uint32_t> tableOf_;
     std::vector<std::array<int32_t, 3>> centre_;
 };
@@ -187,6 +198,9 @@ class CoverBits {
 // built by adding a ball's word at the start of each row span and subtracting it just past the
 // end, then prefix sums along rows: the cost of the balls' rows, not their volume. Threads own
 // z-slabs. Returns, per candidate, 1 if kept.
+// Removals of balls with at least this many voxels are split over the threads.
+constexpr size_t kParallelRemoval = 40000;
+
 // Subtracts word from n cells; true if some count fell to 1. Branch-free, so it vectorizes.
 template <class W> bool subtractSpan(W* __restrict cells, int64_t n, W word, W countMask) {
     W hit = 0;
@@ -249,22 +263,43 @@ std::vector<uint8_t> greedyRemoval(const GridGeometry& g, const BallSpans& spans
     spdlog::debug("minimality: counts and owners in {:.0f} ms", timer.elapsedMs());
     timer.reset();
     size_t removed = 0, removedVoxels = 0;
-    // Smallest first, as the candidates were found largest first.
+    // Smallest first, as the candidates were found largest first. The voxels of one removal are
+    // distinct and owner marks are only ever set, so a large ball is removed by several threads
+    // at once, each on its own slices; the order of the removals stays the greedy one.
+    const int threads = threadCount();
     for (size_t c = candidates.size(); c-- > 0;) {
         if (owner[c])
             continue;
         keep[c] = 0;
         ++removed;
         const W word = W(1) + (W(c) << S);
-        spans.each(candidates[c], 0, nz, [&](int64_t k, int64_t j, int64_t i0, int64_t i1) {
-            W* w = cell.data() + g.index(0, j, k);
-            removedVoxels += size_t(i1 - i0);
-            if (subtractSpan(w + i0, i1 - i0, word, countMask))
-                for (int64_t i = i0; i < i1; ++i)
-                    if ((w[i] & countMask) == 1)
-                        owner[size_t(w[i] >> S)] = 1;
-            return true;
-        });
+        const uint32_t b = candidates[c];
+        auto removeSlices = [&](int64_t kLo, int64_t kHi) {
+            spans.each(b, kLo, kHi, [&](int64_t k, int64_t j, int64_t i0, int64_t i1) {
+                W* w = cell.data() + g.index(0, j, k);
+                if (subtractSpan(w + i0, i1 - i0, word, countMask))
+                    for (int64_t i = i0; i < i1; ++i)
+                        if ((w[i] & countMask) == 1)
+                            std::atomic_ref<uint8_t>(owner[size_t(w[i] >> S)])
+                                .store(1, std::memory_order_relaxed);
+                return true;
+            });
+        };
+        const int64_t k0 = std::max<int64_t>(0, spans.centreZ(b) - spans.maxDk(b));
+        const int64_t k1 = std::min<int64_t>(nz, spans.centreZ(b) + spans.maxDk(b) + 1);
+        const size_t volume = spans.volume(b);
+        removedVoxels += volume;
+        if (threads > 1 && volume >= kParallelRemoval && k1 - k0 >= 2 * threads) {
+            const size_t per = size_t(k1 - k0 + threads - 1) / size_t(threads);
+            parallelFor(
+                size_t(k1 - k0),
+                [&](size_t begin, size_t end) {
+                    removeSlices(k0 + int64_t(begin), k0 + int64_t(end));
+                },
+                per);
+        } else {
+            removeSlices(k0, k1);
+        }
     }
     spdlog::debug("minimality: {} greedy removals ({} voxels) in {:.0f} ms", removed, removedVoxels,
                   timer.elapsedMs());
