@@ -106,15 +106,12 @@ class RaytracerClient {
         auto deadAfter = std::chrono::milliseconds(opt_.heartbeatMs * k10::kMissedHeartbeats);
         k10::DecodeLimits limits;
         limits.maxBytes = size_t(32) << 20; // model chunks are 1 MiB
-        zmq::pollitem_t item{sock.handle(), 0, ZMQ_POLLIN, 0};
+        k10::SocketWaiter waiter;           // one poll(2) per wait, not zmq::poll's several calls
+        waiter.add(sock, false);
         while (!g_stop) {
-            try {
-                zmq::poll(&item, 1, std::chrono::milliseconds(100));
-            } catch (const zmq::error_t& e) {
-                if (e.num() != EINTR)
-                    throw;
-            }
-            while (auto msg = k10::receiveMessage(sock, false)) {
+            waiter.wait(100);
+            // Results are sent while draining, so the drain's last receive settles the socket.
+            while (auto msg = waiter.receive(0)) {
                 lastHeard = Clock::now();
                 try {
                     k10::IncomingMessage in(msg->body, limits);
@@ -135,6 +132,7 @@ class RaytracerClient {
                 k10::OutgoingMessage hb;
                 hb.body().initHeartbeat().setSentUs(k10::steadyMicros());
                 send(sock, hb);
+                waiter.touched(0);
             }
         }
         k10::OutgoingMessage bye;

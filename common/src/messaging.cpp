@@ -1,5 +1,7 @@
 #include "k10/messaging.hpp"
 
+#include <poll.h>
+#include <stdexcept>
 #include <unistd.h>
 
 #include "k10/input_error.hpp"
@@ -86,6 +88,50 @@ bool sendMessage(zmq::socket_t& socket, zmq::message_t&& body) {
             return false;
         throw;
     }
+}
+
+size_t SocketWaiter::add(zmq::socket_t& socket, bool router) {
+    if (entries_.size() >= kMaxSockets)
+        throw std::logic_error("SocketWaiter: too many sockets");
+    entries_.push_back({&socket, router, int(socket.get(zmq::sockopt::fd))});
+    return entries_.size() - 1;
+}
+
+std::optional<Received> SocketWaiter::receive(size_t i) {
+    Entry& e = entries_[i];
+    auto r = receiveMessage(*e.socket, e.router);
+    if (r) {
+        e.settled = false; // more may be waiting
+    } else {
+        // The failed receive processed every pending command, so from now on new input raises
+        // the descriptor again.
+        e.settled = true;
+        e.fired = false;
+    }
+    return r;
+}
+
+bool SocketWaiter::allSettled() const {
+    for (const Entry& e : entries_)
+        if (!e.settled)
+            return false;
+    return true;
+}
+
+void SocketWaiter::wait(int timeoutMs) {
+    if (!allSettled()) {
+        for (Entry& e : entries_)
+            e.fired = false;
+        return;
+    }
+    pollfd fds[kMaxSockets];
+    size_t n = entries_.size();
+    for (size_t i = 0; i < n; ++i)
+        fds[i] = {entries_[i].fd, POLLIN, 0};
+    int rc = ::poll(fds, nfds_t(n), timeoutMs);
+    for (size_t i = 0; i < n; ++i)
+        entries_[i].fired = rc > 0 && (fds[i].revents & (POLLIN | POLLERR | POLLHUP)) != 0;
+    // rc < 0 is EINTR (a signal): the caller checks its stop flag and comes back.
 }
 
 std::string processName() {

@@ -68,6 +68,8 @@ ImageServer::ImageServer(zmq::context_t& context, ImageServerOptions options)
     } catch (const zmq::error_t& e) {
         throw InputError("--clients/--display", std::string("cannot bind: ") + e.what());
     }
+    waiter_.add(clients_, true); // kClientPort
+    waiter_.add(display_, true); // kDisplayPort
     spdlog::info("serving clients on {} and the display on {} (tile {}, {} in flight per client)",
                  options_.clientsEndpoint, options_.displayEndpoint, options_.tileSize,
                  options_.maxInFlight);
@@ -75,42 +77,46 @@ ImageServer::ImageServer(zmq::context_t& context, ImageServerOptions options)
 
 ImageServer::~ImageServer() = default;
 
+bool ImageServer::post(zmq::socket_t& socket, const std::string& peer, zmq::message_t&& body) {
+    waiter_.touched(&socket == &clients_ ? kClientPort : kDisplayPort);
+    return sendMessage(socket, peer, std::move(body));
+}
+
 void ImageServer::run(const std::atomic<bool>& stop) {
     nextHeartbeat_ = Clock::now();
     nextThroughputLog_ =
         Clock::now() + std::chrono::duration_cast<Clock::duration>(
                            std::chrono::duration<double>(options_.throughputLogSeconds));
-    zmq::pollitem_t items[] = {{clients_.handle(), 0, ZMQ_POLLIN, 0},
-                               {display_.handle(), 0, ZMQ_POLLIN, 0}};
     while (!stop.load()) {
-        try {
-            zmq::poll(items, 2, std::chrono::milliseconds(50));
-        } catch (const zmq::error_t& e) {
-            if (e.num() == EINTR)
-                continue;
-            throw;
+        // Drain in bounded batches so neither port can starve the other or the timers. Jobs go
+        // out as soon as a result frees a credit, inside the drain, so the clients' port usually
+        // ends settled (last operation a receive that found nothing) and can be slept on.
+        if (waiter_.shouldRead(kClientPort)) {
+            for (int i = 0; i < 256; ++i) {
+                auto m = waiter_.receive(kClientPort);
+                if (!m)
+                    break;
+                onClientMessage(*m);
+                dispatch();
+            }
         }
-        // Drain in bounded batches so neither port can starve the other or the timers.
-        for (int i = 0; i < 256; ++i) {
-            auto m = receiveMessage(clients_, true);
-            if (!m)
-                break;
-            onClientMessage(*m);
-        }
-        for (int i = 0; i < 64; ++i) {
-            auto m = receiveMessage(display_, true);
-            if (!m)
-                break;
-            onDisplayMessage(*m);
+        if (waiter_.shouldRead(kDisplayPort)) {
+            for (int i = 0; i < 64; ++i) {
+                auto m = waiter_.receive(kDisplayPort);
+                if (!m)
+                    break;
+                onDisplayMessage(*m);
+            }
         }
         dispatch();
         tick();
+        waiter_.wait(50); // returns at once while a port may still hold input
     }
     // Tell the clients we are going so they start reconnecting at once.
     for (auto& [peer, c] : clientMap_) {
         OutgoingMessage bye;
         bye.body().initBye().setReason("server shutting down");
-        sendMessage(clients_, peer, bye.toZmq());
+        post(clients_, peer, bye.toZmq());
     }
     spdlog::info("stopped: {} frames completed, {} tiles, {} late tiles dropped, {} rejected",
                  counters_.framesCompleted, counters_.tilesCompleted, counters_.lateTilesDropped,
@@ -123,7 +129,7 @@ void ImageServer::reject(zmq::socket_t& socket, const std::string& peer, const s
     spdlog::warn("rejected message from {} peer {}: {}", port, shortPeer(peer), reason);
     OutgoingMessage out;
     out.body().initReject().setReason(reason);
-    sendMessage(socket, peer, out.toZmq());
+    post(socket, peer, out.toZmq());
 }
 
 void ImageServer::onClientMessage(Received& msg) {
@@ -161,7 +167,7 @@ void ImageServer::onClientMessage(Received& msg) {
                     wb.setAccepted(false);
                     wb.setReason("model hash " + hash + " differs from the server's " + modelHash_);
                     wb.setModelHash(modelHash_);
-                    sendMessage(clients_, msg.peer, w.toZmq());
+                    post(clients_, msg.peer, w.toZmq());
                     break;
                 }
                 client->ready = true;
@@ -213,7 +219,7 @@ void ImageServer::handleHello(Client* existing, const std::string& peer,
         w.setReason(refusal);
         spdlog::warn("refused client {} ({}): {}", hello.getName().cStr(), shortPeer(peer),
                      refusal);
-        sendMessage(clients_, peer, out.toZmq());
+        post(clients_, peer, out.toZmq());
         return;
     }
     Client c;
@@ -229,7 +235,7 @@ void ImageServer::handleHello(Client* existing, const std::string& peer,
                  c.ready ? "" : ", will fetch the model");
     clientMap_[peer] = std::move(c);
     roundRobin_.push_back(peer);
-    sendMessage(clients_, peer, out.toZmq());
+    post(clients_, peer, out.toZmq());
 }
 
 void ImageServer::handleModelRequest(const std::string& peer, proto::ModelRequest::Reader request) {
@@ -248,7 +254,7 @@ void ImageServer::handleModelRequest(const std::string& peer, proto::ModelReques
     chunk.setOffset(offset);
     chunk.setTotalSize(modelBytes_.size());
     chunk.setData(kj::arrayPtr(reinterpret_cast<const kj::byte*>(modelBytes_.data()) + offset, n));
-    sendMessage(clients_, peer, out.toZmq());
+    post(clients_, peer, out.toZmq());
 }
 
 void ImageServer::releaseTile(Client& client, uint64_t frameId, uint32_t tileId, bool requeue) {
@@ -314,7 +320,7 @@ void ImageServer::handleTileResult(Client& client, const Received& msg,
     // Forward the validated message as it came: same bytes, no re-encoding.
     zmq::message_t copy;
     copy.copy(const_cast<zmq::message_t&>(msg.body));
-    if (!sendMessage(display_, frame_.display, std::move(copy))) {
+    if (!post(display_, frame_.display, std::move(copy))) {
         ++counters_.displaySendFailures;
         spdlog::warn("display gone: abandoning frame {}", frame_.id);
         frame_.active = false;
@@ -337,7 +343,7 @@ void ImageServer::finishFrame() {
     s.setFirstTileMs(frame_.firstTileMs);
     s.setDroppedTiles(counters_.lateTilesDropped);
     s.setRequeuedTiles(frame_.requeued);
-    sendMessage(display_, frame_.display, out.toZmq());
+    post(display_, frame_.display, out.toZmq());
     frame_.active = false;
     counters_.framesCompleted++;
     spdlog::debug("frame {} complete: {} tiles from {} clients in {:.1f} ms (first tile {:.1f} ms)",
@@ -411,7 +417,7 @@ void ImageServer::handleFrameRequest(const std::string& peer, proto::FrameReques
         auto r = out.body().initFrameRejected();
         r.setRequestId(request.getRequestId());
         r.setReason(problem);
-        sendMessage(display_, peer, out.toZmq());
+        post(display_, peer, out.toZmq());
         return;
     }
     s.width = int(w);
@@ -441,15 +447,29 @@ void ImageServer::handleFrameRequest(const std::string& peer, proto::FrameReques
     st.setWidth(w);
     st.setHeight(h);
     st.setLevel(level);
-    sendMessage(display_, peer, out.toZmq());
+    post(display_, peer, out.toZmq());
     dispatch();
+}
+
+void ImageServer::fillJob(proto::TileJob::Builder job, uint32_t tileId) const {
+    job.setFrameId(frame_.id);
+    job.setTileId(tileId);
+    writeView(job.initView(), frame_.settings.view);
+    job.setLevel(uint32_t(frame_.settings.level));
+    job.setMode(toProto(frame_.settings.mode));
+    job.setMask(frame_.settings.mask);
+    job.setWidth(uint32_t(frame_.settings.width));
+    job.setHeight(uint32_t(frame_.settings.height));
+    writeRect(job.initRect(), frame_.tiles[tileId]);
 }
 
 void ImageServer::dispatch() {
     if (!frame_.active || frame_.queue.empty() || roundRobin_.empty())
         return;
     // One tile per client per pass, so credits spread work; fast clients come back sooner and
-    // therefore get more tiles.
+    // therefore get more tiles. (Holding jobs back to send them in batches was tried: ZeroMQ
+    // already coalesces the small job messages into the socket writes, and the emptier pipeline
+    // cost more wake-ups than it saved.)
     bool progress = true;
     while (!frame_.queue.empty() && progress) {
         progress = false;
@@ -462,19 +482,9 @@ void ImageServer::dispatch() {
             frame_.queue.pop_front();
             if (frame_.done[tileId])
                 continue;
-            const TileRect& r = frame_.tiles[tileId];
             OutgoingMessage out;
-            auto job = out.body().initTileJob();
-            job.setFrameId(frame_.id);
-            job.setTileId(tileId);
-            writeView(job.initView(), frame_.settings.view);
-            job.setLevel(uint32_t(frame_.settings.level));
-            job.setMode(toProto(frame_.settings.mode));
-            job.setMask(frame_.settings.mask);
-            job.setWidth(uint32_t(frame_.settings.width));
-            job.setHeight(uint32_t(frame_.settings.height));
-            writeRect(job.initRect(), r);
-            if (!sendMessage(clients_, c.peer, out.toZmq())) {
+            fillJob(out.body().initTileJob(), tileId);
+            if (!post(clients_, c.peer, out.toZmq())) {
                 frame_.queue.push_front(tileId);
                 dropClient(c.peer, "unreachable");
                 progress = true;
@@ -522,7 +532,7 @@ void ImageServer::sendServerInfo(const std::string& peer) {
         l.setHausdorffRel(levelStats_[i].hausdorffRel);
         l.setMeasured(levelStats_[i].measured);
     }
-    sendMessage(display_, peer, out.toZmq());
+    post(display_, peer, out.toZmq());
 }
 
 void ImageServer::tick() {
@@ -539,7 +549,7 @@ void ImageServer::tick() {
         for (auto& [peer, c] : clientMap_) {
             OutgoingMessage hb;
             hb.body().initHeartbeat().setSentUs(steadyMicros());
-            sendMessage(clients_, peer, hb.toZmq());
+            post(clients_, peer, hb.toZmq());
         }
         if (!displayPeer_.empty()) {
             if (now - displayLastSeen_ > deadline) {
@@ -550,7 +560,7 @@ void ImageServer::tick() {
                 auto h = hb.body().initHeartbeat();
                 h.setSentUs(steadyMicros());
                 h.setClients(uint32_t(clientMap_.size()));
-                sendMessage(display_, displayPeer_, hb.toZmq());
+                post(display_, displayPeer_, hb.toZmq());
             }
         }
         if (!dead.empty())

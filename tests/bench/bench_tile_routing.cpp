@@ -22,8 +22,24 @@ using Body = proto::Envelope::Body;
 
 namespace {
 
+// Pixels of the right size for the job, sent back at once, as k10-raytracer would.
+void answer(zmq::socket_t& s, proto::TileJob::Reader job, std::vector<uint8_t>& pixels,
+            std::atomic<uint64_t>& answered) {
+    TileRect rect = readRect(job.getRect());
+    pixels.resize(size_t(3) * rect.width * rect.height);
+    OutgoingMessage m(unsigned(pixels.size() / 8 + 64));
+    auto res = m.body().initTileResult();
+    res.setFrameId(job.getFrameId());
+    res.setTileId(job.getTileId());
+    writeRect(res.initRect(), rect);
+    res.setPixels(kj::arrayPtr(pixels.data(), pixels.size()));
+    sendMessage(s, m.toZmq());
+    answered++;
+}
+
 void fakeClient(zmq::context_t& ctx, const std::string& ep, const std::atomic<bool>& stop,
                 int credits, std::atomic<uint64_t>& answered) {
+    pthread_setname_np(pthread_self(), "bench-client"); // per-thread figures in perf/top
     zmq::socket_t s(ctx, zmq::socket_type::dealer);
     configureSocket(s, false);
     s.connect(ep);
@@ -34,32 +50,24 @@ void fakeClient(zmq::context_t& ctx, const std::string& ep, const std::atomic<bo
     h.setName("bench-client");
     sendMessage(s, hello.toZmq());
     std::vector<uint8_t> pixels;
-    zmq::pollitem_t item{s.handle(), 0, ZMQ_POLLIN, 0};
+    SocketWaiter waiter; // the same event loop as k10-raytracer
+    waiter.add(s, false);
     DecodeLimits limits;
     auto lastBeat = std::chrono::steady_clock::now();
     while (!stop) {
-        zmq::poll(&item, 1, std::chrono::milliseconds(20));
-        while (auto r = receiveMessage(s, false)) {
+        waiter.wait(20);
+        while (auto r = waiter.receive(0)) {
             IncomingMessage in(r->body, limits);
-            if (in.which() != Body::TILE_JOB)
-                continue;
-            auto job = in.envelope().getBody().getTileJob();
-            TileRect rect = readRect(job.getRect());
-            pixels.resize(size_t(3) * rect.width * rect.height);
-            OutgoingMessage m(unsigned(pixels.size() / 8 + 64));
-            auto res = m.body().initTileResult();
-            res.setFrameId(job.getFrameId());
-            res.setTileId(job.getTileId());
-            writeRect(res.initRect(), rect);
-            res.setPixels(kj::arrayPtr(pixels.data(), pixels.size()));
-            sendMessage(s, m.toZmq());
-            answered++;
+            auto body = in.envelope().getBody();
+            if (in.which() == Body::TILE_JOB)
+                answer(s, body.getTileJob(), pixels, answered);
         }
         if (std::chrono::steady_clock::now() - lastBeat > std::chrono::milliseconds(500)) {
             lastBeat = std::chrono::steady_clock::now();
             OutgoingMessage hb;
             hb.body().initHeartbeat();
             sendMessage(s, hb.toZmq());
+            waiter.touched(0);
         }
     }
 }
@@ -80,7 +88,15 @@ double threadCpuMs(std::thread& t) {
     return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
 }
 
-Result runFrames(zmq::socket_t& display, int frames, int size) {
+// CPU time of the whole process (server, ZeroMQ I/O threads, scripted clients and display), in
+// ms: what routing costs the machine, less sensitive to other load than wall time.
+double processCpuMs() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+}
+
+Result runFrames(zmq::socket_t& display, SocketWaiter& waiter, int frames, int size) {
     std::vector<double> times;
     uint64_t tiles = 0;
     DecodeLimits limits;
@@ -95,11 +111,11 @@ Result runFrames(zmq::socket_t& display, int frames, int size) {
         r.setWidth(uint32_t(size));
         r.setHeight(uint32_t(size));
         sendMessage(display, m.toZmq());
+        waiter.touched(0);
         bool done = false;
-        zmq::pollitem_t item{display.handle(), 0, ZMQ_POLLIN, 0};
         while (!done) {
-            zmq::poll(&item, 1, std::chrono::milliseconds(1000));
-            while (auto msg = receiveMessage(display, false)) {
+            waiter.wait(1000);
+            while (auto msg = waiter.receive(0)) {
                 IncomingMessage in(msg->body, limits);
                 if (in.which() == Body::TILE_RESULT)
                     ++tiles;
@@ -125,7 +141,10 @@ int main(int argc, char** argv) {
     app.add_option("--frames", frames)->capture_default_str();
     app.add_option("--credits", credits)->capture_default_str();
     app.add_option("--transport", transport, "inproc, ipc or tcp")->capture_default_str();
+    bool quick = false;
+    app.add_flag("--quick", quick, "only the 64-tile 512x512 configuration");
     CLI11_PARSE(app, argc, argv);
+    pthread_setname_np(pthread_self(), "bench-display");
     spdlog::set_level(spdlog::level::warn);
 
     std::string base = "/tmp/k10-bench-" + std::to_string(getpid());
@@ -149,7 +168,10 @@ int main(int argc, char** argv) {
         o.throughputLogSeconds = 1e9;
         ImageServer server(ctx, o);
         std::atomic<bool> stop{false}, stopClients{false};
-        std::thread serverThread([&] { server.run(stop); });
+        std::thread serverThread([&] {
+            pthread_setname_np(pthread_self(), "bench-server");
+            server.run(stop);
+        });
         std::atomic<uint64_t> answered{0};
         std::vector<std::thread> workers;
         for (int c = 0; c < clients; ++c)
@@ -158,11 +180,14 @@ int main(int argc, char** argv) {
         zmq::socket_t display(ctx, zmq::socket_type::dealer);
         configureSocket(display, false);
         display.connect(o.displayEndpoint);
-        std::this_thread::sleep_for(std::chrono::milliseconds(300)); // clients say hello
-        runFrames(display, std::max(1, frames / 20), size);          // warm-up
-        double cpu0 = threadCpuMs(serverThread);
-        Result r = runFrames(display, frames, size);
+        SocketWaiter displayWaiter;
+        displayWaiter.add(display, false);
+        std::this_thread::sleep_for(std::chrono::milliseconds(300));       // clients say hello
+        runFrames(display, displayWaiter, std::max(1, frames / 20), size); // warm-up
+        double cpu0 = threadCpuMs(serverThread), all0 = processCpuMs();
+        Result r = runFrames(display, displayWaiter, frames, size);
         double serverCpuMs = threadCpuMs(serverThread) - cpu0;
+        double allCpuMs = processCpuMs() - all0;
         stopClients = true;
         for (auto& w : workers)
             w.join();
@@ -170,9 +195,13 @@ int main(int argc, char** argv) {
         serverThread.join();
         std::printf("%-30s %s, %d clients x %d credits: %8.0f tiles/s, %.3f ms/frame wall "
                     "(median %.3f, p95 %.3f); server CPU %.3f ms/frame = %.0f tiles per "
-                    "server CPU second\n",
+                    "server CPU second; all threads CPU %.3f ms/frame\n",
                     label, transport.c_str(), clients, credits, r.tilesPerS, r.msPerFrame,
-                    r.medianMs, r.p95Ms, serverCpuMs / frames, r.tiles / (serverCpuMs / 1000.0));
+                    r.medianMs, r.p95Ms, serverCpuMs / frames, r.tiles / (serverCpuMs / 1000.0),
+                    allCpuMs / frames);
+        std::fflush(stdout);
+        if (quick)
+            break;
     }
     return 0;
 }

@@ -6,6 +6,8 @@
 #include <cstring>
 #include <random>
 #include <set>
+#include <thread>
+#include <unistd.h>
 
 #include "k10/input_error.hpp"
 #include "k10/message_codec.hpp"
@@ -160,4 +162,65 @@ TEST_CASE("tiles cover the frame exactly once and centre first") {
     for (int i = 0; i < 4; ++i)
         first.insert({tiles[i].x0, tiles[i].y0});
     CHECK(first == std::set<std::pair<int, int>>{{96, 96}, {128, 96}, {96, 128}, {128, 128}});
+}
+
+TEST_CASE("socket waiter sleeps only on drained sockets and wakes on a message") {
+    using Ms = std::chrono::milliseconds;
+    auto since = [](std::chrono::steady_clock::time_point t) {
+        return std::chrono::duration_cast<Ms>(std::chrono::steady_clock::now() - t).count();
+    };
+    zmq::context_t ctx(1);
+    std::string ep = "ipc:///tmp/k10-waiter-test-" + std::to_string(::getpid()) + ".sock";
+    zmq::socket_t server(ctx, zmq::socket_type::router), peer(ctx, zmq::socket_type::dealer);
+    configureSocket(server, true);
+    configureSocket(peer, false);
+    server.bind(ep);
+    peer.connect(ep);
+    SocketWaiter waiter;
+    REQUIRE(waiter.add(server, true) == 0);
+    // Not drained yet: wait must not sleep.
+    auto t0 = std::chrono::steady_clock::now();
+    waiter.wait(2000);
+    CHECK(since(t0) < 500);
+    CHECK(waiter.shouldRead(0));
+    CHECK_FALSE(waiter.receive(0).has_value());
+    CHECK(waiter.allSettled());
+    CHECK_FALSE(waiter.shouldRead(0));
+    // Drained and idle: it sleeps for the timeout. (The descriptor also fires for ZeroMQ's own
+    // commands, such as the connection being attached, so a few early wake-ups are allowed.)
+    bool slept = false;
+    for (int i = 0; i < 20 && !slept; ++i) {
+        while (waiter.receive(0)) {
+        }
+        t0 = std::chrono::steady_clock::now();
+        waiter.wait(60);
+        slept = since(t0) >= 50;
+    }
+    CHECK(slept);
+    // A message from another thread wakes it long before the timeout, and can be read.
+    std::thread sender([&] {
+        std::this_thread::sleep_for(Ms(50));
+        sendMessage(peer, zmq::message_t(std::string("hello!!!")));
+    });
+    t0 = std::chrono::steady_clock::now();
+    waiter.wait(5000);
+    sender.join();
+    CHECK(since(t0) < 2500);
+    REQUIRE(waiter.shouldRead(0));
+    std::optional<Received> got;
+    for (int i = 0; i < 100 && !got; ++i) { // the descriptor may fire before the message lands
+        got = waiter.receive(0);
+        if (!got)
+            waiter.wait(20);
+    }
+    REQUIRE(got.has_value());
+    CHECK(got->body.to_string() == "hello!!!");
+    CHECK_FALSE(waiter.allSettled()); // a message came: more may follow
+    CHECK_FALSE(waiter.receive(0).has_value());
+    // A send makes the socket unsettled again: no sleeping until it is drained.
+    CHECK(sendMessage(server, got->peer, zmq::message_t(std::string("reply..."))));
+    waiter.touched(0);
+    t0 = std::chrono::steady_clock::now();
+    waiter.wait(2000);
+    CHECK(since(t0) < 500);
 }

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 #include <zmq.hpp>
 
 #include "k10/message_codec.hpp"
@@ -39,6 +40,38 @@ std::optional<Received> receiveMessage(zmq::socket_t& socket, bool router);
 // full, so the caller can count it; never blocks.
 bool sendMessage(zmq::socket_t& socket, const std::string& peer, zmq::message_t&& body);
 bool sendMessage(zmq::socket_t& socket, zmq::message_t&& body);
+
+// An event loop's set of sockets, slept on with one poll(2) over their ZMQ_FD descriptors.
+// zmq::poll costs a poll(2) plus, per socket, ZMQ_EVENTS (a getpid(2) and a poll(2)), all of it
+// twice when it has to wait; system calls are what tile routing spends its time on (this cut
+// them by about an eighth per tile). ZMQ_FD only announces new commands, not pending messages,
+// so a socket may be
+// slept on only when the last operation on it was a receive that found nothing: a send since
+// then may have processed (consumed) the announcement of a message. receive() tracks that;
+// callers report every send with touched().
+class SocketWaiter {
+  public:
+    size_t add(zmq::socket_t& socket, bool router); // returns the socket's index
+    // The next whole message of socket i, or nullopt (socket i is then settled).
+    std::optional<Received> receive(size_t i);
+    void touched(size_t i) { entries_[i].settled = false; }
+    // Socket i may have input: its descriptor fired in the last wait, or it is not settled.
+    bool shouldRead(size_t i) const { return entries_[i].fired || !entries_[i].settled; }
+    bool allSettled() const;
+    // Sleeps until a descriptor fires or timeoutMs passes, only if every socket is settled;
+    // otherwise returns at once (marking nothing fired), so the caller reads again.
+    void wait(int timeoutMs);
+
+  private:
+    static constexpr size_t kMaxSockets = 8;
+    struct Entry {
+        zmq::socket_t* socket;
+        bool router;
+        int fd;
+        bool settled = false, fired = true;
+    };
+    std::vector<Entry> entries_;
+};
 
 // "host:pid", for logs and hellos.
 std::string processName();

@@ -82,6 +82,7 @@ class ImageServer {
     void handleModelRequest(const std::string& peer, proto::ModelRequest::Reader request);
     void handleFrameRequest(const std::string& peer, proto::FrameRequest::Reader request);
     void dispatch();
+    void fillJob(proto::TileJob::Builder job, uint32_t tileId) const;
     void tick();
     void dropClient(const std::string& peer, const std::string& why);
     void finishFrame();
@@ -89,6 +90,10 @@ class ImageServer {
     void reject(zmq::socket_t& socket, const std::string& peer, const std::string& port,
                 const std::string& reason);
     void releaseTile(Client& client, uint64_t frameId, uint32_t tileId, bool requeue);
+    // Every send goes through here so the waiter knows the port was touched.
+    bool post(zmq::socket_t& socket, const std::string& peer, zmq::message_t&& body);
+
+    static constexpr size_t kClientPort = 0, kDisplayPort = 1; // indices in waiter_
 
     ImageServerOptions options_;
     zmq::socket_t clients_, display_;
@@ -104,6 +109,7 @@ class ImageServer {
     Clock::time_point displayLastSeen_;
     Clock::time_point nextHeartbeat_, nextThroughputLog_;
     DecodeLimits clientLimits_, displayLimits_;
+    SocketWaiter waiter_;
     ImageServerCounters counters_;
 };
 
