@@ -1,15 +1,18 @@
 #pragma once
 // Exact first intersection of a ray with a level's surface (paper §5).
-//  - blend: the BVH over the kernels' supports is walked front to back (a heap of nodes keyed by
-//    entry distance); the supports' entry/exit points split the ray into spans where the set of
-//    active kernels is constant; on each span f(t) - eps is a quartic whose coefficients are
-//    summed over the active kernels, and its first root is isolated exactly (quartic_root.hpp)
-//    once a cheap per-kernel bound says the span may reach eps. A span is only solved once no
-//    unexpanded node can start a support inside it, so the walk stops at the first hit without
-//    gathering the whole ray.
-//  - union: closest hit among the balls of radius r_i (ordered stack traversal with pruning).
-// Primary rays go through traceBeamRay: the supports are gathered once per block of pixels
-// (ray_beam.hpp) and each ray scans them front to back, with the same result as traceRay.
+//  - blend: the supports' entry/exit points split the ray into spans where the set of active
+//    kernels is constant; on each span f(t) - eps is a quartic whose coefficients are summed over
+//    the active kernels, and its first root is isolated exactly (quartic_root.hpp) once a running
+//    Bernstein bound says the span may reach eps. The sweep is fed supports in the order of a
+//    lower bound of their entry and solves a span only once every support that can start in it
+//    is known, so it stops soon after the hit; entering the core of one ball (where that kernel
+//    alone reaches eps) bounds the hit from above.
+//    traceRay gathers the supports with an ordered BVH walk pruned by that core bound;
+//    traceBeamRay (primary rays) scans a candidate list gathered once per block of pixels
+//    (ray_beam.hpp). Both give bit-identical hits: ties in the sweep go to the lower ball slot,
+//    so the result depends only on the set of supports, not on the order they were met in.
+//  - union: closest hit among the balls of radius r_i (ordered stack walk, or the beam's list
+//    scanned until its entry bound passes the best hit).
 // Normals come from the analytic gradient.
 #include <cstdint>
 #include <memory>
