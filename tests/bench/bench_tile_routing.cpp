@@ -1,7 +1,12 @@
 // k10-bench-tile-routing: the image server's own cost. Scripted clients answer every tile job at
 // once (pixels of the right size, no rendering) and a display asks for frame after frame, so the
 // measured time is routing only: tiles per second through the server and time per frame.
-// Targets (issue 5): >= 50,000 tiles/s, < 2 ms per 64-tile frame.
+// Targets (issue 5): >= 50,000 tiles/s, < 2 ms per 64-tile frame. Besides wall time it prints the
+// server thread's CPU time and the whole process's (server, ZeroMQ I/O threads, scripted clients
+// and display) per frame: on a loaded machine those vary far less than wall time. Over ipc/tcp
+// most of the process's CPU goes to ZeroMQ's I/O threads and system calls, not to the server.
+//   k10-bench-tile-routing [--transport ipc|tcp|inproc] [--clients N] [--credits C]
+//                          [--frames F] [--quick (only the 64-tile 512x512 case)]
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
