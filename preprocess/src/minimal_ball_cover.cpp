@@ -66,7 +66,8 @@ BallRows buildRows(const GridGeometry& g, double r2) {
 // Rows of every ball, shared among balls of the same squared radius.
 class BallSpans {
   public:
-    BallSpans(const GridGeometry& g, const MedialBalls& balls) : nx_(g.dims[0]), ny_(g.dims[1]) {
+    BallSpans(const GridGeometry& g, const MedialBalls& balls)
+        : nx_(g.dims[0]), ny_(g.dims[1]), nz_(g.dims[2]) {
         std::vector<float> radii = balls.squaredRadius;
         std::sort(radii.begin(), radii.end());
         radii.erase(std::unique(radii.begin(), radii.end()), radii.end());
@@ -99,14 +100,36 @@ class BallSpans {
     }
 
     size_t distinctRadii() const { return tables_.size(); }
+    // Whether ball b covers voxel (i, j, k): the same voxel set as each().
+    bool covers(uint32_t b, int64_t i, int64_t j, int64_t k) const {
+        const BallRows& t = tables_[tableOf_[b]];
+        const auto [cx, cy, cz] = centre_[b];
+        const int64_t dk = std::abs(k - cz), dj = std::abs(j - cy);
+        if (dk > t.maxDk())
+            return false;
+        const uint32_t r0 = t.dkBegin[size_t(dk)], r1 = t.dkBegin[size_t(dk) + 1];
+        // Rows of a slice are dj = 0, 1, 2, ... without gaps.
+        return dj < int64_t(r1 - r0) && std::abs(i - cx) <= t.rows[r0 + uint32_t(dj)].second;
+    }
+    // Bounding box of ball b, clipped to the grid: [lo, hi] per axis.
+    void box(uint32_t b, std::array<int64_t, 3>& lo, std::array<int64_t, 3>& hi) const {
+        const BallRows& t = tables_[tableOf_[b]];
+        const std::array<int64_t, 3> reach{t.rows.empty() ? 0 : t.rows[0].second,
+                                           int64_t(t.dkBegin.size() > 1 ? t.dkBegin[1] : 1) - 1,
+                                           t.maxDk()};
+        const std::array<int64_t, 3> dims{nx_, ny_, nz_};
+        for (size_t a = 0; a < 3; ++a) {
+            lo[a] = std::max<int64_t>(0, centre_[b][a] - reach[a]);
+            hi[a] = std::min<int64_t>(dims[a] - 1, centre_[b][a] + reach[a]);
+        }
+    }
     // Voxels of ball b ignoring the grid's edges (an upper bound, to size work).
     size_t volume(uint32_t b) const { return volume_[tableOf_[b]]; }
+    size_t rows(uint32_t b) const { return tables_[tableOf_[b]].rows.size(); }
     // z extent of ball b: slices [cz - maxDk, cz + maxDk].
     int64_t centreZ(uint32_t b) const { return centre_[b][2]; }
     int32_t maxDk(uint32_t b) const { return tables_[tableOf_[b]].maxDk(); }
 
-    // Calls span(k, j, i0, i1) for every row [i0, i1) of ball b inside the grid and slices
-    // [kLo, kHi); stops and returns false when span does.
     // Calls span(k, j, i0, i1) for every row [i0, i1) of ball b inside the grid and slices
     // [kLo, kHi), in increasing k then j (increasing addresses, for the prefetchers); stops and
     // returns false when span does.
@@ -128,60 +151,65 @@ class BallSpans {
                     return false;
             return true;
         };
-        const int32_t maxDk = t.maxDk();
-        for (int32_t dk = maxDk; dk >= 1; --dk) {
-            const int64_t k = int64_t(cz) - dk;
-            if (k >= kLo && k < kHi && !slice(k, dk))
+        // Only the slices inside [kLo, kHi): below the centre dk = cz - k, above dk = k - cz.
+        const int64_t maxDk = t.maxDk();
+        for (int64_t dk = std::min<int64_t>(maxDk, int64_t(cz) - kLo),
+                     stop = std::max<int64_t>(1, int64_t(cz) - kHi + 1);
+             dk >= stop; --dk)
+            if (!slice(int64_t(cz) - dk, int32_t(dk)))
                 return false;
-        }
-        for (int32_t dk = 0; dk <= maxDk; ++dk) {
-            const int64_t k = int64_t(cz) + dk;
-            if (k >= kLo && k < kHi && !slice(k, dk))
+        for (int64_t dk = std::max<int64_t>(0, kLo - int64_t(cz)),
+                     stop = std::min<int64_t>(maxDk, kHi - 1 - int64_t(cz));
+             dk <= stop; ++dk)
+            if (!slice(int64_t(cz) + dk, int32_t(dk)))
                 return false;
-        }
         return true;
     }
 
   private:
-    int64_t nx_, ny_;
+    int64_t nx_, ny_, nz_;
     std::vector<BallRows> tables_;
     std::vector<size_t> volume_;
     std::vector<uint32_t> tableOf_;
     std::vector<std::array<int32_t, 3>> centre_;
 };
 
-// Covered voxels as one bit each, rows padded to whole words: a ball row is tested or painted a
-// word (64 voxels) at a time.
-class CoverBits {
+// Voxels as bits, rows padded to whole 64-bit words, so a ball row is scanned a word at a time.
+class VoxelBits {
   public:
-    CoverBits(int64_t nx, int64_t ny, int64_t nz)
+    VoxelBits(int64_t nx, int64_t ny, int64_t nz)
         : words_((size_t(nx) + 63) / 64), ny_(ny), bits_(words_ * size_t(ny) * size_t(nz), 0) {}
 
-    bool covers(int64_t k, int64_t j, int64_t i0, int64_t i1) const {
-        const uint64_t* row = bits_.data() + (size_t(j) + size_t(ny_) * size_t(k)) * words_;
-        const size_t w0 = size_t(i0) >> 6, w1 = size_t(i1 - 1) >> 6;
-        const uint64_t m0 = ~uint64_t(0) << (i0 & 63), m1 = ~uint64_t(0) >> (63 - ((i1 - 1) & 63));
-        if (w0 == w1)
-            return (row[w0] & m0 & m1) == (m0 & m1);
-        if ((row[w0] & m0) != m0 || (row[w1] & m1) != m1)
-            return false;
-        for (size_t w = w0 + 1; w < w1; ++w)
-            if (row[w] != ~uint64_t(0))
-                return false;
-        return true;
+    // Calls f(i) for every voxel of row (k, j) in [i0, i1) whose bit is clear, after setting them
+    // all: painting that reports what it newly covered, at the cost of the row's words.
+    template <class F> void paintNew(int64_t k, int64_t j, int64_t i0, int64_t i1, F&& f) {
+        paintTwice(nullptr, k, j, i0, i1, f, [](int64_t) {});
     }
-    void paint(int64_t k, int64_t j, int64_t i0, int64_t i1) {
-        uint64_t* row = bits_.data() + (size_t(j) + size_t(ny_) * size_t(k)) * words_;
+    // The same with a second layer: voxels already set here and not yet in `again` are set there
+    // and reported to g (second coverings), the others as above to f.
+    template <class F, class G>
+    void paintTwice(VoxelBits* again, int64_t k, int64_t j, int64_t i0, int64_t i1, F&& f, G&& g) {
+        const size_t offset = (size_t(j) + size_t(ny_) * size_t(k)) * words_;
+        uint64_t* row = bits_.data() + offset;
+        uint64_t* row2 = again ? again->bits_.data() + offset : nullptr;
         const size_t w0 = size_t(i0) >> 6, w1 = size_t(i1 - 1) >> 6;
-        const uint64_t m0 = ~uint64_t(0) << (i0 & 63), m1 = ~uint64_t(0) >> (63 - ((i1 - 1) & 63));
-        if (w0 == w1) {
-            row[w0] |= m0 & m1;
-            return;
+        for (size_t w = w0; w <= w1; ++w) {
+            uint64_t mask = ~uint64_t(0);
+            if (w == w0)
+                mask &= ~uint64_t(0) << (i0 & 63);
+            if (w == w1)
+                mask &= ~uint64_t(0) >> (63 - ((i1 - 1) & 63));
+            uint64_t fresh = mask & ~row[w];
+            if (row2) {
+                uint64_t twice = mask & row[w] & ~row2[w];
+                row2[w] |= twice;
+                for (; twice; twice &= twice - 1)
+                    g(int64_t(w * 64) + std::countr_zero(twice));
+            }
+            row[w] |= mask;
+            for (; fresh; fresh &= fresh - 1)
+                f(int64_t(w * 64) + std::countr_zero(fresh));
         }
-        row[w0] |= m0;
-        row[w1] |= m1;
-        for (size_t w = w0 + 1; w < w1; ++w)
-            row[w] = ~uint64_t(0);
     }
 
   private:
@@ -190,119 +218,160 @@ class CoverBits {
     std::vector<uint64_t> bits_;
 };
 
-// Phase 2 of the filter, the minimality proper, over the candidates of phase 1 (largest
-// first). Each voxel holds one word W: the number of candidates covering it in the low S bits and
-// the wrapping sum of their positions in `candidates` above, which names the owner where the count
-// is 1; so adding or removing a ball is a single add per voxel. A count never exceeds the number
-// of candidates, so S bits hold both fields when candidates < 2^S and 2S fits in W. Counts are
-// built by adding a ball's word at the start of each row span and subtracting it just past the
-// end, then prefix sums along rows: the cost of the balls' rows, not their volume. Threads own
-// z-slabs. Returns, per candidate, 1 if kept.
-// Removals of balls with at least this many voxels are split over the threads.
-constexpr size_t kParallelRemoval = 40000;
-
-// Subtracts word from n cells; true if some count fell to 1. Branch-free, so it vectorizes.
-template <class W> bool subtractSpan(W* __restrict cells, int64_t n, W word, W countMask) {
-    W hit = 0;
-    for (int64_t i = 0; i < n; ++i) {
-        const W v = cells[i] - word;
-        cells[i] = v;
-        hit |= W((v & countMask) == 1);
+// Balls of `list` (in order) grouped by the z-slabs they reach, so that threads owning slabs
+// paint them in that order without sharing a voxel.
+constexpr int64_t kSlab = 4;
+std::vector<std::vector<uint32_t>> bySlab(const BallSpans& spans, const std::vector<uint32_t>& list,
+                                          int64_t nz) {
+    std::vector<std::vector<uint32_t>> out(size_t((nz + kSlab - 1) / kSlab));
+    for (uint32_t at = 0; at < list.size(); ++at) {
+        const uint32_t b = list[at];
+        const int64_t cz = spans.centreZ(b), reach = spans.maxDk(b);
+        const int64_t s0 = std::clamp<int64_t>(cz - reach, 0, nz - 1) / kSlab;
+        const int64_t s1 = std::clamp<int64_t>(cz + reach, 0, nz - 1) / kSlab;
+        for (int64_t s = s0; s <= s1; ++s)
+            out[size_t(s)].push_back(at);
     }
-    return hit != 0;
+    return out;
 }
 
-template <class W>
+constexpr uint32_t kNoBall = ~uint32_t(0);
+
+// Phase 2, the minimality proper, over the candidates of phase 1 (in the phase-1 order). Each
+// voxel keeps two witnesses: two distinct remaining candidates covering it, or one when only one
+// covers it, which then owns the voxel. Candidates are visited from the last (smallest cells)
+// to the first; one that owns a voxel stays, the others are removed. A removal only visits the
+// voxels it witnesses and finds each a new witness among the remaining candidates near it (or
+// makes the other witness an owner), instead of updating a count in every voxel of the ball.
+// Witnesses start as the first two candidates covering a voxel, those visited last, so few
+// removals hit them. Returns, per candidate, 1 if kept.
 std::vector<uint8_t> greedyRemoval(const GridGeometry& g, const BallSpans& spans,
                                    const std::vector<uint32_t>& candidates) {
     const int64_t nx = g.dims[0], ny = g.dims[1], nz = g.dims[2];
-    const int S = std::max(1, int(std::bit_width(candidates.size())));
-    const W countMask = (W(1) << S) - 1;
+    const size_t m = candidates.size();
     Timer timer;
-    std::vector<W> cell = hugePageVector<W>(g.voxelCount(), 0);
-    const int64_t slab = 4, slabs = (nz + slab - 1) / slab;
-    std::vector<std::vector<uint32_t>> bySlab(static_cast<size_t>(slabs));
-    for (uint32_t c = 0; c < candidates.size(); ++c) {
-        const uint32_t b = candidates[c];
-        const int64_t cz = spans.centreZ(b), reach = spans.maxDk(b);
-        const int64_t s0 = std::clamp<int64_t>(cz - reach, 0, nz - 1) / slab;
-        const int64_t s1 = std::clamp<int64_t>(cz + reach, 0, nz - 1) / slab;
-        for (int64_t s = s0; s <= s1; ++s)
-            bySlab[size_t(s)].push_back(c);
-    }
-    parallelFor(size_t(slabs), [&](size_t begin, size_t end) {
-        for (size_t s = begin; s < end; ++s) {
-            const int64_t kLo = int64_t(s) * slab, kHi = std::min(nz, kLo + slab);
-            W* base = cell.data() + g.index(0, 0, kLo);
-            for (uint32_t c : bySlab[s]) {
-                const W word = W(1) + (W(c) << S);
-                spans.each(
-                    candidates[c], kLo, kHi, [&](int64_t k, int64_t j, int64_t i0, int64_t i1) {
-                        W* row = base + size_t(nx) * (size_t(j) + size_t(ny) * size_t(k - kLo));
-                        row[i0] += word;
-                        if (i1 < nx)
-                            row[i1] -= word;
-                        return true;
-                    });
+    std::vector<uint32_t> first = hugePageVector<uint32_t>(g.voxelCount(), kNoBall);
+    std::vector<uint32_t> second = hugePageVector<uint32_t>(g.voxelCount(), kNoBall);
+    {
+        VoxelBits one(nx, ny, nz), two(nx, ny, nz);
+        const auto slabs = bySlab(spans, candidates, nz);
+        parallelFor(slabs.size(), [&](size_t begin, size_t end) {
+            for (size_t s = begin; s < end; ++s) {
+                const int64_t kLo = int64_t(s) * kSlab, kHi = std::min(nz, kLo + kSlab);
+                for (uint32_t c : slabs[s])
+                    spans.each(
+                        candidates[c], kLo, kHi, [&](int64_t k, int64_t j, int64_t i0, int64_t i1) {
+                            const size_t row = g.index(0, j, k);
+                            one.paintTwice(
+                                &two, k, j, i0, i1, [&](int64_t i) { first[row + size_t(i)] = c; },
+                                [&](int64_t i) { second[row + size_t(i)] = c; });
+                            return true;
+                        });
             }
-            for (size_t row = 0; row < size_t(kHi - kLo) * size_t(ny); ++row) {
-                W* w = base + row * size_t(nx);
-                for (int64_t i = 1; i < nx; ++i)
-                    w[i] += w[i - 1];
+        });
+    }
+    // The voxels each candidate witnesses (CSR), plus those it takes over later.
+    std::vector<uint8_t> owner(m, 0), keep(m, 1);
+    std::vector<uint32_t> listBegin(m + 1, 0);
+    for (size_t q = 0; q < first.size(); ++q) {
+        if (first[q] == kNoBall)
+            continue;
+        ++listBegin[first[q] + 1];
+        if (second[q] == kNoBall)
+            owner[first[q]] = 1;
+        else
+            ++listBegin[second[q] + 1];
+    }
+    for (size_t c = 0; c < m; ++c)
+        listBegin[c + 1] += listBegin[c];
+    std::vector<uint32_t> witnessed(listBegin[m]);
+    {
+        std::vector<uint32_t> fill(listBegin.begin(), listBegin.end() - 1);
+        for (size_t q = 0; q < first.size(); ++q) {
+            if (first[q] == kNoBall || second[q] == kNoBall)
+                continue; // owned voxels never need a new witness
+            witnessed[fill[first[q]]++] = uint32_t(q);
+            witnessed[fill[second[q]]++] = uint32_t(q);
+        }
+    }
+    std::vector<std::vector<uint32_t>> takenOver(m);
+    // Candidates by block of kBlock^3 voxels whose bounding box meets the block, in order: where
+    // to look for a new witness.
+    constexpr int64_t kBlock = 16;
+    const std::array<int64_t, 3> blocks{(nx + kBlock - 1) / kBlock, (ny + kBlock - 1) / kBlock,
+                                        (nz + kBlock - 1) / kBlock};
+    const size_t blockCount = size_t(blocks[0] * blocks[1] * blocks[2]);
+    std::vector<uint32_t> blockBegin(blockCount + 1, 0);
+    std::vector<uint32_t> blockBalls;
+    {
+        auto eachBlock = [&](uint32_t c, auto&& f) {
+            std::array<int64_t, 3> lo, hi;
+            spans.box(candidates[c], lo, hi);
+            for (int64_t bz = lo[2] / kBlock; bz <= hi[2] / kBlock; ++bz)
+                for (int64_t by = lo[1] / kBlock; by <= hi[1] / kBlock; ++by)
+                    for (int64_t bx = lo[0] / kBlock; bx <= hi[0] / kBlock; ++bx)
+                        f(size_t(bx + blocks[0] * (by + blocks[1] * bz)));
+        };
+        for (uint32_t c = 0; c < m; ++c)
+            eachBlock(c, [&](size_t blk) { ++blockBegin[blk + 1]; });
+        for (size_t b = 0; b < blockCount; ++b)
+            blockBegin[b + 1] += blockBegin[b];
+        blockBalls.resize(blockBegin[blockCount]);
+        std::vector<uint32_t> fill(blockBegin.begin(), blockBegin.end() - 1);
+        for (uint32_t c = 0; c < m; ++c)
+            eachBlock(c, [&](size_t blk) { blockBalls[fill[blk]++] = c; });
+    }
+    spdlog::debug("minimality: witnesses, {} witness entries and {} block entries in {:.0f} ms",
+                  witnessed.size(), blockBalls.size(), timer.elapsedMs());
+    timer.reset();
+
+    size_t removed = 0, searches = 0, tests = 0;
+    std::vector<uint32_t> cursor(blockCount, 0);
+    const size_t sliceSize = size_t(nx) * size_t(ny);
+    auto replace = [&](uint32_t c, uint32_t q) {
+        uint32_t& slot = first[q] == c ? first[q] : second[q];
+        if (slot != c)
+            return; // not (or no longer) witnessed by c
+        const uint32_t other = first[q] == c ? second[q] : first[q];
+        const int64_t k = int64_t(q / sliceSize), j = int64_t((q % sliceSize) / size_t(nx)),
+                      i = int64_t(q % size_t(nx));
+        const size_t blk = size_t(i / kBlock + blocks[0] * (j / kBlock + blocks[1] * (k / kBlock)));
+        ++searches;
+        // Scan the block's balls from where the last new witness of the block was found: a ball
+        // that covers a voxel likely covers its neighbours too.
+        const uint32_t b0 = blockBegin[blk], count = blockBegin[blk + 1] - b0;
+        for (uint32_t step = 0, at = cursor[blk]; step < count;
+             ++step, at = at + 1 == count ? 0 : at + 1) {
+            const uint32_t r = blockBalls[b0 + at];
+            if (!keep[r] || r == c || r == other)
+                continue;
+            ++tests;
+            if (spans.covers(candidates[r], i, j, k)) {
+                cursor[blk] = at;
+                slot = r;
+                takenOver[r].push_back(q);
+                return;
             }
         }
-    });
-    // A ball owning a voxel covered once keeps it: counts only fall, and never below 1 while the
-    // owner stays. The removals below keep the id sums up to date and mark the owner of every voxel
-    // whose count falls to 1, so at its turn a candidate has a voxel covered once exactly when it
-    // is marked: the greedy test needs no scan, only a removal pays for its ball's volume.
-    std::vector<uint8_t> keep(candidates.size(), 1), owner(candidates.size(), 0);
-    for (const W w : cell)
-        if ((w & countMask) == 1)
-            owner[size_t(w >> S)] = 1;
-    spdlog::debug("minimality: counts and owners in {:.0f} ms", timer.elapsedMs());
-    timer.reset();
-    size_t removed = 0, removedVoxels = 0;
-    // Smallest first, as the candidates were found largest first. The voxels of one removal are
-    // distinct and owner marks are only ever set, so a large ball is removed by several threads
-    // at once, each on its own slices; the order of the removals stays the greedy one.
-    const int threads = threadCount();
-    for (size_t c = candidates.size(); c-- > 0;) {
+        // Only the other witness covers q now: it owns q, and q needs no witness any more.
+        first[q] = other;
+        second[q] = kNoBall;
+        owner[other] = 1;
+    };
+    for (size_t c = m; c-- > 0;) {
         if (owner[c])
             continue;
         keep[c] = 0;
         ++removed;
-        const W word = W(1) + (W(c) << S);
-        const uint32_t b = candidates[c];
-        auto removeSlices = [&](int64_t kLo, int64_t kHi) {
-            spans.each(b, kLo, kHi, [&](int64_t k, int64_t j, int64_t i0, int64_t i1) {
-                W* w = cell.data() + g.index(0, j, k);
-                if (subtractSpan(w + i0, i1 - i0, word, countMask))
-                    for (int64_t i = i0; i < i1; ++i)
-                        if ((w[i] & countMask) == 1)
-                            std::atomic_ref<uint8_t>(owner[size_t(w[i] >> S)])
-                                .store(1, std::memory_order_relaxed);
-                return true;
-            });
-        };
-        const int64_t k0 = std::max<int64_t>(0, spans.centreZ(b) - spans.maxDk(b));
-        const int64_t k1 = std::min<int64_t>(nz, spans.centreZ(b) + spans.maxDk(b) + 1);
-        const size_t volume = spans.volume(b);
-        removedVoxels += volume;
-        if (threads > 1 && volume >= kParallelRemoval && k1 - k0 >= 2 * threads) {
-            const size_t per = size_t(k1 - k0 + threads - 1) / size_t(threads);
-            parallelFor(
-                size_t(k1 - k0),
-                [&](size_t begin, size_t end) {
-                    removeSlices(k0 + int64_t(begin), k0 + int64_t(end));
-                },
-                per);
-        } else {
-            removeSlices(k0, k1);
-        }
+        for (uint32_t at = listBegin[c]; at < listBegin[c + 1]; ++at)
+            replace(uint32_t(c), witnessed[at]);
+        for (size_t at = 0; at < takenOver[c].size(); ++at)
+            replace(uint32_t(c), takenOver[c][at]);
+        takenOver[c] = {};
     }
-    spdlog::debug("minimality: {} greedy removals ({} voxels) in {:.0f} ms", removed, removedVoxels,
-                  timer.elapsedMs());
+    spdlog::debug("minimality: {} greedy removals, {} new witnesses sought with {} ball tests, in "
+                  "{:.0f} ms",
+                  removed, searches, tests, timer.elapsedMs());
     return keep;
 }
 
@@ -310,17 +379,18 @@ std::vector<uint8_t> greedyRemoval(const GridGeometry& g, const BallSpans& spans
 
 std::vector<uint32_t> minimalBallCover(const GridGeometry& g, const MedialBalls& balls) {
     const size_t n = balls.centre.size();
-    const int64_t nx = g.dims[0], ny = g.dims[1], nz = g.dims[2];
+    const int64_t nz = g.dims[2];
     Timer timer;
     const BallSpans spans(g, balls);
     spdlog::debug("minimality: rows of {} distinct radii in {:.0f} ms", spans.distinctRadii(),
                   timer.elapsedMs());
     timer.reset();
 
-    // Phase 1, a cover: visit balls by decreasing power cell and keep a ball only when it reaches
-    // a voxel that no kept ball covers yet. Covered voxels only accumulate, so a batch of balls is
-    // first tested in parallel: a ball found covered is rejected for good; the others are
-    // re-tested in order, and kept (and painted) when still uncovered.
+    // Phase 1, a cover: visit balls by decreasing power cell (ties: larger radius, then voxel
+    // index) and keep a ball only when it reaches a voxel that no kept ball covers yet. A ball
+    // rejected there lies in the union of kept balls before it, so a ball is kept exactly when
+    // it is the first in the order to cover some voxel: threads owning z-slabs paint the balls in
+    // order, each voxel only once, and keep every ball that painted a voxel.
     std::vector<uint32_t> order(n);
     std::iota(order.begin(), order.end(), 0u);
     const bool useCells = balls.cellVoxels.size() == n;
@@ -329,47 +399,35 @@ std::vector<uint32_t> minimalBallCover(const GridGeometry& g, const MedialBalls&
             return balls.cellVoxels[a] > balls.cellVoxels[b];
         return balls.squaredRadius[a] > balls.squaredRadius[b];
     });
-    std::vector<uint32_t> candidates;
+    std::vector<uint8_t> painted(n, 0);
     {
-        CoverBits covered(nx, ny, nz);
-        auto isCovered = [&](uint32_t b) {
-            return spans.each(b, 0, nz, [&](int64_t k, int64_t j, int64_t i0, int64_t i1) {
-                return covered.covers(k, j, i0, i1);
-            });
-        };
-        std::vector<uint8_t> rejected;
-        const size_t batch = 1024;
-        for (size_t start = 0; start < n; start += batch) {
-            const size_t count = std::min(batch, n - start);
-            rejected.assign(count, 0);
-            parallelFor(
-                count,
-                [&](size_t begin, size_t end) {
-                    for (size_t t = begin; t < end; ++t)
-                        rejected[t] = isCovered(order[start + t]);
-                },
-                16);
-            for (size_t t = 0; t < count; ++t) {
-                const uint32_t b = order[start + t];
-                if (rejected[t] || isCovered(b))
-                    continue;
-                candidates.push_back(b);
-                spans.each(b, 0, nz, [&](int64_t k, int64_t j, int64_t i0, int64_t i1) {
-                    covered.paint(k, j, i0, i1);
-                    return true;
-                });
+        VoxelBits covered(g.dims[0], g.dims[1], nz);
+        const auto slabs = bySlab(spans, order, nz);
+        parallelFor(slabs.size(), [&](size_t begin, size_t end) {
+            for (size_t s = begin; s < end; ++s) {
+                const int64_t kLo = int64_t(s) * kSlab, kHi = std::min(nz, kLo + kSlab);
+                for (uint32_t at : slabs[s]) {
+                    bool any = false;
+                    spans.each(order[at], kLo, kHi,
+                               [&](int64_t k, int64_t j, int64_t i0, int64_t i1) {
+                                   covered.paintNew(k, j, i0, i1, [&](int64_t) { any = true; });
+                                   return true;
+                               });
+                    if (any)
+                        std::atomic_ref<uint8_t>(painted[at]).store(1, std::memory_order_relaxed);
+                }
             }
-        }
+        });
     }
+    std::vector<uint32_t> candidates;
+    for (size_t at = 0; at < n; ++at)
+        if (painted[at])
+            candidates.push_back(order[at]);
     spdlog::debug("minimality: cover phase kept {} of {} balls in {:.0f} ms", candidates.size(), n,
                   timer.elapsedMs());
     timer.reset();
 
-    // Phase 2: a 32-bit word per voxel up to 2^16 candidates (half the memory traffic of the
-    // removals), else 64 bits.
-    const std::vector<uint8_t> keep = candidates.size() < (size_t(1) << 16)
-                                          ? greedyRemoval<uint32_t>(g, spans, candidates)
-                                          : greedyRemoval<uint64_t>(g, spans, candidates);
+    const std::vector<uint8_t> keep = greedyRemoval(g, spans, candidates);
     std::vector<uint8_t> kept(n, 0);
     for (size_t c = 0; c < candidates.size(); ++c)
         kept[candidates[c]] = keep[c];
