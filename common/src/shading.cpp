@@ -1,7 +1,10 @@
 #include "k10/shading.hpp"
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 namespace k10 {
 namespace {
@@ -13,9 +16,37 @@ inline double pow48(double x) {
     return x24 * x24;
 }
 
-uint8_t encode(double linear) {
+uint8_t encodeByPow(double linear) {
     const double v = std::pow(std::clamp(linear, 0.0, 1.0), 1.0 / 2.2);
     return uint8_t(std::lround(v * 255.0));
+}
+
+// first[n - 1] is the smallest linear value that encodes to n or more, found once by bisection
+// over the bit patterns of doubles in [0, 1] (ordered like the values) on encodeByPow itself,
+// so the table gives exactly its bytes for three pow calls' worth of comparisons less per pixel.
+struct GammaTable {
+    std::array<double, 255> first;
+    GammaTable() {
+        for (int n = 1; n <= 255; ++n) {
+            uint64_t lo = 0, hi = std::bit_cast<uint64_t>(1.0); // encode(hi) = 255 >= n
+            while (lo < hi) {
+                const uint64_t mid = lo + (hi - lo) / 2;
+                if (encodeByPow(std::bit_cast<double>(mid)) >= n)
+                    hi = mid;
+                else
+                    lo = mid + 1;
+            }
+            first[size_t(n - 1)] = std::bit_cast<double>(lo);
+        }
+    }
+};
+
+uint8_t encode(double linear) {
+    static const GammaTable table;
+    if (!(linear > 0))
+        return 0; // also NaN, as clamp-then-pow would give
+    return uint8_t(std::upper_bound(table.first.begin(), table.first.end(), linear) -
+                   table.first.begin());
 }
 
 } // namespace
