@@ -21,10 +21,10 @@ namespace {
 // tests and the voxel test are forEachBallSpan's, expression for expression, so the voxel sets
 // match it bit for bit.
 struct BallRows {
-    // For each dk >= 0 the rows [dkBegin[dk], dkBegin[dk + 1]) of `rows`: (dj >= 0, half-width
-    // hw), meaning voxels with |dx| <= hw are inside. dj increases within a slice.
+    // For each dk >= 0 the rows dj = 0, 1, ... of the slice (they have no gaps) are
+    // halfWidth[dkBegin[dk] + dj], meaning voxels with |dx| <= half-width are inside.
     std::vector<uint32_t> dkBegin{0};
-    std::vector<std::pair<int32_t, int32_t>> rows;
+    std::vector<int32_t> halfWidth;
     int32_t maxDk() const { return int32_t(dkBegin.size()) - 2; }
 };
 
@@ -42,7 +42,7 @@ BallRows buildRows(const GridGeometry& g, double r2) {
         if (remZ <= 0)
             break;
         int32_t hw = hwMax;
-        const size_t before = t.rows.size();
+        const size_t before = t.halfWidth.size();
         for (int32_t dj = 0;; ++dj) {
             const double dy = double(dj) * sy;
             if (remZ - dy * dy <= 0)
@@ -54,11 +54,11 @@ BallRows buildRows(const GridGeometry& g, double r2) {
             }
             if (hw < 0)
                 break;
-            t.rows.push_back({dj, hw});
+            t.halfWidth.push_back(hw);
         }
-        if (t.rows.size() == before)
+        if (t.halfWidth.size() == before)
             break;
-        t.dkBegin.push_back(uint32_t(t.rows.size()));
+        t.dkBegin.push_back(uint32_t(t.halfWidth.size()));
     }
     return t;
 }
@@ -81,7 +81,7 @@ class BallSpans {
                     size_t v = 0;
                     for (size_t dk = 0; dk + 1 < t.dkBegin.size(); ++dk)
                         for (uint32_t i = t.dkBegin[dk]; i < t.dkBegin[dk + 1]; ++i)
-                            v += size_t(2 * t.rows[i].second + 1) * (t.rows[i].first ? 2 : 1) *
+                            v += size_t(2 * t.halfWidth[i] + 1) * (i > t.dkBegin[dk] ? 2 : 1) *
                                  (dk ? 2 : 1);
                     volume_[r] = v;
                 }
@@ -109,12 +109,12 @@ class BallSpans {
             return false;
         const uint32_t r0 = t.dkBegin[size_t(dk)], r1 = t.dkBegin[size_t(dk) + 1];
         // Rows of a slice are dj = 0, 1, 2, ... without gaps.
-        return dj < int64_t(r1 - r0) && std::abs(i - cx) <= t.rows[r0 + uint32_t(dj)].second;
+        return dj < int64_t(r1 - r0) && std::abs(i - cx) <= t.halfWidth[r0 + uint32_t(dj)];
     }
     // Bounding box of ball b, clipped to the grid: [lo, hi] per axis.
     void box(uint32_t b, std::array<int64_t, 3>& lo, std::array<int64_t, 3>& hi) const {
         const BallRows& t = tables_[tableOf_[b]];
-        const std::array<int64_t, 3> reach{t.rows.empty() ? 0 : t.rows[0].second,
+        const std::array<int64_t, 3> reach{t.halfWidth.empty() ? 0 : t.halfWidth[0],
                                            int64_t(t.dkBegin.size() > 1 ? t.dkBegin[1] : 1) - 1,
                                            t.maxDk()};
         const std::array<int64_t, 3> dims{nx_, ny_, nz_};
@@ -125,7 +125,7 @@ class BallSpans {
     }
     // Voxels of ball b ignoring the grid's edges (an upper bound, to size work).
     size_t volume(uint32_t b) const { return volume_[tableOf_[b]]; }
-    size_t rows(uint32_t b) const { return tables_[tableOf_[b]].rows.size(); }
+    size_t rows(uint32_t b) const { return tables_[tableOf_[b]].halfWidth.size(); }
     // z extent of ball b: slices [cz - maxDk, cz + maxDk].
     int64_t centreZ(uint32_t b) const { return centre_[b][2]; }
     int32_t maxDk(uint32_t b) const { return tables_[tableOf_[b]].maxDk(); }
@@ -143,11 +143,11 @@ class BallSpans {
                 const int64_t i1 = std::min<int64_t>(nx_, int64_t(cx) + hw + 1);
                 return j < 0 || j >= ny_ || i0 >= i1 || span(k, j, i0, i1);
             };
-            for (uint32_t r = r1; r-- > r0;)
-                if (t.rows[r].first > 0 && !row(int64_t(cy) - t.rows[r].first, t.rows[r].second))
+            for (uint32_t r = r1; r-- > r0 + 1;)
+                if (!row(int64_t(cy) - int64_t(r - r0), t.halfWidth[r]))
                     return false;
             for (uint32_t r = r0; r < r1; ++r)
-                if (!row(int64_t(cy) + t.rows[r].first, t.rows[r].second))
+                if (!row(int64_t(cy) + int64_t(r - r0), t.halfWidth[r]))
                     return false;
             return true;
         };
@@ -235,8 +235,6 @@ std::vector<std::vector<uint32_t>> bySlab(const BallSpans& spans, const std::vec
     return out;
 }
 
-constexpr uint32_t kNoBall = ~uint32_t(0);
-
 // Phase 2, the minimality proper, over the candidates of phase 1 (in the phase-1 order). Each
 // voxel keeps two witnesses: two distinct remaining candidates covering it, or one when only one
 // covers it, which then owns the voxel. Candidates are visited from the last (smallest cells)
@@ -245,13 +243,16 @@ constexpr uint32_t kNoBall = ~uint32_t(0);
 // makes the other witness an owner), instead of updating a count in every voxel of the ball.
 // Witnesses start as the first two candidates covering a voxel, those visited last, so few
 // removals hit them. Returns, per candidate, 1 if kept.
+// T: the witness type, 16 bits when candidates allow (memory), else 32.
+template <class T>
 std::vector<uint8_t> greedyRemoval(const GridGeometry& g, const BallSpans& spans,
                                    const std::vector<uint32_t>& candidates) {
+    constexpr T kNone = T(~T(0));
     const int64_t nx = g.dims[0], ny = g.dims[1], nz = g.dims[2];
     const size_t m = candidates.size();
     Timer timer;
-    std::vector<uint32_t> first = hugePageVector<uint32_t>(g.voxelCount(), kNoBall);
-    std::vector<uint32_t> second = hugePageVector<uint32_t>(g.voxelCount(), kNoBall);
+    std::vector<T> first = hugePageVector<T>(g.voxelCount(), kNone);
+    std::vector<T> second = hugePageVector<T>(g.voxelCount(), kNone);
     {
         VoxelBits one(nx, ny, nz), two(nx, ny, nz);
         const auto slabs = bySlab(spans, candidates, nz);
@@ -259,14 +260,15 @@ std::vector<uint8_t> greedyRemoval(const GridGeometry& g, const BallSpans& spans
             for (size_t s = begin; s < end; ++s) {
                 const int64_t kLo = int64_t(s) * kSlab, kHi = std::min(nz, kLo + kSlab);
                 for (uint32_t c : slabs[s])
-                    spans.each(
-                        candidates[c], kLo, kHi, [&](int64_t k, int64_t j, int64_t i0, int64_t i1) {
-                            const size_t row = g.index(0, j, k);
-                            one.paintTwice(
-                                &two, k, j, i0, i1, [&](int64_t i) { first[row + size_t(i)] = c; },
-                                [&](int64_t i) { second[row + size_t(i)] = c; });
-                            return true;
-                        });
+                    spans.each(candidates[c], kLo, kHi,
+                               [&](int64_t k, int64_t j, int64_t i0, int64_t i1) {
+                                   const size_t row = g.index(0, j, k);
+                                   one.paintTwice(
+                                       &two, k, j, i0, i1,
+                                       [&](int64_t i) { first[row + size_t(i)] = T(c); },
+                                       [&](int64_t i) { second[row + size_t(i)] = T(c); });
+                                   return true;
+                               });
             }
         });
     }
@@ -274,10 +276,10 @@ std::vector<uint8_t> greedyRemoval(const GridGeometry& g, const BallSpans& spans
     std::vector<uint8_t> owner(m, 0), keep(m, 1);
     std::vector<uint32_t> listBegin(m + 1, 0);
     for (size_t q = 0; q < first.size(); ++q) {
-        if (first[q] == kNoBall)
+        if (first[q] == kNone)
             continue;
         ++listBegin[first[q] + 1];
-        if (second[q] == kNoBall)
+        if (second[q] == kNone)
             owner[first[q]] = 1;
         else
             ++listBegin[second[q] + 1];
@@ -288,7 +290,7 @@ std::vector<uint8_t> greedyRemoval(const GridGeometry& g, const BallSpans& spans
     {
         std::vector<uint32_t> fill(listBegin.begin(), listBegin.end() - 1);
         for (size_t q = 0; q < first.size(); ++q) {
-            if (first[q] == kNoBall || second[q] == kNoBall)
+            if (first[q] == kNone || second[q] == kNone)
                 continue; // owned voxels never need a new witness
             witnessed[fill[first[q]]++] = uint32_t(q);
             witnessed[fill[second[q]]++] = uint32_t(q);
@@ -329,10 +331,10 @@ std::vector<uint8_t> greedyRemoval(const GridGeometry& g, const BallSpans& spans
     std::vector<uint32_t> cursor(blockCount, 0);
     const size_t sliceSize = size_t(nx) * size_t(ny);
     auto replace = [&](uint32_t c, uint32_t q) {
-        uint32_t& slot = first[q] == c ? first[q] : second[q];
-        if (slot != c)
+        T& slot = first[q] == T(c) ? first[q] : second[q];
+        if (slot != T(c))
             return; // not (or no longer) witnessed by c
-        const uint32_t other = first[q] == c ? second[q] : first[q];
+        const T other = first[q] == T(c) ? second[q] : first[q];
         const int64_t k = int64_t(q / sliceSize), j = int64_t((q % sliceSize) / size_t(nx)),
                       i = int64_t(q % size_t(nx));
         const size_t blk = size_t(i / kBlock + blocks[0] * (j / kBlock + blocks[1] * (k / kBlock)));
@@ -343,19 +345,19 @@ std::vector<uint8_t> greedyRemoval(const GridGeometry& g, const BallSpans& spans
         for (uint32_t step = 0, at = cursor[blk]; step < count;
              ++step, at = at + 1 == count ? 0 : at + 1) {
             const uint32_t r = blockBalls[b0 + at];
-            if (!keep[r] || r == c || r == other)
+            if (!keep[r] || r == c || T(r) == other)
                 continue;
             ++tests;
             if (spans.covers(candidates[r], i, j, k)) {
                 cursor[blk] = at;
-                slot = r;
+                slot = T(r);
                 takenOver[r].push_back(q);
                 return;
             }
         }
         // Only the other witness covers q now: it owns q, and q needs no witness any more.
         first[q] = other;
-        second[q] = kNoBall;
+        second[q] = kNone;
         owner[other] = 1;
     };
     for (size_t c = m; c-- > 0;) {
@@ -427,7 +429,9 @@ std::vector<uint32_t> minimalBallCover(const GridGeometry& g, const MedialBalls&
                   timer.elapsedMs());
     timer.reset();
 
-    const std::vector<uint8_t> keep = greedyRemoval(g, spans, candidates);
+    const std::vector<uint8_t> keep = candidates.size() < 0xFFFF
+                                          ? greedyRemoval<uint16_t>(g, spans, candidates)
+                                          : greedyRemoval<uint32_t>(g, spans, candidates);
     std::vector<uint8_t> kept(n, 0);
     for (size_t c = 0; c < candidates.size(); ++c)
         kept[candidates[c]] = keep[c];

@@ -61,6 +61,28 @@ double scipyEdtMs(const BinaryVolume& v, int repeats) {
     }
 }
 
+// Resets the kernel's peak-RSS mark (VmHWM), so that later peaks belong to the stages measured.
+void resetPeakMemory() {
+    std::ofstream("/proc/self/clear_refs") << "5";
+}
+
+size_t peakMemoryBytes() {
+    std::ifstream status("/proc/self/status");
+    std::string line;
+    while (std::getline(status, line))
+        if (line.rfind("VmHWM:", 0) == 0)
+            return size_t(std::stoull(line.substr(6))) * 1024;
+    struct rusage usage {};
+    getrusage(RUSAGE_SELF, &usage);
+    return size_t(usage.ru_maxrss) * 1024;
+}
+
+double loadAverage() {
+    double one = 0;
+    std::ifstream("/proc/loadavg") >> one;
+    return one;
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -89,10 +111,10 @@ int main(int argc, char** argv) {
         {"liver(255)", data + "/volumes/liver.inr.gz", 0, 255.0},
     };
     std::cout << fmt::format("threads: {}\n", threadCount());
-    std::cout << fmt::format(
-        "{:<11} {:>14} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} {:>9} {:>8} {:>7}\n", "case",
-        "grid", "load ms", "vox ms", "edt ms", "Mvox/s", "rdma ms", "min ms", "balls", "scipy ms",
-        "speedup", "B/vox");
+    std::cout << fmt::format("{:<11} {:>12} {:>7} {:>8} {:>7} {:>9} {:>8} {:>8} {:>8} {:>8} {:>7} "
+                             "{:>6} {:>6} {:>5}\n",
+                             "case", "grid", "vox ms", "edt ms", "Mvox/s", "scipy ms", "speedup",
+                             "rdma ms", "min ms", "skel ms", "cmb", "balls", "B/vox", "load");
     for (const Case& c : cases) {
         if (!only.empty() && c.name.rfind(only, 0) != 0)
             continue;
@@ -106,6 +128,8 @@ int main(int argc, char** argv) {
         opt.selection.label = c.label;
         const LoadedInput in = loadInput(c.input, opt);
         const auto& g = in.object.grid;
+        resetPeakMemory(); // the skeleton's own peak, with the object it works on held
+        const size_t held = peakMemoryBytes();
         double best = 1e300;
         std::vector<float> dt;
         for (int r = 0; r < repeats; ++r) {
@@ -116,22 +140,27 @@ int main(int argc, char** argv) {
         Timer t;
         const MedialBalls m = reducedMedialAxis(g, dt);
         const double rdmaMs = t.elapsedMs();
+        spdlog::debug("bench: peak {:.1f} B/voxel after the EDT and medial axis",
+                      double(peakMemoryBytes()) / double(g.voxelCount()));
         dt = {};
         t.reset();
         const auto kept = minimalBallCover(g, m);
         const double minMs = t.elapsedMs();
-        struct rusage usage {};
-        getrusage(RUSAGE_SELF, &usage);
-        const double bytesPerVoxel = double(usage.ru_maxrss) * 1024.0 / double(g.voxelCount());
+        spdlog::debug("bench: {:.1f} B/voxel resident when the skeleton starts",
+                      double(held) / double(g.voxelCount()));
+        const double bytesPerVoxel = double(peakMemoryBytes()) / double(g.voxelCount());
         const double scipyMs = scipy ? scipyEdtMs(in.object, repeats) : -1;
-        std::cout << fmt::format("{:<11} {:>14} {:>9.0f} {:>9.0f} {:>9.1f} {:>9.0f} {:>9.1f} "
-                                 "{:>9.1f} {:>8} {:>9.0f} {:>7.1f}x {:>7.1f}\n",
+        std::cout << fmt::format("{:<11} {:>12} {:>7.0f} {:>8.1f} {:>7.0f} {:>9.0f} {:>7.1f}x "
+                                 "{:>8.1f} {:>8.1f} {:>8.1f} {:>7} {:>6} {:>6.1f} {:>5.2f}\n",
                                  c.name, fmt::format("{}x{}x{}", g.dims[0], g.dims[1], g.dims[2]),
-                                 in.loadMs, in.voxelizeMs, best,
-                                 double(g.voxelCount()) / best / 1e3, rdmaMs, minMs, kept.size(),
-                                 scipyMs, scipyMs > 0 ? scipyMs / best : 0.0, bytesPerVoxel);
+                                 in.voxelizeMs, best, double(g.voxelCount()) / best / 1e3, scipyMs,
+                                 scipyMs > 0 ? scipyMs / best : 0.0, rdmaMs, minMs,
+                                 best + rdmaMs + minMs, m.centre.size(), kept.size(), bytesPerVoxel,
+                                 loadAverage());
     }
-    std::cout << "B/vox: peak RSS of this process so far over the grid's voxels (an upper bound; "
-                 "the process holds earlier cases too)\n";
+    std::cout << "skel ms = edt + rdma + min (best EDT of the repeats). B/vox: peak resident "
+                 "memory during the skeleton stages (object included) over the grid's voxels. "
+                 "load: 1-minute load average after the case (other work on the machine inflates "
+                 "wall times; compare with SciPy in the same row).\n";
     return 0;
 }
