@@ -1,6 +1,7 @@
 #include "k10/preprocess/level_error.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <mutex>
@@ -10,44 +11,6 @@
 #include "k10/preprocess/topology.hpp"
 
 namespace k10 {
-
-VoxelBox boundingBox(const GridGeometry& g, const std::vector<uint8_t>& a,
-                     const std::vector<uint8_t>* b, int64_t pad) {
-    VoxelBox box;
-    box.lo = {g.dims[0], g.dims[1], g.dims[2]};
-    box.hi = {0, 0, 0};
-    std::mutex m;
-    parallelFor(size_t(g.dims[2]), [&](size_t k0, size_t k1) {
-        VoxelBox local;
-        local.lo = {g.dims[0], g.dims[1], g.dims[2]};
-        local.hi = {0, 0, 0};
-        for (size_t k = k0; k < k1; ++k)
-            for (int64_t j = 0; j < g.dims[1]; ++j) {
-                const size_t row = g.index(0, j, int64_t(k));
-                for (int64_t i = 0; i < g.dims[0]; ++i) {
-                    if (!a[row + size_t(i)] && !(b && (*b)[row + size_t(i)]))
-                        continue;
-                    const int64_t c[3] = {i, j, int64_t(k)};
-                    for (int t = 0; t < 3; ++t) {
-                        local.lo[t] = std::min(local.lo[t], c[t]);
-                        local.hi[t] = std::max(local.hi[t], c[t] + 1);
-                    }
-                }
-            }
-        std::lock_guard lock(m);
-        for (int t = 0; t < 3; ++t) {
-            box.lo[t] = std::min(box.lo[t], local.lo[t]);
-            box.hi[t] = std::max(box.hi[t], local.hi[t]);
-        }
-    });
-    if (box.hi[0] <= box.lo[0])
-        return VoxelBox{};
-    for (int t = 0; t < 3; ++t) {
-        box.lo[t] -= pad;
-        box.hi[t] += pad;
-    }
-    return box;
-}
 
 BinaryVolume cropVolume(const GridGeometry& g, const std::vector<uint8_t>& mask,
                         const VoxelBox& box, bool invert) {
@@ -70,16 +33,80 @@ BinaryVolume cropVolume(const GridGeometry& g, const std::vector<uint8_t>& mask,
     return out;
 }
 
+namespace {
+
+std::array<int64_t, 3> voxelCoords(const GridGeometry& g, uint32_t v) {
+    return {int64_t(v % size_t(g.dims[0])), int64_t((v / size_t(g.dims[0])) % size_t(g.dims[1])),
+            int64_t(v / size_t(g.dims[0] * g.dims[1]))};
+}
+
+// Max over `voxels` of the squared distance to the nearest set voxel of `mask` (which has one),
+// exact: an EDT of the mask's complement on a crop around the voxels. The EDT counts everything
+// beyond its crop as background (= mask), so the crop reaches `pad` voxels past the voxels' box,
+// also past the grid's border (cropVolume reads "not mask" there), and grows until the answer is
+// closer than that margin.
+double farthestFromMask(const GridGeometry& g, const std::vector<uint8_t>& mask,
+                        const std::vector<uint32_t>& voxels, int64_t pad) {
+    if (voxels.empty())
+        return 0;
+    VoxelBox around;
+    around.lo = {g.dims[0], g.dims[1], g.dims[2]};
+    for (uint32_t v : voxels) {
+        const auto c = voxelCoords(g, v);
+        for (int t = 0; t < 3; ++t) {
+            around.lo[t] = std::min(around.lo[t], c[t]);
+            around.hi[t] = std::max(around.hi[t], c[t] + 1);
+        }
+    }
+    const double minSpacing = std::min({g.spacing[0], g.spacing[1], g.spacing[2]});
+    for (;;) {
+        VoxelBox box = around;
+        for (int t = 0; t < 3; ++t) {
+            box.lo[t] -= pad;
+            box.hi[t] += pad;
+        }
+        const BinaryVolume notMask = cropVolume(g, mask, box, true);
+        const std::vector<float> d2 = squaredDistanceTransform(notMask);
+        const GridGeometry& cg = notMask.grid;
+        double worst = 0;
+        for (uint32_t v : voxels) {
+            const auto c = voxelCoords(g, v);
+            worst = std::max(
+                worst, double(d2[cg.index(c[0] - box.lo[0], c[1] - box.lo[1], c[2] - box.lo[2])]));
+        }
+        if (std::sqrt(worst) < double(pad) * minSpacing)
+            return worst;
+        pad = pad * 2 + int64_t(std::sqrt(worst) / minSpacing);
+    }
+}
+
+} // namespace
+
 LevelErrorMeter::LevelErrorMeter(const BinaryVolume& object) : object_(object) {
     objectVoxels_ = object.countInside();
-    // Distance to the object = EDT of the complement (the object is its "background").
-    BinaryVolume complement(object.grid);
-    for (size_t v = 0; v < complement.inside.size(); ++v)
-        complement.inside[v] = !object.inside[v];
-    if (objectVoxels_ > 0)
-        toObject2_ = squaredDistanceTransform(complement);
-    else
-        toObject2_.assign(object.inside.size(), 0.0f);
+    // Distance to the object for every voxel, from an EDT of the object's complement on the grid
+    // grown by kReachPad voxels (the EDT counts everything beyond its grid as background, i.e.
+    // object here): exact for distances below the pad, larger ones are recomputed per level.
+    toObject2_.assign(object.inside.size(), 0.0f);
+    if (objectVoxels_ == 0)
+        return;
+    const GridGeometry& g = object.grid;
+    VoxelBox box;
+    for (int t = 0; t < 3; ++t) {
+        box.lo[t] = -kReachPad;
+        box.hi[t] = g.dims[t] + kReachPad;
+    }
+    const BinaryVolume notObject = cropVolume(g, object.inside, box, true);
+    const std::vector<float> d2 = squaredDistanceTransform(notObject);
+    const GridGeometry& cg = notObject.grid;
+    parallelFor(size_t(g.dims[2]), [&](size_t k0, size_t k1) {
+        for (int64_t k = int64_t(k0); k < int64_t(k1); ++k)
+            for (int64_t j = 0; j < g.dims[1]; ++j)
+                std::copy_n(d2.data() + cg.index(kReachPad, j + kReachPad, k + kReachPad),
+                            g.dims[0], toObject2_.data() + g.index(0, j, k));
+    });
+    const double minSpacing = std::min({g.spacing[0], g.spacing[1], g.spacing[2]});
+    reach2_ = std::pow(double(kReachPad) * minSpacing, 2);
 }
 
 LevelStats LevelErrorMeter::measure(const std::vector<uint8_t>& level, bool withTopology) const {
@@ -88,18 +115,23 @@ LevelStats LevelErrorMeter::measure(const std::vector<uint8_t>& level, bool with
     std::atomic<int64_t> tpA{0}, fpA{0}, fnA{0};
     std::mutex m;
     double levelToObject2 = 0;
+    std::vector<uint32_t> beyondReach; // extra voxels whose distance to the object is >= the pad
     parallelFor(
         level.size(),
         [&](size_t b, size_t e) {
             int64_t tp = 0, fp = 0, fn = 0;
             double h = 0;
+            std::vector<uint32_t> beyond;
             for (size_t v = b; v < e; ++v) {
                 const bool in = level[v], obj = object_.inside[v];
                 tp += in && obj;
                 fn += !in && obj;
                 if (in && !obj) {
                     ++fp;
-                    h = std::max(h, double(toObject2_[v]));
+                    if (double(toObject2_[v]) < reach2_)
+                        h = std::max(h, double(toObject2_[v]));
+                    else
+                        beyond.push_back(uint32_t(v));
                 }
             }
             tpA += tp;
@@ -107,32 +139,37 @@ LevelStats LevelErrorMeter::measure(const std::vector<uint8_t>& level, bool with
             fnA += fn;
             std::lock_guard lock(m);
             levelToObject2 = std::max(levelToObject2, h);
+            beyondReach.insert(beyondReach.end(), beyond.begin(), beyond.end());
         },
         1 << 20);
+    if (!beyondReach.empty() && objectVoxels_ > 0)
+        levelToObject2 = std::max(levelToObject2,
+                                  farthestFromMask(g, object_.inside, beyondReach, 2 * kReachPad));
     const int64_t tp = tpA, fp = fpA, fn = fnA;
     st.coverage = objectVoxels_ ? double(tp) / double(objectVoxels_) : 1.0;
     st.iou = (tp + fp + fn) ? double(tp) / double(tp + fp + fn) : 1.0;
-    // Object to level: for the missed object voxels, the distance to the nearest level voxel,
-    // from an EDT of the level's complement on a crop. Outside the crop the EDT sees "level"
-    // (its background), so the crop is grown by a margin larger than the answer; retried wider
-    // when the answer reaches the margin.
+    // Object to level: for each missed object voxel, the distance to the nearest level voxel.
+    // Most misses sit next to the level: an exact local search in growing cubic shells settles
+    // them (a voxel outside the cube of Chebyshev radius r lies at least (r + 1) * minSpacing
+    // away, so the search stops once its best distance is below that). The few far ones (lost
+    // thin parts of coarse levels) get the distance to the level from an EDT of the level's
+    // complement on a crop around them, grown by a margin larger than the answer.
     double objectToLevel2 = 0;
-    // Few missed voxels (the usual case for a good level): exact nearest level voxel by a local
-    // search in growing cubic shells, cheaper than a distance transform of the whole grid. A
-    // voxel outside the cube of Chebyshev radius r lies at least (r + 1) * minSpacing away, so the
-    // search stops once its best distance is below that. Far misses fall back to the EDT below.
-    constexpr int64_t kLocalRadius = 12;
-    bool settled = false;
-    if (fn > 0 && fn <= int64_t(level.size() / 64) && tp + fp > 0) {
+    constexpr int64_t kLocalRadius = 4;
+    std::vector<uint32_t> far;
+    if (fn > 0 && tp + fp == 0)
+        objectToLevel2 = std::pow(g.diagonal(), 2);
+    else if (fn > 0) {
         const double minSpacing = std::min({g.spacing[0], g.spacing[1], g.spacing[2]});
-        std::atomic<bool> tooFar{false};
-        double worstAll = 0;
+        std::vector<std::vector<uint32_t>> farBySlab(size_t(g.dims[2]));
+        std::vector<double> worstBySlab(size_t(g.dims[2]), 0.0);
         parallelFor(size_t(g.dims[2]), [&](size_t k0, size_t k1) {
-            double worst = 0;
-            for (int64_t k = int64_t(k0); k < int64_t(k1) && !tooFar; ++k)
-                for (int64_t j = 0; j < g.dims[1]; ++j)
+            for (int64_t k = int64_t(k0); k < int64_t(k1); ++k) {
+                double worst = 0;
+                for (int64_t j = 0; j < g.dims[1]; ++j) {
+                    const size_t row = g.index(0, j, k);
                     for (int64_t i = 0; i < g.dims[0]; ++i) {
-                        const size_t v = g.index(i, j, k);
+                        const size_t v = row + size_t(i);
                         if (!object_.inside[v] || level[v])
                             continue;
                         double best = 1e300;
@@ -155,63 +192,30 @@ LevelStats LevelErrorMeter::measure(const std::vector<uint8_t>& level, bool with
                             if (best <= reach * reach)
                                 break;
                         }
-                        if (r > kLocalRadius) {
-                            tooFar = true;
-                            break;
-                        }
-                        worst = std::max(worst, best);
+                        if (r > kLocalRadius)
+                            farBySlab[size_t(k)].push_back(uint32_t(v));
+                        else
+                            worst = std::max(worst, best);
                     }
-            std::lock_guard lock(m);
-            worstAll = std::max(worstAll, worst);
-        });
-        if (!tooFar) {
-            objectToLevel2 = worstAll;
-            settled = true;
-        }
-    }
-    if (fn > 0 && !settled) {
-        bool anyLevel = tp + fp > 0;
-        if (!anyLevel)
-            objectToLevel2 = std::pow(g.diagonal(), 2);
-        int64_t pad = 8;
-        while (anyLevel) {
-            const VoxelBox box = boundingBox(g, level, &object_.inside, pad);
-            const BinaryVolume notLevel = cropVolume(g, level, box, true);
-            const std::vector<float> d2 = squaredDistanceTransform(notLevel);
-            double worst = 0;
-            const GridGeometry& cg = notLevel.grid;
-            for (int64_t k = 0; k < cg.dims[2]; ++k)
-                for (int64_t j = 0; j < cg.dims[1]; ++j)
-                    for (int64_t i = 0; i < cg.dims[0]; ++i) {
-                        const int64_t I = i + box.lo[0], J = j + box.lo[1], K = k + box.lo[2];
-                        if (!g.contains(I, J, K))
-                            continue;
-                        const size_t v = g.index(I, J, K);
-                        if (object_.inside[v] && !level[v])
-                            worst = std::max(worst, double(d2[cg.index(i, j, k)]));
-                    }
-            const double minSpacing = std::min({g.spacing[0], g.spacing[1], g.spacing[2]});
-            if (std::sqrt(worst) < double(pad) * minSpacing) {
-                objectToLevel2 = worst;
-                break;
+                }
+                worstBySlab[size_t(k)] = worst;
             }
-            pad = pad * 2 + int64_t(std::sqrt(worst) / minSpacing);
+        });
+        for (size_t k = 0; k < farBySlab.size(); ++k) {
+            objectToLevel2 = std::max(objectToLevel2, worstBySlab[k]);
+            far.insert(far.end(), farBySlab[k].begin(), farBySlab[k].end());
         }
+        objectToLevel2 =
+            std::max(objectToLevel2, farthestFromMask(g, level, far, 2 * kLocalRadius + 4));
     }
     const double h = std::sqrt(std::max(levelToObject2, objectToLevel2));
     const double voxel = std::cbrt(g.spacing[0] * g.spacing[1] * g.spacing[2]);
     st.hausdorffVox = h / voxel;
     st.hausdorffRel = h / g.diagonal();
     if (withTopology) {
-        const VoxelBox box = boundingBox(g, level, nullptr, 1);
-        if (box.empty()) {
-            st.b0 = 0;
-            st.b1 = 0;
-        } else {
-            const Topology t = bettiNumbers(cropVolume(g, level, box));
-            st.b0 = t.b0;
-            st.b1 = t.b1;
-        }
+        const Topology t = bettiNumbers(g, level);
+        st.b0 = t.b0;
+        st.b1 = t.b1;
     }
     st.measured = true;
     return st;

@@ -1,6 +1,9 @@
 // Level errors: coverage, IoU and the exact grid Hausdorff distance on hand-made masks; select.
 #include <doctest/doctest.h>
 
+#include <cmath>
+#include <random>
+
 #include "k10/input_error.hpp"
 #include "k10/preprocess/error_plot.hpp"
 #include "k10/preprocess/level_error.hpp"
@@ -54,6 +57,69 @@ TEST_CASE("level errors of a shifted and a truncated box") {
                     level[obj.grid.index(i, j, k)] = 0;
         const LevelStats s = meter.measure(level);
         CHECK(s.b1 == 1);
+    }
+}
+
+TEST_CASE("Hausdorff distance equals brute force on random objects and levels") {
+    // Random unions of boxes; the level drops whole boxes (far misses, beyond the local search)
+    // and adds others, on anisotropic grids whose objects touch the border.
+    std::mt19937 rng(11);
+    for (int trial = 0; trial < 12; ++trial) {
+        GridGeometry g;
+        g.dims = {int64_t(14 + rng() % 18), int64_t(14 + rng() % 18), int64_t(10 + rng() % 14)};
+        g.spacing = {1.0, 0.5 + 0.25 * double(rng() % 4), 1.0 + 0.5 * double(rng() % 3)};
+        BinaryVolume obj(g);
+        std::vector<uint8_t> level(g.voxelCount(), 0);
+        auto box = [&](std::vector<uint8_t>& m, uint8_t value) {
+            int64_t lo[3], hi[3];
+            for (int a = 0; a < 3; ++a) {
+                lo[a] = int64_t(rng() % uint64_t(g.dims[a]));
+                hi[a] = std::min<int64_t>(g.dims[a], lo[a] + 1 + int64_t(rng() % 12));
+            }
+            for (int64_t k = lo[2]; k < hi[2]; ++k)
+                for (int64_t j = lo[1]; j < hi[1]; ++j)
+                    for (int64_t i = lo[0]; i < hi[0]; ++i)
+                        m[g.index(i, j, k)] = value;
+        };
+        for (int b = 0; b < 6; ++b)
+            box(obj.inside, 1);
+        level = obj.inside;
+        for (int b = 0; b < 2; ++b)
+            box(level, 0);
+        box(level, 1);
+        const LevelErrorMeter meter(obj);
+        const LevelStats s = meter.measure(level, false);
+        // Brute force: max over each set's voxels of the distance to the nearest voxel of the
+        // other set.
+        auto directed = [&](const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {
+            double worst = 0;
+            for (int64_t k = 0; k < g.dims[2]; ++k)
+                for (int64_t j = 0; j < g.dims[1]; ++j)
+                    for (int64_t i = 0; i < g.dims[0]; ++i) {
+                        if (!a[g.index(i, j, k)])
+                            continue;
+                        double best = 1e300;
+                        for (int64_t z = 0; z < g.dims[2]; ++z)
+                            for (int64_t y = 0; y < g.dims[1]; ++y)
+                                for (int64_t x = 0; x < g.dims[0]; ++x)
+                                    if (b[g.index(x, y, z)]) {
+                                        const double dx = double(x - i) * g.spacing[0],
+                                                     dy = double(y - j) * g.spacing[1],
+                                                     dz = double(z - k) * g.spacing[2];
+                                        best = std::min(best, dx * dx + dy * dy + dz * dz);
+                                    }
+                        worst = std::max(worst, best);
+                    }
+            return std::sqrt(worst);
+        };
+        bool anyLevel = false;
+        for (uint8_t c : level)
+            anyLevel = anyLevel || c;
+        if (!anyLevel)
+            continue;
+        const double expected = std::max(directed(obj.inside, level), directed(level, obj.inside));
+        CAPTURE(trial);
+        CHECK(s.hausdorffRel * g.diagonal() == doctest::Approx(expected).epsilon(1e-5));
     }
 }
 

@@ -1,6 +1,9 @@
 #include <doctest/doctest.h>
 
+#include <random>
+
 #include "k10/preprocess/topology.hpp"
+#include "volume_topology_counts.hpp"
 
 using namespace k10;
 
@@ -66,4 +69,36 @@ TEST_CASE("a ring of voxels in a plane has one tunnel") {
     CHECK(t.b0 == 1);
     CHECK(t.b1 == 1);
     CHECK(t.b2 == 0);
+}
+
+TEST_CASE("run-based component counts agree with a voxel flood fill on random volumes") {
+    std::mt19937 rng(7);
+    for (int trial = 0; trial < 60; ++trial) {
+        GridGeometry g;
+        g.dims = {int64_t(3 + rng() % 14), int64_t(3 + rng() % 14), int64_t(3 + rng() % 14)};
+        BinaryVolume v(g);
+        const unsigned density = 25 + rng() % 50; // percent inside
+        for (auto& c : v.inside)
+            c = uint8_t(rng() % 100 < density);
+        CAPTURE(trial);
+        CHECK(countObjectComponents(v) == testing::objectComponents(v));
+        // Reference b2: flood fill of the background of the volume grown by one background
+        // layer, so the outside of the grid is one component.
+        GridGeometry pg;
+        pg.dims = {g.dims[0] + 2, g.dims[1] + 2, g.dims[2] + 2};
+        BinaryVolume padded(pg);
+        for (int64_t k = 0; k < g.dims[2]; ++k)
+            for (int64_t j = 0; j < g.dims[1]; ++j)
+                for (int64_t i = 0; i < g.dims[0]; ++i)
+                    padded.at(i + 1, j + 1, k + 1) = v.at(i, j, k);
+        const int b0 = testing::objectComponents(v);
+        const int b2 = testing::backgroundComponents(padded) - 1;
+        const int64_t chi = testing::eulerCharacteristic(v);
+        CHECK(countBackgroundComponents(v) == b2 + 1);
+        const Topology got = bettiNumbers(v);
+        CHECK(got.b0 == b0);
+        CHECK(got.b2 == b2);
+        CHECK(got.b1 == int(b0 + b2 - chi));
+        CHECK(eulerCharacteristic(v) == testing::eulerCharacteristic(v));
+    }
 }

@@ -90,7 +90,7 @@ struct Betti {
 inline Betti betti(const BinaryVolume& v) {
     const int b0 = objectComponents(v);
     const int b2 = backgroundComponents(v) - 1;
-    return {b0, int(int64_t(b0) + b2 - eulerCharacteristic(v)), b2};
+    return {b0, int(int64_t(b0) + b2 - testing::eulerCharacteristic(v)), b2};
 }
 
 // Slices with no object voxel strictly between the first and last occupied slice, per axis.

@@ -2,6 +2,8 @@
 // Error figures of one level (paper §4-5, DESIGN.md report): coverage, IoU, the symmetric
 // Hausdorff distance between the level's revoxelized surface and the object (exact on the grid,
 // from Euclidean distance transforms), and the level's b0, b1.
+#include <array>
+#include <cstdint>
 #include <vector>
 
 #include "k10/binary_volume.hpp"
@@ -21,15 +23,15 @@ class LevelErrorMeter {
     const BinaryVolume& object_;
     std::vector<float> toObject2_; // squared distance to the nearest object voxel (0 inside)
     size_t objectVoxels_ = 0;
+    static constexpr int64_t kReachPad = 16;
+    double reach2_ = 0; // toObject2_ is exact below this
 };
 
-// The grid box [lo, hi) holding every set voxel of either mask, grown by `pad` voxels.
+// A box [lo, hi) of grid indices.
 struct VoxelBox {
     std::array<int64_t, 3> lo{0, 0, 0}, hi{0, 0, 0};
     bool empty() const { return hi[0] <= lo[0]; }
 };
-VoxelBox boundingBox(const GridGeometry& g, const std::vector<uint8_t>& a,
-                     const std::vector<uint8_t>* b, int64_t pad);
 // Copy of the voxels of `mask` inside `box` (outside the grid reads as 0).
 BinaryVolume cropVolume(const GridGeometry& g, const std::vector<uint8_t>& mask,
                         const VoxelBox& box, bool invert = false);

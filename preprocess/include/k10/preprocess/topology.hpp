@@ -4,6 +4,7 @@
 // grid is surrounded by background), b1 the tunnels, from the Euler characteristic of the union
 // of closed voxel cubes: chi = b0 - b1 + b2.
 #include <cstdint>
+#include <vector>
 
 #include "k10/binary_volume.hpp"
 #include "k10/model.hpp"
@@ -11,9 +12,12 @@
 namespace k10 {
 
 Topology bettiNumbers(const BinaryVolume& object);
+// Same, for a mask on `grid` (no copy).
+Topology bettiNumbers(const GridGeometry& grid, const std::vector<uint8_t>& inside);
 
 // Euler characteristic V - E + F - C of the union of the object's closed unit cubes.
 int64_t eulerCharacteristic(const BinaryVolume& object);
+int64_t eulerCharacteristic(const GridGeometry& grid, const std::vector<uint8_t>& inside);
 
 // Number of 26-connected object components.
 int countObjectComponents(const BinaryVolume& object);
