@@ -55,8 +55,8 @@ struct ThresholdHistogram {
 };
 
 // The voxels the fit looks at. Grids up to kExactVoxels: all of them (the fit is exact).
-// Larger grids: every voxel of the boundary band (within 1 voxel, 26-neighbourhood, of a voxel
-// of the other label), where the choice of (k, eps) decides, plus a regular lattice of stride
+// Larger grids: every boundary voxel (a 6-neighbour has the other label), where the choice of
+// (k, eps) decides most, plus a regular lattice of stride
 // kStride elsewhere weighted kStride^3 — an unbiased estimate of the far counts, which barely
 // depend on (k, eps). Samples are stored per grid row (CSR) so a ball visits only its rows.
 constexpr size_t kExactVoxels = size_t(1) << 22;
@@ -76,7 +76,6 @@ FitSamples chooseSamples(const BinaryVolume& object) {
     const bool exact = g.voxelCount() <= kExactVoxels;
     std::vector<uint8_t> band;
     if (!exact) {
-        // Boundary voxels, then a 3x3x3 dilation done as three separable passes.
         band.assign(g.voxelCount(), 0);
         parallelFor(size_t(nz), [&](size_t k0, size_t k1) {
             for (int64_t k = int64_t(k0); k < int64_t(k1); ++k)
@@ -99,26 +98,6 @@ FitSamples chooseSamples(const BinaryVolume& object) {
                         band[g.index(i, j, k)] = edge;
                     }
         });
-        const int64_t stride[3] = {1, nx, nx * ny};
-        const int64_t extent[3] = {nx, ny, nz};
-        for (int a = 0; a < 3; ++a) {
-            std::vector<uint8_t> next(band.size(), 0);
-            parallelFor(size_t(nz), [&](size_t k0, size_t k1) {
-                for (int64_t k = int64_t(k0); k < int64_t(k1); ++k)
-                    for (int64_t j = 0; j < ny; ++j)
-                        for (int64_t i = 0; i < nx; ++i) {
-                            const int64_t c[3] = {i, j, k};
-                            const int64_t v = int64_t(g.index(i, j, k));
-                            uint8_t m = band[size_t(v)];
-                            if (c[a] > 0)
-                                m |= band[size_t(v - stride[a])];
-                            if (c[a] + 1 < extent[a])
-                                m |= band[size_t(v + stride[a])];
-                            next[size_t(v)] = m;
-                        }
-            });
-            band.swap(next);
-        }
     }
     FitSamples s;
     const size_t rows = size_t(ny * nz);

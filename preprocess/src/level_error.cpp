@@ -59,6 +59,27 @@ double farthestFromMask(const GridGeometry& g, const std::vector<uint8_t>& mask,
         }
     }
     const double minSpacing = std::min({g.spacing[0], g.spacing[1], g.spacing[2]});
+    // Start from a margin that is already large enough: an upper bound of the answer from the
+    // nearest mask voxel along the six axis directions of each voxel (one EDT, no retries).
+    const int64_t step[3] = {1, g.dims[0], g.dims[0] * g.dims[1]};
+    double bound2 = 0;
+    for (uint32_t v : voxels) {
+        const auto c = voxelCoords(g, v);
+        double best = 1e300;
+        for (int t = 0; t < 3; ++t)
+            for (int sign = -1; sign <= 1; sign += 2)
+                for (int64_t q = c[t] + sign, n = 1; q >= 0 && q < g.dims[t]; q += sign, ++n) {
+                    if (double(n) * g.spacing[t] >= best)
+                        break;
+                    if (mask[size_t(int64_t(v) + (q - c[t]) * step[t])]) {
+                        best = double(n) * g.spacing[t];
+                        break;
+                    }
+                }
+        bound2 = std::max(bound2, best * best);
+    }
+    if (bound2 < 1e299)
+        pad = std::max(pad, int64_t(std::sqrt(bound2) / minSpacing) + 2);
     for (;;) {
         VoxelBox box = around;
         for (int t = 0; t < 3; ++t) {

@@ -11,6 +11,10 @@ namespace k10 {
 PotentialGrid::PotentialGrid(const BinaryVolume& object, double radiusFactor, double threshold)
     : object_(object), k_(radiusFactor), eps_(threshold), field_(object.grid.voxelCount(), 0.0f),
       surface_(object.grid.voxelCount(), 0) {
+    for (int a = 0; a < 3; ++a)
+        blockDims_[a] = (object.grid.dims[a] + kBlock - 1) / kBlock;
+    blockMin_.assign(size_t(blockDims_[0] * blockDims_[1] * blockDims_[2]), 0.0f);
+    blockMax_.assign(blockMin_.size(), 0.0f);
     recount();
 }
 
@@ -66,6 +70,14 @@ void PotentialGrid::build(const BallSet& balls) {
                 surface_[v] = field_[v] >= float(eps_);
         }
     });
+    parallelFor(size_t(blockDims_[2]), [&](size_t b0, size_t b1) {
+        for (size_t bk = b0; bk < b1; ++bk) {
+            const int64_t lo[3] = {0, 0, int64_t(bk) * kBlock},
+                          hi[3] = {g.dims[0] - 1, g.dims[1] - 1,
+                                   std::min(g.dims[2], int64_t(bk + 1) * kBlock) - 1};
+            refreshBlocks(lo, hi);
+        }
+    });
     recount();
 }
 
@@ -75,73 +87,179 @@ BinaryVolume PotentialGrid::surfaceVolume() const {
     return out;
 }
 
+namespace {
+
+// Per-voxel change of the field when `from` is replaced by `to` (either may be null), row by row
+// over the voxels of a block; both evaluate() and apply() use it, so a flip predicted from the
+// change is exactly the flip the update makes.
+struct BallChange {
+    bool present = false;
+    double gx = 0, gy = 0, gz = 0, R2 = 0, inv = 0, strength = 0;
+    void set(const KernelBall* b, const GridGeometry& g, double k) {
+        present = b && b->radius > 0;
+        if (!present)
+            return;
+        const double R = k * double(b->radius);
+        R2 = R * R;
+        inv = 1.0 / R2;
+        strength = b->strength;
+        gx = (b->x - g.origin[0]) / g.spacing[0];
+        gy = (b->y - g.origin[1]) / g.spacing[1];
+        gz = (b->z - g.origin[2]) / g.spacing[2];
+    }
+    // Grid-index box of the support (inclusive), clipped to the grid; false if empty.
+    bool box(const GridGeometry& g, int64_t lo[3], int64_t hi[3]) const {
+        if (!present)
+            return false;
+        const double c[3] = {gx, gy, gz}, R = std::sqrt(R2);
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::max<int64_t>(0, int64_t(std::ceil(c[a] - R / g.spacing[a])));
+            hi[a] = std::min<int64_t>(g.dims[a] - 1, int64_t(std::floor(c[a] + R / g.spacing[a])));
+            if (lo[a] > hi[a])
+                return false;
+        }
+        return true;
+    }
+};
+
+} // namespace
+
+template <class Fn>
+void PotentialGrid::forEachChangedVoxel(const KernelBall* from, const KernelBall* to,
+                                        bool activeOnly, Fn&& fn) const {
+    const GridGeometry& g = object_.grid;
+    BallChange cf, ct;
+    cf.set(from, g, k_);
+    ct.set(to, g, k_);
+    int64_t lo[3], hi[3], lo2[3], hi2[3];
+    const bool hasF = cf.box(g, lo, hi), hasT = ct.box(g, lo2, hi2);
+    if (!hasF && !hasT)
+        return;
+    if (!hasF)
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = lo2[a];
+            hi[a] = hi2[a];
+        }
+    else if (hasT)
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], lo2[a]);
+            hi[a] = std::max(hi[a], hi2[a]);
+        }
+    // A voxel can change side only if its field lies in [eps - sTo, eps + sFrom): blocks whose
+    // field range misses that interval are skipped (most of a large ball's support lies deep
+    // inside the surface).
+    const float fieldLo = float(eps_ - (ct.present ? std::max(0.0, ct.strength) : 0.0));
+    const float fieldHi = float(eps_ + (cf.present ? std::max(0.0, cf.strength) : 0.0));
+    const double sx = g.spacing[0], sy = g.spacing[1], sz = g.spacing[2];
+    for (int64_t bk = lo[2] / kBlock; bk <= hi[2] / kBlock; ++bk)
+        for (int64_t bj = lo[1] / kBlock; bj <= hi[1] / kBlock; ++bj)
+            for (int64_t bi = lo[0] / kBlock; bi <= hi[0] / kBlock; ++bi) {
+                const size_t block = size_t(bi + blockDims_[0] * (bj + blockDims_[1] * bk));
+                if (activeOnly && (blockMin_[block] >= fieldHi || blockMax_[block] < fieldLo))
+                    continue;
+                const int64_t k0 = std::max(lo[2], bk * kBlock),
+                              k1 = std::min(hi[2], bk * kBlock + kBlock - 1);
+                const int64_t j0 = std::max(lo[1], bj * kBlock),
+                              j1 = std::min(hi[1], bj * kBlock + kBlock - 1);
+                const int64_t i0 = std::max(lo[0], bi * kBlock),
+                              i1 = std::min(hi[0], bi * kBlock + kBlock - 1);
+                for (int64_t k = k0; k <= k1; ++k) {
+                    const double dzf = (double(k) - cf.gz) * sz, dzt = (double(k) - ct.gz) * sz;
+                    for (int64_t j = j0; j <= j1; ++j) {
+                        const double dyf = (double(j) - cf.gy) * sy, dyt = (double(j) - ct.gy) * sy;
+                        const double yzf = dyf * dyf + dzf * dzf, yzt = dyt * dyt + dzt * dzt;
+                        const bool rowF = cf.present && yzf < cf.R2,
+                                   rowT = ct.present && yzt < ct.R2;
+                        if (!rowF && !rowT)
+                            continue;
+                        // x-span of the row inside either support.
+                        int64_t a = i1 + 1, e = i0 - 1;
+                        if (rowF) {
+                            const double rx = std::sqrt(cf.R2 - yzf) / sx;
+                            a = std::min(a, int64_t(std::ceil(cf.gx - rx)));
+                            e = std::max(e, int64_t(std::floor(cf.gx + rx)));
+                        }
+                        if (rowT) {
+                            const double rx = std::sqrt(ct.R2 - yzt) / sx;
+                            a = std::min(a, int64_t(std::ceil(ct.gx - rx)));
+                            e = std::max(e, int64_t(std::floor(ct.gx + rx)));
+                        }
+                        a = std::max(a, i0);
+                        e = std::min(e, i1);
+                        const size_t row = g.index(0, j, k);
+                        for (int64_t i = a; i <= e; ++i) {
+                            float change = 0;
+                            if (rowF) {
+                                const double dx = (double(i) - cf.gx) * sx;
+                                const double d2 = dx * dx + yzf;
+                                if (d2 < cf.R2) {
+                                    const double u = 1.0 - d2 * cf.inv;
+                                    change -= float(cf.strength * u * u);
+                                }
+                            }
+                            if (rowT) {
+                                const double dx = (double(i) - ct.gx) * sx;
+                                const double d2 = dx * dx + yzt;
+                                if (d2 < ct.R2) {
+                                    const double u = 1.0 - d2 * ct.inv;
+                                    change += float(ct.strength * u * u);
+                                }
+                            }
+                            if (change != 0)
+                                fn(row + size_t(i), change);
+                        }
+                    }
+                }
+            }
+}
+
 int64_t PotentialGrid::evaluate(const KernelBall* from, const KernelBall* to) const {
-    // Sum of signed kernel changes per voxel: visit `from` (negative) then `to` (positive) with a
-    // small sparse accumulator only when both exist.
     const float eps = float(eps_);
     int64_t delta = 0;
-    auto score = [&](size_t v, float before, float after) {
-        const bool a = before >= eps, b = after >= eps;
+    forEachChangedVoxel(from, to, true, [&](size_t v, float change) {
+        const bool a = field_[v] >= eps, b = field_[v] + change >= eps;
         if (a == b)
             return;
-        const bool obj = object_.inside[v];
         // Becoming inside: a background voxel is a new error, an object voxel one less.
-        delta += (b != obj) ? 1 : -1;
-    };
-    if (from && !to) {
-        forEachSupportVoxel(*from, [&](size_t v, float f) { score(v, field_[v], field_[v] - f); });
-        return delta;
-    }
-    if (!from && to) {
-        forEachSupportVoxel(*to, [&](size_t v, float f) { score(v, field_[v], field_[v] + f); });
-        return delta;
-    }
-    if (!from)
-        return 0;
-    // Replacement: walk the box holding both supports once, with both kernels evaluated per
-    // voxel (the box is at most twice the ball volume, and no voxel is visited twice).
-    const GridGeometry& g = object_.grid;
-    const double Rf = k_ * double(from->radius), Rt = k_ * double(to->radius);
-    const double Rf2 = Rf * Rf, Rt2 = Rt * Rt;
-    int64_t lo[3], hi[3];
-    const double cf[3] = {from->x, from->y, from->z}, ct[3] = {to->x, to->y, to->z};
-    for (int a = 0; a < 3; ++a) {
-        const double l = std::min(cf[a] - Rf, ct[a] - Rt), h = std::max(cf[a] + Rf, ct[a] + Rt);
-        lo[a] = std::max<int64_t>(0, int64_t(std::ceil((l - g.origin[a]) / g.spacing[a])));
-        hi[a] =
-            std::min<int64_t>(g.dims[a] - 1, int64_t(std::floor((h - g.origin[a]) / g.spacing[a])));
-    }
-    for (int64_t k = lo[2]; k <= hi[2]; ++k) {
-        const double z = g.origin[2] + double(k) * g.spacing[2];
-        const double dzf = z - cf[2], dzt = z - ct[2];
-        for (int64_t j = lo[1]; j <= hi[1]; ++j) {
-            const double y = g.origin[1] + double(j) * g.spacing[1];
-            const double yzf = (y - cf[1]) * (y - cf[1]) + dzf * dzf,
-                         yzt = (y - ct[1]) * (y - ct[1]) + dzt * dzt;
-            if (yzf >= Rf2 && yzt >= Rt2)
-                continue;
-            const size_t row = g.index(0, j, k);
-            for (int64_t i = lo[0]; i <= hi[0]; ++i) {
-                const double x = g.origin[0] + double(i) * g.spacing[0];
-                const double df = (x - cf[0]) * (x - cf[0]) + yzf,
-                             dt = (x - ct[0]) * (x - ct[0]) + yzt;
-                double change = 0;
-                if (df < Rf2) {
-                    const double u = 1.0 - df / Rf2;
-                    change -= from->strength * u * u;
-                }
-                if (dt < Rt2) {
-                    const double u = 1.0 - dt / Rt2;
-                    change += to->strength * u * u;
-                }
-                if (change == 0)
-                    continue;
-                const size_t v = row + size_t(i);
-                score(v, field_[v], field_[v] + float(change));
-            }
-        }
-    }
+        delta += (b != bool(object_.inside[v])) ? 1 : -1;
+    });
     return delta;
+}
+
+void PotentialGrid::refreshBlocks(const KernelBall* from, const KernelBall* to) {
+    const GridGeometry& g = object_.grid;
+    BallChange cf, ct;
+    cf.set(from, g, k_);
+    ct.set(to, g, k_);
+    int64_t lo[3], hi[3], lo2[3], hi2[3];
+    const bool hasF = cf.box(g, lo, hi), hasT = ct.box(g, lo2, hi2);
+    if (hasF)
+        refreshBlocks(lo, hi);
+    if (hasT)
+        refreshBlocks(lo2, hi2);
+}
+
+void PotentialGrid::refreshBlocks(const int64_t lo[3], const int64_t hi[3]) {
+    const GridGeometry& g = object_.grid;
+    for (int64_t bk = lo[2] / kBlock; bk <= hi[2] / kBlock; ++bk)
+        for (int64_t bj = lo[1] / kBlock; bj <= hi[1] / kBlock; ++bj)
+            for (int64_t bi = lo[0] / kBlock; bi <= hi[0] / kBlock; ++bi) {
+                float mn = 3.4e38f, mx = -3.4e38f;
+                const int64_t k1 = std::min(g.dims[2], bk * kBlock + kBlock),
+                              j1 = std::min(g.dims[1], bj * kBlock + kBlock),
+                              i1 = std::min(g.dims[0], bi * kBlock + kBlock);
+                for (int64_t k = bk * kBlock; k < k1; ++k)
+                    for (int64_t j = bj * kBlock; j < j1; ++j) {
+                        const float* f = field_.data() + g.index(0, j, k);
+                        for (int64_t i = bi * kBlock; i < i1; ++i) {
+                            mn = std::min(mn, f[i]);
+                            mx = std::max(mx, f[i]);
+                        }
+                    }
+                const size_t block = size_t(bi + blockDims_[0] * (bj + blockDims_[1] * bk));
+                blockMin_[block] = mn;
+                blockMax_[block] = mx;
+            }
 }
 
 uint32_t PotentialGrid::neighbourhood(int64_t i, int64_t j, int64_t k) const {
@@ -161,50 +279,15 @@ uint32_t PotentialGrid::neighbourhood(int64_t i, int64_t j, int64_t k) const {
 
 bool PotentialGrid::apply(const KernelBall* from, const KernelBall* to, bool guard,
                           int64_t* errorDelta) {
-    // Gather the per-voxel change of the field.
-    touched_.clear();
-    deltas_.clear();
-    if (from)
-        forEachSupportVoxel(*from, [&](size_t v, float f) {
-            touched_.push_back(uint32_t(v));
-            deltas_.push_back(-f);
-        });
-    if (to)
-        forEachSupportVoxel(*to, [&](size_t v, float f) {
-            touched_.push_back(uint32_t(v));
-            deltas_.push_back(f);
-        });
-    // Merge the two lists by voxel (both come in increasing voxel order).
-    if (from && to) {
-        std::vector<uint32_t> order(touched_.size());
-        for (size_t t = 0; t < order.size(); ++t)
-            order[t] = uint32_t(t);
-        std::stable_sort(order.begin(), order.end(),
-                         [&](uint32_t a, uint32_t b) { return touched_[a] < touched_[b]; });
-        std::vector<uint32_t> tv;
-        std::vector<float> dv;
-        for (uint32_t t : order) {
-            if (!tv.empty() && tv.back() == touched_[t])
-                dv.back() += deltas_[t];
-            else {
-                tv.push_back(touched_[t]);
-                dv.push_back(deltas_[t]);
-            }
-        }
-        touched_.swap(tv);
-        deltas_.swap(dv);
-    }
+    // The voxels that change side (only in blocks whose field range allows it).
     const float eps = float(eps_);
     flips_.clear();
-    for (size_t t = 0; t < touched_.size(); ++t) {
-        const uint32_t v = touched_[t];
-        const bool now = surface_[v], after = field_[v] + deltas_[t] >= eps;
-        if (now != after)
-            flips_.push_back(v);
-    }
+    forEachChangedVoxel(from, to, true, [&](size_t v, float change) {
+        if ((field_[v] >= eps) != (field_[v] + change >= eps))
+            flips_.push_back(uint32_t(v));
+    });
     const GridGeometry& g = object_.grid;
     const size_t nx = size_t(g.dims[0]), nxy = nx * size_t(g.dims[1]);
-    size_t done = 0;
     if (guard && !flips_.empty()) {
         // Flip simple voxels until none is left or no progress is made.
         std::vector<uint32_t> pending(flips_), next;
@@ -229,13 +312,10 @@ bool PotentialGrid::apply(const KernelBall* from, const KernelBall* to, bool gua
                 surface_[v] ^= 1;
             return false;
         }
-        done = flipped.size();
     } else {
         for (uint32_t v : flips_)
             surface_[v] ^= 1;
-        done = flips_.size();
     }
-    (void)done;
     int64_t delta = 0;
     for (uint32_t v : flips_) {
         const bool in = surface_[v], obj = object_.inside[v];
@@ -255,8 +335,9 @@ bool PotentialGrid::apply(const KernelBall* from, const KernelBall* to, bool gua
             delta -= 1;
         }
     }
-    for (size_t t = 0; t < touched_.size(); ++t)
-        field_[touched_[t]] += deltas_[t];
+    // The field changes over the whole support, then the field range of its blocks.
+    forEachChangedVoxel(from, to, false, [&](size_t v, float change) { field_[v] += change; });
+    refreshBlocks(from, to);
     if (errorDelta)
         *errorDelta = delta;
     return true;

@@ -4,6 +4,7 @@
 // agreement with the object. Changes of single balls are evaluated and applied locally (only the
 // voxels inside the changed supports are visited), optionally guarded so that every flipped voxel
 // is a simple point: the topology of the surface then never changes.
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -63,16 +64,25 @@ class PotentialGrid {
   private:
     uint32_t neighbourhood(int64_t i, int64_t j, int64_t k) const;
     void recount();
+    // fn(voxel, change of the field) over the supports of `from` (negative) and `to`; with
+    // activeOnly, only in blocks where the change can move a voxel across the threshold.
+    template <class Fn>
+    void forEachChangedVoxel(const KernelBall* from, const KernelBall* to, bool activeOnly,
+                             Fn&& fn) const;
+    // Recomputes the field range of the blocks of a box of grid indices (inclusive).
+    void refreshBlocks(const int64_t lo[3], const int64_t hi[3]);
+    void refreshBlocks(const KernelBall* from, const KernelBall* to);
 
     const BinaryVolume& object_;
     double k_, eps_;
     std::vector<float> field_;
     std::vector<uint8_t> surface_;
     int64_t tp_ = 0, fp_ = 0, fn_ = 0;
-    // scratch for apply()
-    std::vector<uint32_t> flips_;
-    std::vector<float> deltas_;
-    std::vector<uint32_t> touched_;
+    // Field range (min, max) per block of kBlock^3 voxels, to skip blocks a change cannot flip.
+    static constexpr int64_t kBlock = 8;
+    std::array<int64_t, 3> blockDims_{};
+    std::vector<float> blockMin_, blockMax_;
+    std::vector<uint32_t> flips_; // scratch for apply()
 };
 
 template <class Fn>
