@@ -4,11 +4,15 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <mutex>
 
+#include "k10/logging.hpp"
 #include "k10/parallel_for.hpp"
 #include "k10/preprocess/distance_transform.hpp"
+#include "k10/preprocess/nearest_voxel_index.hpp"
 #include "k10/preprocess/topology.hpp"
+#include "k10/timer.hpp"
 
 namespace k10 {
 
@@ -169,33 +173,37 @@ LevelStats LevelErrorMeter::measure(const std::vector<uint8_t>& level, bool with
     const int64_t tp = tpA, fp = fpA, fn = fnA;
     st.coverage = objectVoxels_ ? double(tp) / double(objectVoxels_) : 1.0;
     st.iou = (tp + fp + fn) ? double(tp) / double(tp + fp + fn) : 1.0;
-    // Object to level: for each missed object voxel, the distance to the nearest level voxel.
-    // Most misses sit next to the level: an exact local search in growing cubic shells settles
-    // them (a voxel outside the cube of Chebyshev radius r lies at least (r + 1) * minSpacing
-    // away, so the search stops once its best distance is below that). The few far ones (lost
-    // thin parts of coarse levels) get the distance to the level from an EDT of the level's
-    // complement on a crop around them, grown by a margin larger than the answer.
+    // Object to level: the largest distance from a missed object voxel to the level. Exact, with
+    // pruning: the distance is 1-Lipschitz, so along a row a voxel is at most one step farther
+    // than its predecessor's bound; voxels whose bound cannot beat the largest distance found so
+    // far are skipped, the others get the exact distance from a small cubic-shell search, else
+    // from the bucketed boundary voxels of the level.
     double objectToLevel2 = 0;
-    constexpr int64_t kLocalRadius = 4;
-    std::vector<uint32_t> far;
     if (fn > 0 && tp + fp == 0)
         objectToLevel2 = std::pow(g.diagonal(), 2);
     else if (fn > 0) {
+        const NearestVoxelIndex nearest(g, level);
+        constexpr int64_t kShell = 2;
         const double minSpacing = std::min({g.spacing[0], g.spacing[1], g.spacing[2]});
-        std::vector<std::vector<uint32_t>> farBySlab(size_t(g.dims[2]));
         std::vector<double> worstBySlab(size_t(g.dims[2]), 0.0);
         parallelFor(size_t(g.dims[2]), [&](size_t k0, size_t k1) {
+            double worst = 0; // of this thread's chunk: pruning only needs a lower bound
             for (int64_t k = int64_t(k0); k < int64_t(k1); ++k) {
-                double worst = 0;
                 for (int64_t j = 0; j < g.dims[1]; ++j) {
                     const size_t row = g.index(0, j, k);
+                    double bound = std::numeric_limits<double>::infinity(); // of the previous voxel
                     for (int64_t i = 0; i < g.dims[0]; ++i) {
                         const size_t v = row + size_t(i);
-                        if (!object_.inside[v] || level[v])
+                        if (!object_.inside[v] || level[v]) {
+                            bound = level[v] ? 0.0 : std::numeric_limits<double>::infinity();
                             continue;
-                        double best = 1e300;
+                        }
+                        bound += g.spacing[0];
+                        if (bound * bound <= worst)
+                            continue;
+                        double best = std::numeric_limits<double>::infinity();
                         int64_t r = 1;
-                        for (; r <= kLocalRadius; ++r) {
+                        for (; r <= kShell; ++r) {
                             for (int64_t dz = -r; dz <= r; ++dz)
                                 for (int64_t dy = -r; dy <= r; ++dy) {
                                     const bool faceYZ = std::abs(dz) == r || std::abs(dy) == r;
@@ -213,21 +221,17 @@ LevelStats LevelErrorMeter::measure(const std::vector<uint8_t>& level, bool with
                             if (best <= reach * reach)
                                 break;
                         }
-                        if (r > kLocalRadius)
-                            farBySlab[size_t(k)].push_back(uint32_t(v));
-                        else
-                            worst = std::max(worst, best);
+                        if (r > kShell)
+                            best = nearest.squaredDistance(i, j, k);
+                        bound = std::sqrt(best);
+                        worst = std::max(worst, best);
                     }
                 }
                 worstBySlab[size_t(k)] = worst;
             }
         });
-        for (size_t k = 0; k < farBySlab.size(); ++k) {
-            objectToLevel2 = std::max(objectToLevel2, worstBySlab[k]);
-            far.insert(far.end(), farBySlab[k].begin(), farBySlab[k].end());
-        }
-        objectToLevel2 =
-            std::max(objectToLevel2, farthestFromMask(g, level, far, 2 * kLocalRadius + 4));
+        for (double w : worstBySlab)
+            objectToLevel2 = std::max(objectToLevel2, w);
     }
     const double h = std::sqrt(std::max(levelToObject2, objectToLevel2));
     const double voxel = std::cbrt(g.spacing[0] * g.spacing[1] * g.spacing[2]);
