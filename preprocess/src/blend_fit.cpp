@@ -54,13 +54,16 @@ struct ThresholdHistogram {
     }
 };
 
-// The voxels the fit looks at. Grids up to kExactVoxels: all of them (the fit is exact).
+// The voxels the fit looks at. Grids up to kExactVoxels: all of them (the fit is exact). Larger
+// grids are sampled on every kRowStride-th row in y and z only (a ball then visits a quarter of
+// its rows), weighted accordingly.
 // Larger grids: every boundary voxel (a 6-neighbour has the other label), where the choice of
 // (k, eps) decides most, plus a regular lattice of stride
 // kStride elsewhere weighted kStride^3 — an unbiased estimate of the far counts, which barely
 // depend on (k, eps). Samples are stored per grid row (CSR) so a ball visits only its rows.
 constexpr size_t kExactVoxels = size_t(1) << 22;
 constexpr int64_t kStride = 3;
+constexpr int64_t kRowStride = 2;
 
 struct FitSamples {
     std::vector<uint32_t> rowStart; // per row (j + ny k): first sample
@@ -68,6 +71,7 @@ struct FitSamples {
     std::vector<float> x;           // its physical x coordinate
     std::vector<float> weight;
     std::vector<uint8_t> isObject;
+    int64_t rowStride = 1; // rows with j and k multiples of it hold samples
 };
 
 FitSamples chooseSamples(const BinaryVolume& object) {
@@ -102,22 +106,26 @@ FitSamples chooseSamples(const BinaryVolume& object) {
     FitSamples s;
     const size_t rows = size_t(ny * nz);
     s.rowStart.assign(rows + 1, 0);
-    const float far = float(kStride * kStride * kStride);
+    s.rowStride = exact ? 1 : kRowStride;
+    const int64_t rs = s.rowStride, latticeRows = rs * kStride;
+    const float near = float(rs * rs), far = float(kStride * latticeRows * latticeRows);
     for (int64_t k = 0; k < nz; ++k)
         for (int64_t j = 0; j < ny; ++j) {
-            const bool lattice = j % kStride == 0 && k % kStride == 0;
-            for (int64_t i = 0; i < nx; ++i) {
-                const size_t v = g.index(i, j, k);
-                float w = 1.0f;
-                if (!exact && !band[v]) {
-                    if (!lattice || i % kStride != 0)
-                        continue;
-                    w = far;
+            if (j % rs == 0 && k % rs == 0) {
+                const bool lattice = j % latticeRows == 0 && k % latticeRows == 0;
+                for (int64_t i = 0; i < nx; ++i) {
+                    const size_t v = g.index(i, j, k);
+                    float w = near;
+                    if (!exact && !band[v]) {
+                        if (!lattice || i % kStride != 0)
+                            continue;
+                        w = far;
+                    }
+                    s.i.push_back(int32_t(i));
+                    s.x.push_back(float(g.origin[0] + double(i) * g.spacing[0]));
+                    s.weight.push_back(w);
+                    s.isObject.push_back(object.inside[v]);
                 }
-                s.i.push_back(int32_t(i));
-                s.x.push_back(float(g.origin[0] + double(i) * g.spacing[0]));
-                s.weight.push_back(w);
-                s.isObject.push_back(object.inside[v]);
             }
             s.rowStart[size_t(j + ny * k) + 1] = uint32_t(s.i.size());
         }
@@ -157,7 +165,8 @@ void sampleField(const GridGeometry& g, const FitSamples& s, const BallSet& ball
                     std::max<int64_t>(kLo, int64_t(std::ceil(gz - R / g.spacing[2])));
                 const int64_t k1 =
                     std::min<int64_t>(kHi - 1, int64_t(std::floor(gz + R / g.spacing[2])));
-                for (int64_t kk = k0; kk <= k1; ++kk) {
+                const int64_t rs = s.rowStride;
+                for (int64_t kk = (k0 + rs - 1) / rs * rs; kk <= k1; kk += rs) {
                     const double dz = (double(kk) - gz) * g.spacing[2];
                     const double remZ = R2 - dz * dz;
                     if (remZ <= 0)
@@ -165,7 +174,7 @@ void sampleField(const GridGeometry& g, const FitSamples& s, const BallSet& ball
                     const double ry = std::sqrt(remZ) / g.spacing[1];
                     const int64_t j0 = std::max<int64_t>(0, int64_t(std::ceil(gy - ry)));
                     const int64_t j1 = std::min<int64_t>(ny - 1, int64_t(std::floor(gy + ry)));
-                    for (int64_t j = j0; j <= j1; ++j) {
+                    for (int64_t j = (j0 + rs - 1) / rs * rs; j <= j1; j += rs) {
                         const double dy = (double(j) - gy) * g.spacing[1];
                         const double remY = remZ - dy * dy;
                         if (remY <= 0)

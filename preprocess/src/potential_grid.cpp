@@ -107,6 +107,33 @@ struct BallChange {
         gy = (b->y - g.origin[1]) / g.spacing[1];
         gz = (b->z - g.origin[2]) / g.spacing[2];
     }
+    // Smallest and largest kernel value over the voxel box [lo, hi] (grid indices, inclusive):
+    // at the box's farthest and nearest points from the centre (0, 0 when absent).
+    void range(const GridGeometry& g, const int64_t lo[3], const int64_t hi[3], double& fMin,
+               double& fMax) const {
+        fMin = fMax = 0;
+        if (!present)
+            return;
+        const double c[3] = {gx, gy, gz};
+        double nearD2 = 0, farD2 = 0;
+        for (int a = 0; a < 3; ++a) {
+            const double below = double(lo[a]) - c[a], above = c[a] - double(hi[a]);
+            const double nearest = std::max({0.0, below, above}) * g.spacing[a];
+            const double farthest = std::max(std::fabs(below), std::fabs(above)) * g.spacing[a];
+            nearD2 += nearest * nearest;
+            farD2 += farthest * farthest;
+        }
+        auto kernel = [&](double d2) {
+            if (d2 >= R2)
+                return 0.0;
+            const double u = 1.0 - d2 * inv;
+            return strength * u * u;
+        };
+        fMax = kernel(nearD2);
+        fMin = kernel(farD2);
+        if (fMin > fMax) // negative strength
+            std::swap(fMin, fMax);
+    }
     // Grid-index box of the support (inclusive), clipped to the grid; false if empty.
     bool box(const GridGeometry& g, int64_t lo[3], int64_t hi[3]) const {
         if (!present)
@@ -145,18 +172,32 @@ void PotentialGrid::forEachChangedVoxel(const KernelBall* from, const KernelBall
             lo[a] = std::min(lo[a], lo2[a]);
             hi[a] = std::max(hi[a], hi2[a]);
         }
-    // A voxel can change side only if its field lies in [eps - sTo, eps + sFrom): blocks whose
-    // field range misses that interval are skipped (most of a large ball's support lies deep
-    // inside the surface).
-    const float fieldLo = float(eps_ - (ct.present ? std::max(0.0, ct.strength) : 0.0));
-    const float fieldHi = float(eps_ + (cf.present ? std::max(0.0, cf.strength) : 0.0));
+    // Blocks where no voxel can change side are skipped: with the block's field range
+    // [min, max] and the range [cLo, cHi] of the change over the block (from each kernel's
+    // value at the block's nearest and farthest points), a voxel can leave the surface only if
+    // min + cLo < eps <= max, and enter it only if min < eps <= max + cHi. A small margin covers
+    // rounding. Most of a large ball's support lies where the other balls keep the field high.
+    const double eps = eps_, margin = 1e-4;
     const double sx = g.spacing[0], sy = g.spacing[1], sz = g.spacing[2];
     for (int64_t bk = lo[2] / kBlock; bk <= hi[2] / kBlock; ++bk)
         for (int64_t bj = lo[1] / kBlock; bj <= hi[1] / kBlock; ++bj)
             for (int64_t bi = lo[0] / kBlock; bi <= hi[0] / kBlock; ++bi) {
                 const size_t block = size_t(bi + blockDims_[0] * (bj + blockDims_[1] * bk));
-                if (activeOnly && (blockMin_[block] >= fieldHi || blockMax_[block] < fieldLo))
-                    continue;
+                if (activeOnly) {
+                    const int64_t blo[3] = {bi * kBlock, bj * kBlock, bk * kBlock};
+                    const int64_t bhi[3] = {std::min(g.dims[0], blo[0] + kBlock) - 1,
+                                            std::min(g.dims[1], blo[1] + kBlock) - 1,
+                                            std::min(g.dims[2], blo[2] + kBlock) - 1};
+                    double fMinF = 0, fMaxF = 0, fMinT = 0, fMaxT = 0;
+                    cf.range(g, blo, bhi, fMinF, fMaxF);
+                    ct.range(g, blo, bhi, fMinT, fMaxT);
+                    const double bMin = blockMin_[block], bMax = blockMax_[block];
+                    const double cLo = fMinT - fMaxF, cHi = fMaxT - fMinF;
+                    const bool canLeave = bMin + cLo - margin < eps && bMax + margin >= eps;
+                    const bool canEnter = bMax + cHi + margin >= eps && bMin - margin < eps;
+                    if (!canLeave && !canEnter)
+                        continue;
+                }
                 const int64_t k0 = std::max(lo[2], bk * kBlock),
                               k1 = std::min(hi[2], bk * kBlock + kBlock - 1);
                 const int64_t j0 = std::max(lo[1], bj * kBlock),
