@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <queue>
 
 #include "k10/parallel_for.hpp"
@@ -64,11 +65,6 @@ DecimationPyramid::Step DecimationPyramid::decimate(PotentialGrid& grid, size_t 
         if (state[v] != 0)
             continue;
         const KernelBall kb = kernelBallOf(balls_, v);
-        const int64_t now = grid.evaluate(&kb, nullptr);
-        if (now > c && !queue.empty() && now > std::get<0>(queue.top())) {
-            queue.emplace(now, r, v); // lazy update: no longer the infimum
-            continue;
-        }
         // Parent: the neighbour it overlaps most whose contraction merges no edge.
         int64_t best = -1;
         double bestW = 1e300;
@@ -93,8 +89,17 @@ DecimationPyramid::Step DecimationPyramid::decimate(PotentialGrid& grid, size_t 
             state[v] = 2;
             continue;
         }
+        // Lazy greedy: the cost is re-measured on the current grid; if it is no longer the
+        // infimum of the queue, the ball goes back with its new cost.
+        const int64_t limit = queue.empty() ? std::numeric_limits<int64_t>::max()
+                                            : std::max(c, std::get<0>(queue.top()));
         int64_t delta = 0;
-        if (!grid.apply(&kb, nullptr, true, &delta)) {
+        const PotentialGrid::Outcome outcome = grid.tryApply(&kb, nullptr, true, limit, &delta);
+        if (outcome == PotentialGrid::Outcome::tooCostly) {
+            queue.emplace(delta, r, v);
+            continue;
+        }
+        if (outcome == PotentialGrid::Outcome::notSimple) {
             state[v] = 2; // removing it would change the topology of the surface
             continue;
         }

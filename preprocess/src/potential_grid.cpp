@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <limits>
 
 #include "k10/parallel_for.hpp"
 #include "k10/preprocess/simple_point.hpp"
@@ -63,9 +64,8 @@ void PotentialGrid::build(const BallSet& balls) {
             const size_t lo = size_t(s) * slab * slice,
                          hi = std::min<size_t>(field_.size(), (size_t(s) + 1) * slab * slice);
             for (uint32_t b : bySlab[s])
-                forEachSupportVoxel(kernelBallOf(balls, b), int64_t(s) * slab,
-                                    std::min<int64_t>(nz, (int64_t(s) + 1) * slab),
-                                    [&](size_t v, float f) { field_[v] += f; });
+                splatBall(kernelBallOf(balls, b), int64_t(s) * slab,
+                          std::min<int64_t>(nz, (int64_t(s) + 1) * slab));
             for (size_t v = lo; v < hi; ++v)
                 surface_[v] = field_[v] >= float(eps_);
         }
@@ -79,6 +79,46 @@ void PotentialGrid::build(const BallSet& balls) {
         }
     });
     recount();
+}
+
+void PotentialGrid::splatBall(const KernelBall& b, int64_t kLo, int64_t kHi) {
+    // Adds the ball's kernel to the field on slices [kLo, kHi): float arithmetic, branch-free
+    // over each row's span so the loop vectorises (build only; apply() has its own exact path).
+    const GridGeometry& g = object_.grid;
+    const double R = k_ * double(b.radius);
+    if (!(R > 0))
+        return;
+    const double R2 = R * R;
+    const double gx = (b.x - g.origin[0]) / g.spacing[0], gy = (b.y - g.origin[1]) / g.spacing[1],
+                 gz = (b.z - g.origin[2]) / g.spacing[2];
+    const float inv = float(1.0 / R2), s = b.strength, sx = float(g.spacing[0]);
+    const int64_t k0 = std::max<int64_t>(kLo, int64_t(std::ceil(gz - R / g.spacing[2])));
+    const int64_t k1 = std::min<int64_t>(kHi - 1, int64_t(std::floor(gz + R / g.spacing[2])));
+    for (int64_t k = k0; k <= k1; ++k) {
+        const double dz = (double(k) - gz) * g.spacing[2];
+        const double remZ = R2 - dz * dz;
+        if (remZ <= 0)
+            continue;
+        const double ry = std::sqrt(remZ) / g.spacing[1];
+        const int64_t j0 = std::max<int64_t>(0, int64_t(std::ceil(gy - ry)));
+        const int64_t j1 = std::min<int64_t>(g.dims[1] - 1, int64_t(std::floor(gy + ry)));
+        for (int64_t j = j0; j <= j1; ++j) {
+            const double dy = (double(j) - gy) * g.spacing[1];
+            const double remY = remZ - dy * dy;
+            if (remY <= 0)
+                continue;
+            const double rx = std::sqrt(remY) / g.spacing[0];
+            const int64_t i0 = std::max<int64_t>(0, int64_t(std::ceil(gx - rx)));
+            const int64_t i1 = std::min<int64_t>(g.dims[0] - 1, int64_t(std::floor(gx + rx)));
+            float* row = field_.data() + g.index(0, j, k);
+            const float dyz = float(dy * dy + dz * dz), cx = float(gx);
+            for (int64_t i = i0; i <= i1; ++i) {
+                const float dx = (float(i) - cx) * sx;
+                const float u = std::max(0.0f, 1.0f - (dx * dx + dyz) * inv);
+                row[i] += s * u * u;
+            }
+        }
+    }
 }
 
 BinaryVolume PotentialGrid::surfaceVolume() const {
@@ -228,26 +268,18 @@ void PotentialGrid::forEachChangedVoxel(const KernelBall* from, const KernelBall
                         a = std::max(a, i0);
                         e = std::min(e, i1);
                         const size_t row = g.index(0, j, k);
+                        // Float, branch-free inside the span (the kernel clamps to 0 outside
+                        // its support), the same expression for prediction and update.
+                        const float cxF = float(cf.gx), cxT = float(ct.gx), fsx = float(sx);
+                        const float yzF = float(yzf), yzT = float(yzt);
+                        const float invF = float(cf.inv), invT = float(ct.inv);
+                        const float sF = rowF ? float(cf.strength) : 0.0f,
+                                    sT = rowT ? float(ct.strength) : 0.0f;
                         for (int64_t i = a; i <= e; ++i) {
-                            float change = 0;
-                            if (rowF) {
-                                const double dx = (double(i) - cf.gx) * sx;
-                                const double d2 = dx * dx + yzf;
-                                if (d2 < cf.R2) {
-                                    const double u = 1.0 - d2 * cf.inv;
-                                    change -= float(cf.strength * u * u);
-                                }
-                            }
-                            if (rowT) {
-                                const double dx = (double(i) - ct.gx) * sx;
-                                const double d2 = dx * dx + yzt;
-                                if (d2 < ct.R2) {
-                                    const double u = 1.0 - d2 * ct.inv;
-                                    change += float(ct.strength * u * u);
-                                }
-                            }
-                            if (change != 0)
-                                fn(row + size_t(i), change);
+                            const float dxF = (float(i) - cxF) * fsx, dxT = (float(i) - cxT) * fsx;
+                            const float uF = std::max(0.0f, 1.0f - (dxF * dxF + yzF) * invF);
+                            const float uT = std::max(0.0f, 1.0f - (dxT * dxT + yzT) * invT);
+                            fn(row + size_t(i), sT * uT * uT - sF * uF * uF);
                         }
                     }
                 }
@@ -259,6 +291,7 @@ int64_t PotentialGrid::evaluate(const KernelBall* from, const KernelBall* to) co
     int64_t delta = 0;
     forEachChangedVoxel(from, to, true, [&](size_t v, float change) {
         const bool a = field_[v] >= eps, b = field_[v] + change >= eps;
+        // (change == 0 needs no test: then a == b.)
         if (a == b)
             return;
         // Becoming inside: a background voxel is a new error, an object voxel one less.
@@ -320,13 +353,28 @@ uint32_t PotentialGrid::neighbourhood(int64_t i, int64_t j, int64_t k) const {
 
 bool PotentialGrid::apply(const KernelBall* from, const KernelBall* to, bool guard,
                           int64_t* errorDelta) {
-    // The voxels that change side (only in blocks whose field range allows it).
+    return tryApply(from, to, guard, std::numeric_limits<int64_t>::max(), errorDelta) ==
+           Outcome::applied;
+}
+
+PotentialGrid::Outcome PotentialGrid::tryApply(const KernelBall* from, const KernelBall* to,
+                                               bool guard, int64_t maxDelta, int64_t* errorDelta) {
+    // The voxels that change side (only in blocks whose field range allows it), and the error
+    // change they make, as evaluate() counts it.
     const float eps = float(eps_);
     flips_.clear();
+    int64_t predicted = 0;
     forEachChangedVoxel(from, to, true, [&](size_t v, float change) {
-        if ((field_[v] >= eps) != (field_[v] + change >= eps))
+        const bool a = field_[v] >= eps, b = field_[v] + change >= eps;
+        if (a != b) {
             flips_.push_back(uint32_t(v));
+            predicted += (b != bool(object_.inside[v])) ? 1 : -1;
+        }
     });
+    if (errorDelta)
+        *errorDelta = predicted;
+    if (predicted > maxDelta)
+        return Outcome::tooCostly;
     const GridGeometry& g = object_.grid;
     const size_t nx = size_t(g.dims[0]), nxy = nx * size_t(g.dims[1]);
     if (guard && !flips_.empty()) {
@@ -351,7 +399,7 @@ bool PotentialGrid::apply(const KernelBall* from, const KernelBall* to, bool gua
         if (!pending.empty()) {
             for (uint32_t v : flipped)
                 surface_[v] ^= 1;
-            return false;
+            return Outcome::notSimple;
         }
     } else {
         for (uint32_t v : flips_)
@@ -381,7 +429,7 @@ bool PotentialGrid::apply(const KernelBall* from, const KernelBall* to, bool gua
     refreshBlocks(from, to);
     if (errorDelta)
         *errorDelta = delta;
-    return true;
+    return Outcome::applied;
 }
 
 } // namespace k10

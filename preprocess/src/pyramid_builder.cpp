@@ -62,10 +62,17 @@ PyramidTimings buildPyramid(Model& model, const BinaryVolume& object,
     const BlendFit fit = fitBlend(object, model.balls);
     spdlog::debug("blend fit in {:.0f} ms", t.elapsedMs());
     model.kernel = fit.kernel;
+    t.reset();
     PotentialGrid grid(object, model.kernel.radiusFactor, model.kernel.threshold);
     grid.build(model.balls);
+    const double gridMs = t.elapsedMs();
+    t.reset();
     const LevelErrorMeter meter(object);
+    const double meterMs = t.elapsedMs();
+    t.reset();
     LevelStats s0 = meter.measure(grid.surface());
+    spdlog::debug("potential grid {:.0f} ms, error meter {:.0f} ms, level 0 errors {:.0f} ms",
+                  gridMs, meterMs, t.elapsedMs());
     s0.primitives = uint32_t(n);
     s0.iouBeforeRelax = s0.iou;
     model.levels[0].stats = s0;

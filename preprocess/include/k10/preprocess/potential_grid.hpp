@@ -36,6 +36,11 @@ class PotentialGrid {
     // (tried in repeated passes); otherwise nothing changes and false is returned.
     bool apply(const KernelBall* from, const KernelBall* to, bool guardTopology,
                int64_t* errorDelta = nullptr);
+    // apply() unless the change would add more than maxDelta errors (one pass: the cost is
+    // measured while the flips are gathered). errorDelta gets the change, measured or made.
+    enum class Outcome { applied, tooCostly, notSimple };
+    Outcome tryApply(const KernelBall* from, const KernelBall* to, bool guardTopology,
+                     int64_t maxDelta, int64_t* errorDelta);
 
     // Calls fn(voxelIndex, kernelValue) for the voxels inside the support of ball b.
     template <class Fn> void forEachSupportVoxel(const KernelBall& b, Fn&& fn) const {
@@ -64,6 +69,7 @@ class PotentialGrid {
   private:
     uint32_t neighbourhood(int64_t i, int64_t j, int64_t k) const;
     void recount();
+    void splatBall(const KernelBall& b, int64_t kLo, int64_t kHi);
     // fn(voxel, change of the field) over the supports of `from` (negative) and `to`; with
     // activeOnly, only in blocks where the change can move a voxel across the threshold.
     template <class Fn>
