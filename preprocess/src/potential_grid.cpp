@@ -112,7 +112,8 @@ void PotentialGrid::splatBall(const KernelBall& b, int64_t kLo, int64_t kHi) {
             const int64_t i1 = std::min<int64_t>(g.dims[0] - 1, int64_t(std::floor(gx + rx)));
             float* row = field_.data() + g.index(0, j, k);
             const float dyz = float(dy * dy + dz * dz), cx = float(gx);
-            for (int64_t i = i0; i <= i1; ++i) {
+            // 32-bit index: int-to-float conversion vectorises on SSE2, 64-bit does not.
+            for (int32_t i = int32_t(i0); i <= int32_t(i1); ++i) {
                 const float dx = (float(i) - cx) * sx;
                 const float u = std::max(0.0f, 1.0f - (dx * dx + dyz) * inv);
                 row[i] += s * u * u;
@@ -275,7 +276,7 @@ void PotentialGrid::forEachChangedVoxel(const KernelBall* from, const KernelBall
                         const float invF = float(cf.inv), invT = float(ct.inv);
                         const float sF = rowF ? float(cf.strength) : 0.0f,
                                     sT = rowT ? float(ct.strength) : 0.0f;
-                        for (int64_t i = a; i <= e; ++i) {
+                        for (int32_t i = int32_t(a); i <= int32_t(e); ++i) {
                             const float dxF = (float(i) - cxF) * fsx, dxT = (float(i) - cxT) * fsx;
                             const float uF = std::max(0.0f, 1.0f - (dxF * dxF + yzF) * invF);
                             const float uT = std::max(0.0f, 1.0f - (dxT * dxT + yzT) * invT);
