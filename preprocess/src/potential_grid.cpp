@@ -40,6 +40,18 @@ void PotentialGrid::recount() {
     tp_ = tp;
     fp_ = fp;
     fn_ = fn;
+    // Misclassified voxels per block, for errorsNear().
+    const GridGeometry& g = object_.grid;
+    blockErrors_.assign(blockMin_.size(), 0);
+    parallelFor(size_t(blockDims_[2]), [&](size_t b0, size_t b1) {
+        for (int64_t k = int64_t(b0) * kBlock; k < std::min(g.dims[2], int64_t(b1) * kBlock); ++k)
+            for (int64_t j = 0; j < g.dims[1]; ++j) {
+                const size_t row = g.index(0, j, k);
+                for (int64_t i = 0; i < g.dims[0]; ++i)
+                    if (surface_[row + size_t(i)] != object_.inside[row + size_t(i)])
+                        ++blockErrors_[blockOf(i, j, k)];
+            }
+    });
 }
 
 void PotentialGrid::build(const BallSet& balls) {
@@ -407,8 +419,13 @@ PotentialGrid::Outcome PotentialGrid::tryApply(const KernelBall* from, const Ker
             surface_[v] ^= 1;
     }
     int64_t delta = 0;
+    const size_t nxBlocks = size_t(blockDims_[0]), nyBlocks = size_t(blockDims_[1]);
     for (uint32_t v : flips_) {
         const bool in = surface_[v], obj = object_.inside[v];
+        const size_t block =
+            (v % nx) / kBlock +
+            nxBlocks * (((v / nx) % size_t(g.dims[1])) / kBlock + nyBlocks * ((v / nxy) / kBlock));
+        blockErrors_[block] += in != obj ? 1 : -1;
         if (in && obj) {
             ++tp_;
             --fn_;
@@ -431,6 +448,28 @@ PotentialGrid::Outcome PotentialGrid::tryApply(const KernelBall* from, const Ker
     if (errorDelta)
         *errorDelta = delta;
     return Outcome::applied;
+}
+
+int64_t PotentialGrid::errorsNear(const KernelBall& b) const {
+    const GridGeometry& g = object_.grid;
+    BallChange c;
+    c.set(&b, g, k_);
+    int64_t lo[3], hi[3];
+    if (!c.box(g, lo, hi))
+        return 0;
+    int64_t sum = 0;
+    for (int64_t bk = lo[2] / kBlock; bk <= hi[2] / kBlock; ++bk)
+        for (int64_t bj = lo[1] / kBlock; bj <= hi[1] / kBlock; ++bj)
+            for (int64_t bi = lo[0] / kBlock; bi <= hi[0] / kBlock; ++bi) {
+                const int64_t blo[3] = {bi * kBlock, bj * kBlock, bk * kBlock};
+                const int64_t bhi[3] = {blo[0] + kBlock - 1, blo[1] + kBlock - 1,
+                                        blo[2] + kBlock - 1};
+                double fMin = 0, fMax = 0;
+                c.range(g, blo, bhi, fMin, fMax);
+                if (fMax > 0) // the block meets the support
+                    sum += blockErrors_[size_t(bi + blockDims_[0] * (bj + blockDims_[1] * bk))];
+            }
+    return sum;
 }
 
 } // namespace k10

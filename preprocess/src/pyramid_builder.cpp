@@ -21,6 +21,8 @@ constexpr double kBytesPerBall = 5 * 4 + 2 + 4;
 constexpr double kBytesPerEdge = 8;
 constexpr double kBytesPerChanged = 24;
 constexpr double kBytesPerLevel = 128;
+// Levels with at most this share of level 0's balls are relaxed.
+constexpr double kRelaxShare = 0.3;
 
 } // namespace
 
@@ -119,7 +121,9 @@ PyramidTimings buildPyramid(Model& model, const BinaryVolume& object,
         timings.pyramid += t.elapsedMs();
 
         double relaxMs = 0;
-        if (options.relax) {
+        // Relaxation is spent on the coarse levels, where it matters (paper §5): the fine ones
+        // already follow the object within a voxel or two.
+        if (options.relax && double(pyramid.aliveCount()) <= kRelaxShare * double(n)) {
             t.reset();
             const double q = std::min(0.95, ratio);
             const double reserve =
@@ -136,6 +140,8 @@ PyramidTimings buildPyramid(Model& model, const BinaryVolume& object,
                 ro.timeBudgetMs =
                     std::max(1.0, (options.relaxBudgetMs - timings.relax) / std::ceil(left));
             }
+            spdlog::debug("relaxation of level {}: up to {} changed balls, {:.0f} ms", level,
+                          ro.maxChangedBalls, ro.timeBudgetMs);
             if (ro.maxChangedBalls > 0) {
                 BallSet& values = pyramid.values();
                 const RelaxResult rr = relaxLevel(grid, values, pyramid.alive(), ro);

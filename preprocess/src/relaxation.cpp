@@ -24,18 +24,13 @@ RelaxResult relaxLevel(PotentialGrid& grid, BallSet& balls, const std::vector<ui
     std::vector<uint8_t> changed(balls.size(), 0);
     size_t changedCount = 0;
     for (int sweep = 0; sweep < options.sweeps; ++sweep) {
-        // Worst first: misclassified voxels inside each support (read-only, threaded).
+        // Worst first: misclassified voxels near each support (block counts, read-only).
         std::vector<int64_t> bad(order.size());
         parallelFor(
             order.size(),
             [&](size_t b, size_t e) {
-                for (size_t t = b; t < e; ++t) {
-                    int64_t n = 0;
-                    grid.forEachSupportVoxel(kernelBallOf(balls, order[t]), [&](size_t v, float) {
-                        n += grid.surface()[v] != grid.object().inside[v];
-                    });
-                    bad[t] = n;
-                }
+                for (size_t t = b; t < e; ++t)
+                    bad[t] = grid.errorsNear(kernelBallOf(balls, order[t]));
             },
             16);
         std::vector<uint32_t> rank(order.size());

@@ -80,4 +80,8 @@ TEST_CASE("potential grid: predicted and realised changes agree, incremental equ
     CHECK(fieldOff == 0);
     CHECK(surfaceOff == 0);
     CHECK(std::llabs(fresh.errors() - grid.errors()) <= 2);
+    // The per-block error counts stay in step: a ball covering the grid sees every error.
+    const KernelBall everything{float(g.dims[0]) / 2, float(g.dims[1]) / 2, float(g.dims[2]) / 2,
+                                float(g.dims[0] + g.dims[1] + g.dims[2]), 1.0f};
+    CHECK(grid.errorsNear(everything) == grid.errors());
 }

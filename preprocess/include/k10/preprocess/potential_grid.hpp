@@ -61,6 +61,9 @@ class PotentialGrid {
     int64_t falsePositives() const { return fp_; }
     int64_t falseNegatives() const { return fn_; }
     int64_t errors() const { return fp_ + fn_; }
+    // Misclassified voxels in the blocks of kBlock^3 voxels that meet the support of b (a cheap
+    // upper bound of those inside the support, to rank balls for relaxation).
+    int64_t errorsNear(const KernelBall& b) const;
     double iou() const {
         const double u = double(tp_ + fp_ + fn_);
         return u > 0 ? double(tp_) / u : 1.0;
@@ -88,6 +91,10 @@ class PotentialGrid {
     static constexpr int64_t kBlock = 8;
     std::array<int64_t, 3> blockDims_{};
     std::vector<float> blockMin_, blockMax_;
+    std::vector<int32_t> blockErrors_; // misclassified voxels per block
+    size_t blockOf(int64_t i, int64_t j, int64_t k) const {
+        return size_t(i / kBlock + blockDims_[0] * (j / kBlock + blockDims_[1] * (k / kBlock)));
+    }
     std::vector<uint32_t> flips_; // scratch for apply()
 };
 
