@@ -34,6 +34,8 @@ struct BuildArgs {
     std::string rawDims, rawType, rawSpacing;
     bool relax = true;
     bool quiet = false;
+    int removalsPerStep = 0;
+    double floorFraction = 0.01;
 };
 
 double peakRssMb() {
@@ -151,6 +153,8 @@ int runBuild(const BuildArgs& a) {
     PyramidOptions pyramidOptions;
     pyramidOptions.relax = a.relax;
     pyramidOptions.quiet = a.quiet;
+    pyramidOptions.removalsPerStep = a.removalsPerStep;
+    pyramidOptions.floorFraction = a.floorFraction;
     const PyramidTimings pyramid = buildPyramid(model, object, topology, pyramidOptions);
     timings["graph"] = pyramid.graph;
     timings["pyramid"] = pyramid.pyramid;
@@ -320,6 +324,16 @@ int main(int argc, char** argv) {
     auto* relaxFlag = buildCmd->add_flag("--relax", build.relax,
                                          "optimise the primitives of each level (default)");
     buildCmd->add_flag("--no-relax{false}", build.relax, "skip relaxation")->excludes(relaxFlag);
+    buildCmd
+        ->add_option("--removals-per-step", build.removalsPerStep,
+                     "primitives removed per decimation step (0 = 40 % of the level)")
+        ->check(CLI::Range(0, 1 << 30))
+        ->capture_default_str();
+    buildCmd
+        ->add_option("--floor", build.floorFraction,
+                     "stop the pyramid at this share of level 0's primitives (0..1)")
+        ->check(CLI::Range(0.0, 1.0))
+        ->capture_default_str();
     buildCmd->add_option("--report", build.report, "write the build report as JSON ('-' = stdout)");
     buildCmd->add_flag("--quiet", quiet, "only warnings and errors");
     buildCmd->add_option("--threads", threads, "worker threads")->check(CLI::Range(1, 256));
