@@ -166,6 +166,40 @@ class BallSpans {
         return true;
     }
 
+    // Like each(), over whole groups of `group` rows (j / group equal) at a time: skip(k, g, i0,
+    // i1) is asked first with the widest row of the group, and its rows are visited only if it
+    // answers false.
+    template <class Skip, class Span>
+    void eachGrouped(uint32_t b, int64_t kLo, int64_t kHi, int64_t group, Skip&& skip,
+                     Span&& span) const {
+        const BallRows& t = tables_[tableOf_[b]];
+        const auto [cx, cy, cz] = centre_[b];
+        const int64_t maxDk = t.maxDk();
+        const int64_t d0 = std::max<int64_t>(kLo, int64_t(cz) - maxDk);
+        const int64_t d1 = std::min<int64_t>(kHi, int64_t(cz) + maxDk + 1);
+        for (int64_t k = d0; k < d1; ++k) {
+            const int64_t dk = std::abs(k - int64_t(cz));
+            const uint32_t r0 = t.dkBegin[size_t(dk)];
+            const int64_t reach = int64_t(t.dkBegin[size_t(dk) + 1] - r0) - 1;
+            const int64_t j0 = std::max<int64_t>(0, int64_t(cy) - reach);
+            const int64_t j1 = std::min<int64_t>(ny_ - 1, int64_t(cy) + reach);
+            auto half = [&](int64_t j) { return t.halfWidth[r0 + uint32_t(std::abs(j - cy))]; };
+            for (int64_t ja = j0; ja <= j1;) {
+                const int64_t g = ja / group, jb = std::min(j1, g * group + group - 1);
+                const int64_t widest = std::clamp<int64_t>(int64_t(cy), ja, jb);
+                const int64_t hw = half(widest);
+                if (!skip(k, g, std::max<int64_t>(0, int64_t(cx) - hw),
+                          std::min<int64_t>(nx_, int64_t(cx) + hw + 1)))
+                    for (int64_t j = ja; j <= jb; ++j) {
+                        const int64_t h = half(j);
+                        span(k, j, std::max<int64_t>(0, int64_t(cx) - h),
+                             std::min<int64_t>(nx_, int64_t(cx) + h + 1));
+                    }
+                ja = jb + 1;
+            }
+        }
+    }
+
   private:
     int64_t nx_, ny_, nz_;
     std::vector<BallRows> tables_;
@@ -177,8 +211,49 @@ class BallSpans {
 // Voxels as bits, rows padded to whole 64-bit words, so a ball row is scanned a word at a time.
 class VoxelBits {
   public:
-    VoxelBits(int64_t nx, int64_t ny, int64_t nz)
-        : words_((size_t(nx) + 63) / 64), ny_(ny), bits_(words_ * size_t(ny) * size_t(nz), 0) {}
+    static constexpr int64_t kGroup = 8; // rows summarised together
+
+    // preset: when given (one byte per voxel), the voxels where it is 0 start set.
+    VoxelBits(int64_t nx, int64_t ny, int64_t nz, const uint8_t* unsetWhere = nullptr)
+        : words_((size_t(nx) + 63) / 64), ny_(ny), groups_((ny + kGroup - 1) / kGroup),
+          bits_(words_ * size_t(ny) * size_t(nz), 0), full_(words_ * size_t(groups_ * nz), 0) {
+        // The padding past nx counts as set, so that a row word is full exactly when all its
+        // voxels are.
+        if (nx % 64)
+            for (size_t row = 0; row < size_t(ny) * size_t(nz); ++row)
+                bits_[row * words_ + words_ - 1] = ~uint64_t(0) << (nx % 64);
+        if (!unsetWhere)
+            return;
+        // Background voxels: no ball covers them, so a word is full once its object voxels are.
+        parallelFor(size_t(nz), [&](size_t begin, size_t end) {
+            for (size_t k = begin; k < end; ++k) {
+                for (size_t j = 0; j < size_t(ny); ++j) {
+                    const uint8_t* in = unsetWhere + (k * size_t(ny) + j) * size_t(nx);
+                    uint64_t* row = bits_.data() + (k * size_t(ny) + j) * words_;
+                    for (size_t i = 0; i < size_t(nx); ++i)
+                        row[i >> 6] |= uint64_t(in[i] == 0) << (i & 63);
+                }
+                for (int64_t g = 0; g < groups_; ++g)
+                    for (size_t w = 0; w < words_; ++w) {
+                        bool full = true;
+                        for (int64_t j = g * kGroup; j < std::min(ny_, g * kGroup + kGroup); ++j)
+                            full = full && bits_[(size_t(j) + size_t(ny_) * k) * words_ + w] ==
+                                               ~uint64_t(0);
+                        full_[(k * size_t(groups_) + size_t(g)) * words_ + w] = full;
+                    }
+            }
+        });
+    }
+
+    // Whether every voxel of rows [kGroup * group, + kGroup) of slice k is set in the words that
+    // [i0, i1) meets: then a ball's rows of that group have nothing left to paint.
+    bool groupFull(int64_t k, int64_t group, int64_t i0, int64_t i1) const {
+        const uint8_t* f = full_.data() + (size_t(k) * size_t(groups_) + size_t(group)) * words_;
+        for (size_t w = size_t(i0) >> 6; w <= size_t(i1 - 1) >> 6; ++w)
+            if (!f[w])
+                return false;
+        return true;
+    }
 
     // Calls f(i) for every voxel of row (k, j) in [i0, i1) whose bit is clear, after setting them
     // all: painting that reports what it newly covered, at the cost of the row's words.
@@ -207,15 +282,27 @@ class VoxelBits {
                     g(int64_t(w * 64) + std::countr_zero(twice));
             }
             row[w] |= mask;
+            if (fresh && row[w] == ~uint64_t(0))
+                noteFull(k, j, w);
             for (; fresh; fresh &= fresh - 1)
                 f(int64_t(w * 64) + std::countr_zero(fresh));
         }
     }
 
   private:
+    // Word w of row (k, j) just became full: the group is full there when all its rows are.
+    void noteFull(int64_t k, int64_t j, size_t w) {
+        const int64_t group = j / kGroup, j0 = group * kGroup, j1 = std::min(ny_, j0 + kGroup);
+        for (int64_t r = j0; r < j1; ++r)
+            if (bits_[(size_t(r) + size_t(ny_) * size_t(k)) * words_ + w] != ~uint64_t(0))
+                return;
+        full_[(size_t(k) * size_t(groups_) + size_t(group)) * words_ + w] = 1;
+    }
+
     size_t words_;
-    int64_t ny_;
+    int64_t ny_, groups_;
     std::vector<uint64_t> bits_;
+    std::vector<uint8_t> full_; // per slice, row group and word: all set
 };
 
 // Balls of `list` (in order) grouped by the z-slabs they reach, so that threads owning slabs
@@ -379,7 +466,10 @@ std::vector<uint8_t> greedyRemoval(const GridGeometry& g, const BallSpans& spans
 
 } // namespace
 
-std::vector<uint32_t> minimalBallCover(const GridGeometry& g, const MedialBalls& balls) {
+namespace {
+
+std::vector<uint32_t> filter(const GridGeometry& g, const MedialBalls& balls,
+                             const uint8_t* inside) {
     const size_t n = balls.centre.size();
     const int64_t nz = g.dims[2];
     Timer timer;
@@ -403,18 +493,21 @@ std::vector<uint32_t> minimalBallCover(const GridGeometry& g, const MedialBalls&
     });
     std::vector<uint8_t> painted(n, 0);
     {
-        VoxelBits covered(g.dims[0], g.dims[1], nz);
+        VoxelBits covered(g.dims[0], g.dims[1], nz, inside);
         const auto slabs = bySlab(spans, order, nz);
         parallelFor(slabs.size(), [&](size_t begin, size_t end) {
             for (size_t s = begin; s < end; ++s) {
                 const int64_t kLo = int64_t(s) * kSlab, kHi = std::min(nz, kLo + kSlab);
                 for (uint32_t at : slabs[s]) {
                     bool any = false;
-                    spans.each(order[at], kLo, kHi,
-                               [&](int64_t k, int64_t j, int64_t i0, int64_t i1) {
-                                   covered.paintNew(k, j, i0, i1, [&](int64_t) { any = true; });
-                                   return true;
-                               });
+                    spans.eachGrouped(
+                        order[at], kLo, kHi, VoxelBits::kGroup,
+                        [&](int64_t k, int64_t grp, int64_t i0, int64_t i1) {
+                            return covered.groupFull(k, grp, i0, i1);
+                        },
+                        [&](int64_t k, int64_t j, int64_t i0, int64_t i1) {
+                            covered.paintNew(k, j, i0, i1, [&](int64_t) { any = true; });
+                        });
                     if (any)
                         std::atomic_ref<uint8_t>(painted[at]).store(1, std::memory_order_relaxed);
                 }
@@ -440,6 +533,16 @@ std::vector<uint32_t> minimalBallCover(const GridGeometry& g, const MedialBalls&
         if (kept[b])
             result.push_back(uint32_t(b));
     return result;
+}
+
+} // namespace
+
+std::vector<uint32_t> minimalBallCover(const GridGeometry& grid, const MedialBalls& balls) {
+    return filter(grid, balls, nullptr);
+}
+
+std::vector<uint32_t> minimalBallCover(const BinaryVolume& object, const MedialBalls& balls) {
+    return filter(object.grid, balls, object.inside.data());
 }
 
 } // namespace k10

@@ -32,7 +32,7 @@ SkeletonResult computeSkeleton(const BinaryVolume& object, bool showProgress) {
     progress.advance();
 
     t.reset();
-    const std::vector<uint32_t> kept = minimalBallCover(g, medial);
+    const std::vector<uint32_t> kept = minimalBallCover(object, medial);
     r.minimal = kept.size();
     r.minimalityMs = t.elapsedMs();
     progress.advance();

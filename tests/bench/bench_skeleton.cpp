@@ -144,7 +144,7 @@ int main(int argc, char** argv) {
                       double(peakMemoryBytes()) / double(g.voxelCount()));
         dt = {};
         t.reset();
-        const auto kept = minimalBallCover(g, m);
+        const auto kept = minimalBallCover(in.object, m);
         const double minMs = t.elapsedMs();
         spdlog::debug("bench: {:.1f} B/voxel resident when the skeleton starts",
                       double(held) / double(g.voxelCount()));

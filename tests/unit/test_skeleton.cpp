@@ -182,6 +182,7 @@ TEST_CASE("minimal set equals the plain greedy filter, on one thread and on thre
             setThreadCount(threads);
             const auto kept = minimalBallCover(v.grid, m);
             CHECK(kept == expected);
+            CHECK(minimalBallCover(v, m) == expected);
             CHECK(countMismatches(unionOf(v.grid, m, kept), v) == 0);
         }
         setThreadCount(0);

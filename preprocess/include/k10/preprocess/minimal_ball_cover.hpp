@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "k10/binary_volume.hpp"
 #include "k10/grid_geometry.hpp"
 #include "k10/preprocess/medial_axis.hpp"
 
@@ -18,5 +19,8 @@ namespace k10 {
 
 // Returns the indices (into balls.centre) of the kept balls, increasing.
 std::vector<uint32_t> minimalBallCover(const GridGeometry& grid, const MedialBalls& balls);
+// The same result, faster: knowing the object (whose reduced medial axis `balls` is), the cover
+// phase skips whole groups of rows whose object voxels are all covered already.
+std::vector<uint32_t> minimalBallCover(const BinaryVolume& object, const MedialBalls& balls);
 
 } // namespace k10
