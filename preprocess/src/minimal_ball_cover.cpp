@@ -166,6 +166,26 @@ class BallSpans {
         return true;
     }
 
+    // Asks the caches for the rows of ball b in slices [kLo, kHi): tables are visited in the
+    // greedy order, not in memory order, so each ball would otherwise wait for its table.
+    void prefetch(uint32_t b, int64_t kLo, int64_t kHi) const {
+        const BallRows& t = tables_[tableOf_[b]];
+        const int64_t cz = centre_[b][2], maxDk = t.maxDk();
+        const int64_t k0 = std::max<int64_t>(kLo, cz - maxDk),
+                      k1 = std::min<int64_t>(kHi, cz + maxDk + 1);
+        if (k0 >= k1)
+            return;
+        // |k - cz| over [k0, k1) spans [dLo, dHi].
+        const int64_t dLo =
+            (k0 <= cz && cz < k1) ? 0 : std::min(std::abs(k0 - cz), std::abs(k1 - 1 - cz));
+        const int64_t dHi = std::max(std::abs(k0 - cz), std::abs(k1 - 1 - cz));
+        __builtin_prefetch(t.dkBegin.data() + dLo);
+        const int32_t* first = t.halfWidth.data() + t.dkBegin[size_t(dLo)];
+        const int32_t* last = t.halfWidth.data() + t.dkBegin[size_t(dHi) + 1];
+        for (const int32_t* p = first; p < last; p += 16)
+            __builtin_prefetch(p);
+    }
+
     // Like each(), over whole groups of `group` rows (j / group equal) at a time: skip(k, g, i0,
     // i1) is asked first with the widest row of the group, and its rows are visited only if it
     // answers false.
@@ -498,7 +518,11 @@ std::vector<uint32_t> filter(const GridGeometry& g, const MedialBalls& balls,
         parallelFor(slabs.size(), [&](size_t begin, size_t end) {
             for (size_t s = begin; s < end; ++s) {
                 const int64_t kLo = int64_t(s) * kSlab, kHi = std::min(nz, kLo + kSlab);
-                for (uint32_t at : slabs[s]) {
+                const auto& list = slabs[s];
+                for (size_t idx = 0; idx < list.size(); ++idx) {
+                    const uint32_t at = list[idx];
+                    if (idx + 1 < list.size())
+                        spans.prefetch(order[list[idx + 1]], kLo, kHi);
                     bool any = false;
                     spans.eachGrouped(
                         order[at], kLo, kHi, VoxelBits::kGroup,
