@@ -8,8 +8,9 @@
 // over z-slabs); (2) the filter proper, visiting the kept balls in the reverse order (smallest
 // cells first) and dropping one when every voxel it covers is covered at least twice by the
 // remaining ones (tracked with two witnesses per voxel, so a removal revisits only the voxels it
-// witnesses). Phase 1 leaves phase 2 a few thousand balls instead of the whole medial axis. At the end every kept ball owns a voxel that no other kept ball
-// covers, so no kept ball lies in the union of the others, and the union is unchanged.
+// witnesses). Phase 1 leaves phase 2 a few thousand balls instead of the whole medial axis. At the
+// end every kept ball owns a voxel that no other kept ball covers, so no kept ball lies in the
+// union of the others, and the union is unchanged.
 #include <cstdint>
 #include <vector>
 
