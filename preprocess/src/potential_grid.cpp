@@ -204,17 +204,16 @@ struct BallChange {
 
 } // namespace
 
-template <class Fn>
-void PotentialGrid::forEachChangedVoxel(const KernelBall* from, const KernelBall* to,
-                                        bool activeOnly, Fn&& fn) const {
+bool PotentialGrid::supportBox(const KernelBall* from, const KernelBall* to, int64_t lo[3],
+                               int64_t hi[3]) const {
     const GridGeometry& g = object_.grid;
     BallChange cf, ct;
     cf.set(from, g, k_);
     ct.set(to, g, k_);
-    int64_t lo[3], hi[3], lo2[3], hi2[3];
+    int64_t lo2[3], hi2[3];
     const bool hasF = cf.box(g, lo, hi), hasT = ct.box(g, lo2, hi2);
     if (!hasF && !hasT)
-        return;
+        return false;
     if (!hasF)
         for (int a = 0; a < 3; ++a) {
             lo[a] = lo2[a];
@@ -225,6 +224,20 @@ void PotentialGrid::forEachChangedVoxel(const KernelBall* from, const KernelBall
             lo[a] = std::min(lo[a], lo2[a]);
             hi[a] = std::max(hi[a], hi2[a]);
         }
+    return true;
+}
+
+template <class Fn>
+void PotentialGrid::forEachChangedVoxel(const KernelBall* from, const KernelBall* to,
+                                        bool activeOnly, int64_t bkFirst, int64_t bkLast,
+                                        Fn&& fn) const {
+    const GridGeometry& g = object_.grid;
+    BallChange cf, ct;
+    cf.set(from, g, k_);
+    ct.set(to, g, k_);
+    int64_t lo[3], hi[3];
+    if (!supportBox(from, to, lo, hi))
+        return;
     // Blocks where no voxel can change side are skipped: with the block's field range
     // [min, max] and the range [cLo, cHi] of the change over the block (from each kernel's
     // value at the block's nearest and farthest points), a voxel can leave the surface only if
@@ -232,7 +245,8 @@ void PotentialGrid::forEachChangedVoxel(const KernelBall* from, const KernelBall
     // rounding. Most of a large ball's support lies where the other balls keep the field high.
     const double eps = eps_, margin = 1e-4;
     const double sx = g.spacing[0], sy = g.spacing[1], sz = g.spacing[2];
-    for (int64_t bk = lo[2] / kBlock; bk <= hi[2] / kBlock; ++bk)
+    for (int64_t bk = std::max(bkFirst, lo[2] / kBlock); bk <= std::min(bkLast, hi[2] / kBlock);
+         ++bk)
         for (int64_t bj = lo[1] / kBlock; bj <= hi[1] / kBlock; ++bj)
             for (int64_t bi = lo[0] / kBlock; bi <= hi[0] / kBlock; ++bi) {
                 const size_t block = size_t(bi + blockDims_[0] * (bj + blockDims_[1] * bk));
@@ -302,7 +316,7 @@ void PotentialGrid::forEachChangedVoxel(const KernelBall* from, const KernelBall
 int64_t PotentialGrid::evaluate(const KernelBall* from, const KernelBall* to) const {
     const float eps = float(eps_);
     int64_t delta = 0;
-    forEachChangedVoxel(from, to, true, [&](size_t v, float change) {
+    forEachChangedVoxel(from, to, true, 0, blockDims_[2], [&](size_t v, float change) {
         const bool a = field_[v] >= eps, b = field_[v] + change >= eps;
         // (change == 0 needs no test: then a == b.)
         if (a == b)
@@ -311,19 +325,6 @@ int64_t PotentialGrid::evaluate(const KernelBall* from, const KernelBall* to) co
         delta += (b != bool(object_.inside[v])) ? 1 : -1;
     });
     return delta;
-}
-
-void PotentialGrid::refreshBlocks(const KernelBall* from, const KernelBall* to) {
-    const GridGeometry& g = object_.grid;
-    BallChange cf, ct;
-    cf.set(from, g, k_);
-    ct.set(to, g, k_);
-    int64_t lo[3], hi[3], lo2[3], hi2[3];
-    const bool hasF = cf.box(g, lo, hi), hasT = ct.box(g, lo2, hi2);
-    if (hasF)
-        refreshBlocks(lo, hi);
-    if (hasT)
-        refreshBlocks(lo2, hi2);
 }
 
 void PotentialGrid::refreshBlocks(const int64_t lo[3], const int64_t hi[3]) {
@@ -370,29 +371,73 @@ bool PotentialGrid::apply(const KernelBall* from, const KernelBall* to, bool gua
            Outcome::applied;
 }
 
-PotentialGrid::Outcome PotentialGrid::tryApply(const KernelBall* from, const KernelBall* to,
-                                               bool guard, int64_t maxDelta, int64_t* errorDelta) {
+int64_t PotentialGrid::collectFlips(const KernelBall* from, const KernelBall* to,
+                                    std::vector<uint32_t>& flips, bool threaded) const {
     // The voxels that change side (only in blocks whose field range allows it), and the error
     // change they make, as evaluate() counts it.
     const float eps = float(eps_);
-    flips_.clear();
+    flips.clear();
     int64_t predicted = 0;
-    forEachChangedVoxel(from, to, true, [&](size_t v, float change) {
-        const bool a = field_[v] >= eps, b = field_[v] + change >= eps;
-        if (a != b) {
-            flips_.push_back(uint32_t(v));
-            predicted += (b != bool(object_.inside[v])) ? 1 : -1;
+    int64_t lo[3], hi[3];
+    if (!supportBox(from, to, lo, hi))
+        return 0; // nothing changes
+    const int64_t bk0 = lo[2] / kBlock, bk1 = hi[2] / kBlock;
+    // Large supports are split over threads by z-blocks; the flips are concatenated in block
+    // order, the order the serial walk produces, so results do not depend on the thread count.
+    const bool split =
+        threaded && threadCount() > 1 &&
+        (hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1) >= kParallelVoxels;
+    auto detect = [&](int64_t first, int64_t last, std::vector<uint32_t>& out, int64_t& delta) {
+        forEachChangedVoxel(from, to, true, first, last, [&](size_t v, float change) {
+            const bool a = field_[v] >= eps, b = field_[v] + change >= eps;
+            if (a != b) {
+                out.push_back(uint32_t(v));
+                delta += (b != bool(object_.inside[v])) ? 1 : -1;
+            }
+        });
+    };
+    if (split) {
+        const size_t slabs = size_t(bk1 - bk0 + 1);
+        std::vector<std::vector<uint32_t>> flipsBySlab(slabs);
+        std::vector<int64_t> deltaBySlab(slabs, 0);
+        parallelFor(slabs, [&](size_t a, size_t b) {
+            for (size_t t = a; t < b; ++t)
+                detect(bk0 + int64_t(t), bk0 + int64_t(t), flipsBySlab[t], deltaBySlab[t]);
+        });
+        for (size_t t = 0; t < slabs; ++t) {
+            flips.insert(flips.end(), flipsBySlab[t].begin(), flipsBySlab[t].end());
+            predicted += deltaBySlab[t];
         }
-    });
+    } else
+        detect(bk0, bk1, flips, predicted);
+    return predicted;
+}
+
+PotentialGrid::Outcome PotentialGrid::tryApply(const KernelBall* from, const KernelBall* to,
+                                               bool guard, int64_t maxDelta, int64_t* errorDelta) {
+    const int64_t predicted = collectFlips(from, to, flips_, true);
     if (errorDelta)
         *errorDelta = predicted;
     if (predicted > maxDelta)
         return Outcome::tooCostly;
+    return applyFlips(from, to, guard, flips_, errorDelta);
+}
+
+PotentialGrid::Outcome PotentialGrid::applyFlips(const KernelBall* from, const KernelBall* to,
+                                                 bool guard, const std::vector<uint32_t>& flips,
+                                                 int64_t* errorDelta) {
+    int64_t lo[3], hi[3];
+    if (!supportBox(from, to, lo, hi))
+        return Outcome::applied; // nothing changes
+    const int64_t bk0 = lo[2] / kBlock, bk1 = hi[2] / kBlock;
+    const bool split =
+        threadCount() > 1 &&
+        (hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1) >= kParallelVoxels;
     const GridGeometry& g = object_.grid;
     const size_t nx = size_t(g.dims[0]), nxy = nx * size_t(g.dims[1]);
-    if (guard && !flips_.empty()) {
+    if (guard && !flips.empty()) {
         // Flip simple voxels until none is left or no progress is made.
-        std::vector<uint32_t> pending(flips_), next;
+        std::vector<uint32_t> pending(flips), next;
         std::vector<uint32_t> flipped;
         while (!pending.empty()) {
             next.clear();
@@ -415,12 +460,12 @@ PotentialGrid::Outcome PotentialGrid::tryApply(const KernelBall* from, const Ker
             return Outcome::notSimple;
         }
     } else {
-        for (uint32_t v : flips_)
+        for (uint32_t v : flips)
             surface_[v] ^= 1;
     }
     int64_t delta = 0;
     const size_t nxBlocks = size_t(blockDims_[0]), nyBlocks = size_t(blockDims_[1]);
-    for (uint32_t v : flips_) {
+    for (uint32_t v : flips) {
         const bool in = surface_[v], obj = object_.inside[v];
         const size_t block =
             (v % nx) / kBlock +
@@ -443,8 +488,18 @@ PotentialGrid::Outcome PotentialGrid::tryApply(const KernelBall* from, const Ker
         }
     }
     // The field changes over the whole support, then the field range of its blocks.
-    forEachChangedVoxel(from, to, false, [&](size_t v, float change) { field_[v] += change; });
-    refreshBlocks(from, to);
+    auto update = [&](int64_t first, int64_t last) {
+        forEachChangedVoxel(from, to, false, first, last,
+                            [&](size_t v, float change) { field_[v] += change; });
+        int64_t blo[3] = {lo[0], lo[1], std::max(lo[2], first * kBlock)};
+        int64_t bhi[3] = {hi[0], hi[1], std::min(hi[2], last * kBlock + kBlock - 1)};
+        refreshBlocks(blo, bhi);
+    };
+    if (split)
+        parallelFor(size_t(bk1 - bk0 + 1),
+                    [&](size_t a, size_t b) { update(bk0 + int64_t(a), bk0 + int64_t(b) - 1); });
+    else
+        update(bk0, bk1);
     if (errorDelta)
         *errorDelta = delta;
     return Outcome::applied;

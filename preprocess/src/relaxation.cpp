@@ -23,7 +23,7 @@ RelaxResult relaxLevel(PotentialGrid& grid, BallSet& balls, const std::vector<ui
     const double voxel = std::min({g.spacing[0], g.spacing[1], g.spacing[2]});
     std::vector<uint8_t> changed(balls.size(), 0);
     size_t changedCount = 0;
-    for (int sweep = 0; sweep < options.sweeps; ++sweep) {
+    for (int sweep = 0; sweep < options.sweeps && !outOfTime(); ++sweep) {
         // Worst first: misclassified voxels near each support (block counts, read-only).
         std::vector<int64_t> bad(order.size());
         parallelFor(
@@ -52,7 +52,9 @@ RelaxResult relaxLevel(PotentialGrid& grid, BallSet& balls, const std::vector<ui
             KernelBall cur = kernelBallOf(balls, i);
             double step = 0.5; // relative: strength x(1 +- 0.25 step), radius, centre +- step r/2
             bool any = false;
-            for (int iter = 0; iter < 8 && step > 0.1; ++iter) {
+            // The clock is checked per pattern step too: one large ball's search can take longer
+            // than a coarse level's whole share of the budget.
+            for (int iter = 0; iter < 8 && step > 0.1 && !outOfTime(); ++iter) {
                 KernelBall bestB = cur;
                 int64_t bestD = 0;
                 const double dr = std::max(0.25 * voxel, 0.25 * step * cur.radius);

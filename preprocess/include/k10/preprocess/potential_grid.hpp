@@ -41,6 +41,13 @@ class PotentialGrid {
     enum class Outcome { applied, tooCostly, notSimple };
     Outcome tryApply(const KernelBall* from, const KernelBall* to, bool guardTopology,
                      int64_t maxDelta, int64_t* errorDelta);
+    // The two halves of tryApply: the voxels that would change side and the error change
+    // (read-only; threaded over large supports if `threaded`), then applying exactly those
+    // flips, which must still be current (no change since, in the support's box).
+    int64_t collectFlips(const KernelBall* from, const KernelBall* to, std::vector<uint32_t>& flips,
+                         bool threaded) const;
+    Outcome applyFlips(const KernelBall* from, const KernelBall* to, bool guardTopology,
+                       const std::vector<uint32_t>& flips, int64_t* errorDelta);
 
     // Calls fn(voxelIndex, kernelValue) for the voxels inside the support of ball b.
     template <class Fn> void forEachSupportVoxel(const KernelBall& b, Fn&& fn) const {
@@ -77,10 +84,18 @@ class PotentialGrid {
     // activeOnly, only in blocks where the change can move a voxel across the threshold.
     template <class Fn>
     void forEachChangedVoxel(const KernelBall* from, const KernelBall* to, bool activeOnly,
-                             Fn&& fn) const;
+                             int64_t bkFirst, int64_t bkLast, Fn&& fn) const;
+
+  public:
+    // Grid-index box (inclusive) holding both supports; false if neither meets the grid.
+    bool supportBox(const KernelBall* from, const KernelBall* to, int64_t lo[3],
+                    int64_t hi[3]) const;
+
+  private:
+    // Supports with at least this many voxels in their box are updated by several threads.
+    static constexpr int64_t kParallelVoxels = int64_t(1) << 16;
     // Recomputes the field range of the blocks of a box of grid indices (inclusive).
     void refreshBlocks(const int64_t lo[3], const int64_t hi[3]);
-    void refreshBlocks(const KernelBall* from, const KernelBall* to);
 
     const BinaryVolume& object_;
     double k_, eps_;
