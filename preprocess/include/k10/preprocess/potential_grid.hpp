@@ -92,8 +92,9 @@ class PotentialGrid {
                     int64_t hi[3]) const;
 
   private:
-    // Supports with at least this many voxels in their box are updated by several threads.
-    static constexpr int64_t kParallelVoxels = int64_t(1) << 16;
+    // Supports with at least this many voxels in their box are updated by several threads
+    // (parallelFor starts threads per call: below this, that costs more than it saves).
+    static constexpr int64_t kParallelVoxels = int64_t(1) << 21;
     // Recomputes the field range of the blocks of a box of grid indices (inclusive).
     void refreshBlocks(const int64_t lo[3], const int64_t hi[3]);
 
