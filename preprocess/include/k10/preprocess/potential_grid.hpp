@@ -49,14 +49,6 @@ class PotentialGrid {
     Outcome applyFlips(const KernelBall* from, const KernelBall* to, bool guardTopology,
                        const std::vector<uint32_t>& flips, int64_t* errorDelta);
 
-    // Calls fn(voxelIndex, kernelValue) for the voxels inside the support of ball b.
-    template <class Fn> void forEachSupportVoxel(const KernelBall& b, Fn&& fn) const {
-        forEachSupportVoxel(b, 0, object_.grid.dims[2], fn);
-    }
-    // Same, restricted to slices [kLo, kHi).
-    template <class Fn>
-    void forEachSupportVoxel(const KernelBall& b, int64_t kLo, int64_t kHi, Fn&& fn) const;
-
     const GridGeometry& grid() const { return object_.grid; }
     const BinaryVolume& object() const { return object_; }
     double radiusFactor() const { return k_; }
@@ -113,47 +105,5 @@ class PotentialGrid {
     }
     std::vector<uint32_t> flips_; // scratch for apply()
 };
-
-template <class Fn>
-void PotentialGrid::forEachSupportVoxel(const KernelBall& b, int64_t kLo, int64_t kHi,
-                                        Fn&& fn) const {
-    const GridGeometry& g = object_.grid;
-    const double R = k_ * double(b.radius);
-    if (!(R > 0))
-        return;
-    const double R2 = R * R, inv = 1.0 / R2, s = b.strength;
-    const double gx = (b.x - g.origin[0]) / g.spacing[0], gy = (b.y - g.origin[1]) / g.spacing[1],
-                 gz = (b.z - g.origin[2]) / g.spacing[2];
-    const int64_t k0 = std::max<int64_t>(kLo, int64_t(std::ceil(gz - R / g.spacing[2])));
-    const int64_t k1 = std::min<int64_t>(kHi - 1, int64_t(std::floor(gz + R / g.spacing[2])));
-    for (int64_t k = k0; k <= k1; ++k) {
-        const double dz = (double(k) - gz) * g.spacing[2];
-        const double remZ = R2 - dz * dz;
-        if (remZ <= 0)
-            continue;
-        const double ry = std::sqrt(remZ) / g.spacing[1];
-        const int64_t j0 = std::max<int64_t>(0, int64_t(std::ceil(gy - ry)));
-        const int64_t j1 = std::min<int64_t>(g.dims[1] - 1, int64_t(std::floor(gy + ry)));
-        for (int64_t j = j0; j <= j1; ++j) {
-            const double dy = (double(j) - gy) * g.spacing[1];
-            const double remY = remZ - dy * dy;
-            if (remY <= 0)
-                continue;
-            const double rx = std::sqrt(remY) / g.spacing[0];
-            const int64_t i0 = std::max<int64_t>(0, int64_t(std::ceil(gx - rx)));
-            const int64_t i1 = std::min<int64_t>(g.dims[0] - 1, int64_t(std::floor(gx + rx)));
-            const size_t row = g.index(0, j, k);
-            const double dyz = dy * dy + dz * dz;
-            for (int64_t i = i0; i <= i1; ++i) {
-                const double dx = (double(i) - gx) * g.spacing[0];
-                const double d2 = dx * dx + dyz;
-                if (d2 >= R2)
-                    continue;
-                const double u = 1.0 - d2 * inv;
-                fn(row + size_t(i), float(s * u * u));
-            }
-        }
-    }
-}
 
 } // namespace k10
