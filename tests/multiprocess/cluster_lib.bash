@@ -85,6 +85,17 @@ wait_for_log() {
     fail "'$2' did not appear in $1.log within $3 s"
 }
 
+# wait_for_clients N: until the server has logged N client joins (frames can finish before a
+# late client gets a tile, so tests that need every client wait for them first).
+wait_for_clients() {
+    local i
+    for ((i = 0; i < 500; i++)); do
+        [ "$(grep -c ' joined ' "$LOGS/server.log" 2>/dev/null)" -ge "$1" ] && return 0
+        sleep 0.02
+    done
+    fail "the $1 clients did not join within 10 s"
+}
+
 # headless OUTDIR ARGS...: the display in headless mode (foreground, bounded).
 headless() {
     local out=$1

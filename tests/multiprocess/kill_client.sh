@@ -7,11 +7,7 @@ start_server --model "$WORK/torus.k10" --tile 32
 for i in 1 2 3; do start_client $i --model "$WORK/torus.k10" --in-flight 3; done
 victim=$LAST_PID
 # The victim must have joined before frames start, or it may never hold a tile.
-for ((i = 0; i < 500; i++)); do
-    [ "$(grep -c ' joined ' "$LOGS/server.log" 2>/dev/null)" -ge 3 ] && break
-    sleep 0.02
-done
-[ "$(grep -c ' joined ' "$LOGS/server.log")" -ge 3 ] || fail "the three clients did not join within 10 s"
+wait_for_clients 3
 timeout 120 "$BIN/k10-display" --server "$DISPLAY_EP" --headless --out "$WORK/out" --frames 12 \
     --size 256x256 > "$LOGS/display.log" 2>&1 &
 display=$!
