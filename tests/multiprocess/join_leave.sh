@@ -6,8 +6,9 @@ make_model torus torus
 start_server --model "$WORK/torus.k10" --tile 32
 start_client 1 --model "$WORK/torus.k10"
 first=$LAST_PID
+# 512x512 so the 30 frames outlast a client's start-up (at 256x256 they took well under 1 s).
 timeout 120 "$BIN/k10-display" --server "$DISPLAY_EP" --headless --out "$WORK/out" --frames 30 \
-    --size 256x256 > "$LOGS/display.log" 2>&1 &
+    --size 512x512 > "$LOGS/display.log" 2>&1 &
 display=$!
 PIDS+=($display)
 wait_for_file "$WORK/out/frame_0002.png" 30
