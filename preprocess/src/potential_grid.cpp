@@ -505,11 +505,13 @@ PotentialGrid::Outcome PotentialGrid::applyFlips(const KernelBall* from, const K
     return Outcome::applied;
 }
 
-int64_t PotentialGrid::errorsNear(const KernelBall& b) const {
+int64_t PotentialGrid::errorsNear(const KernelBall& b, int64_t* blocks) const {
     const GridGeometry& g = object_.grid;
     BallChange c;
     c.set(&b, g, k_);
-    int64_t lo[3], hi[3];
+    int64_t lo[3], hi[3], count = 0;
+    if (blocks)
+        *blocks = 0;
     if (!c.box(g, lo, hi))
         return 0;
     int64_t sum = 0;
@@ -521,9 +523,13 @@ int64_t PotentialGrid::errorsNear(const KernelBall& b) const {
                                         blo[2] + kBlock - 1};
                 double fMin = 0, fMax = 0;
                 c.range(g, blo, bhi, fMin, fMax);
-                if (fMax > 0) // the block meets the support
+                if (fMax > 0) { // the block meets the support
                     sum += blockErrors_[size_t(bi + blockDims_[0] * (bj + blockDims_[1] * bk))];
+                    ++count;
+                }
             }
+    if (blocks)
+        *blocks = count;
     return sum;
 }
 

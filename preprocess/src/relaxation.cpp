@@ -24,13 +24,18 @@ RelaxResult relaxLevel(PotentialGrid& grid, BallSet& balls, const std::vector<ui
     std::vector<uint8_t> changed(balls.size(), 0);
     size_t changedCount = 0;
     for (int sweep = 0; sweep < options.sweeps && !outOfTime(); ++sweep) {
-        // Worst first: misclassified voxels near each support (block counts, read-only).
+        // Worst first: misclassified voxels per block near each support (read-only).
         std::vector<int64_t> bad(order.size());
         parallelFor(
             order.size(),
             [&](size_t b, size_t e) {
-                for (size_t t = b; t < e; ++t)
-                    bad[t] = grid.errorsNear(kernelBallOf(balls, order[t]));
+                for (size_t t = b; t < e; ++t) {
+                    int64_t blocks = 0;
+                    const int64_t errors = grid.errorsNear(kernelBallOf(balls, order[t]), &blocks);
+                    // Errors per block: small balls in badly fitted places first (their moves
+                    // are cheap to score), rather than the large balls that merely touch more.
+                    bad[t] = blocks > 0 ? errors * 1024 / blocks : 0;
+                }
             },
             16);
         std::vector<uint32_t> rank(order.size());

@@ -62,7 +62,8 @@ class PotentialGrid {
     int64_t errors() const { return fp_ + fn_; }
     // Misclassified voxels in the blocks of kBlock^3 voxels that meet the support of b (a cheap
     // upper bound of those inside the support, to rank balls for relaxation).
-    int64_t errorsNear(const KernelBall& b) const;
+    // `blocks` (optional) gets the number of blocks counted.
+    int64_t errorsNear(const KernelBall& b, int64_t* blocks = nullptr) const;
     double iou() const {
         const double u = double(tp_ + fp_ + fn_);
         return u > 0 ? double(tp_) / u : 1.0;

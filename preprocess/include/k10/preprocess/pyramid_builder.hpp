@@ -13,7 +13,7 @@ struct PyramidOptions {
     bool quiet = false;
     // Wall-clock budget of the relaxation over all levels (ms, <= 0: unlimited), shared out
     // level by level over the levels still expected, so the coarse levels get their share.
-    double relaxBudgetMs = 2000;
+    double relaxBudgetMs = 1500;
 };
 
 struct PyramidTimings {
