@@ -13,7 +13,9 @@ option(K10_BUILD_BENCH "Build the benchmarks under tests/bench" ON)
 
 add_compile_options(-Wall -Wextra)
 if(K10_NATIVE)
-  add_compile_options(-march=native)
+  # No fused multiply-adds by contraction: the renderer's beam and single-ray paths, and the
+  # potential grid's prediction and update, must round identically (same bytes, exact flips).
+  add_compile_options(-march=native -ffp-contract=off)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
