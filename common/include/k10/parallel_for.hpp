@@ -1,5 +1,6 @@
 #pragma once
-// Splits [0, count) into contiguous chunks over a few std::threads. Results must not depend on
+// Splits [0, count) into contiguous chunks over a pool of worker threads that lives for the whole
+// process (a nested call runs serially on its thread). Results must not depend on
 // the thread count, so callers only write disjoint outputs.
 #include <cstddef>
 #include <functional>

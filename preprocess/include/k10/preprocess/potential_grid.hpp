@@ -86,8 +86,8 @@ class PotentialGrid {
 
   private:
     // Supports with at least this many voxels in their box are updated by several threads
-    // (parallelFor starts threads per call: below this, that costs more than it saves).
-    static constexpr int64_t kParallelVoxels = int64_t(1) << 21;
+    // (below this, waking the pool costs more than the split saves).
+    static constexpr int64_t kParallelVoxels = int64_t(1) << 18;
     // Recomputes the field range of the blocks of a box of grid indices (inclusive).
     void refreshBlocks(const int64_t lo[3], const int64_t hi[3]);
 
