@@ -93,6 +93,7 @@ PyramidTimings buildPyramid(Model& model, const BinaryVolume& object,
         kBytesPerBall * double(n) + kBytesPerEdge * double(sg.edgeA.size()) + kBytesPerLevel + 512;
     const double budget = 0.45 * level0Bytes;
     double spent = 0;
+    double relaxWorkSpent = 0;
 
     DecimationPyramid pyramid(model.balls, sg.edgeA, sg.edgeB);
     const size_t floorCount =
@@ -131,20 +132,21 @@ PyramidTimings buildPyramid(Model& model, const BinaryVolume& object,
             const double allowance = 0.5 * (budget - spent - reserve) / kBytesPerChanged;
             RelaxOptions ro;
             ro.maxChangedBalls = allowance > 0 ? size_t(allowance) : 0;
-            if (options.relaxBudgetMs > 0) {
+            if (options.relaxWork > 0) {
                 // Levels still to come (this one included) at the observed survivor ratio.
                 const double left =
                     1.0 +
                     std::max(0.0, std::log(double(floorCount) / double(pyramid.aliveCount())) /
                                       std::log(std::max(0.05, q)));
-                ro.timeBudgetMs =
-                    std::max(1.0, (options.relaxBudgetMs - timings.relax) / std::ceil(left));
+                ro.workBudget =
+                    std::max(1.0, (options.relaxWork - relaxWorkSpent) / std::ceil(left));
             }
-            spdlog::debug("relaxation of level {}: up to {} changed balls, {:.0f} ms", level,
-                          ro.maxChangedBalls, ro.timeBudgetMs);
             if (ro.maxChangedBalls > 0) {
                 BallSet& values = pyramid.values();
                 const RelaxResult rr = relaxLevel(grid, values, pyramid.alive(), ro);
+                relaxWorkSpent += rr.work;
+                spdlog::debug("relaxation of level {}: {} balls changed, work {:.3g} of {:.3g}",
+                              level, rr.changed.size(), rr.work, ro.workBudget);
                 for (uint32_t i : rr.changed)
                     lv.changed.push_back({i, values.x[i], values.y[i], values.z[i],
                                           values.radius[i], values.strength[i]});

@@ -4,17 +4,15 @@
 #include <cmath>
 
 #include "k10/parallel_for.hpp"
-#include "k10/timer.hpp"
 
 namespace k10 {
 
 RelaxResult relaxLevel(PotentialGrid& grid, BallSet& balls, const std::vector<uint8_t>& alive,
                        const RelaxOptions& options) {
     RelaxResult res;
-    const Timer clock;
-    auto outOfTime = [&] {
-        return options.timeBudgetMs > 0 && clock.elapsedMs() > options.timeBudgetMs;
-    };
+    // Work, not wall-clock time, bounds the search, so a build gives the same model on any
+    // machine: each scored move counts the voxels of its support's box.
+    auto outOfTime = [&] { return options.workBudget > 0 && res.work >= options.workBudget; };
     std::vector<uint32_t> order;
     for (uint32_t i = 0; i < balls.size(); ++i)
         if (alive[i])
@@ -57,8 +55,8 @@ RelaxResult relaxLevel(PotentialGrid& grid, BallSet& balls, const std::vector<ui
             KernelBall cur = kernelBallOf(balls, i);
             double step = 0.5; // relative: strength x(1 +- 0.25 step), radius, centre +- step r/2
             bool any = false;
-            // The clock is checked per pattern step too: one large ball's search can take longer
-            // than a coarse level's whole share of the budget.
+            // The budget is checked per pattern step too: one large ball's search can cost more
+            // than a coarse level's whole share.
             for (int iter = 0; iter < 8 && step > 0.1 && !outOfTime(); ++iter) {
                 KernelBall bestB = cur;
                 int64_t bestD = 0;
@@ -78,6 +76,9 @@ RelaxResult relaxLevel(PotentialGrid& grid, BallSet& balls, const std::vector<ui
                 tz[0].z = float(cur.z + dr);
                 tz[1].z = float(cur.z - dr);
                 auto consider = [&](const KernelBall& tb) {
+                    const double side =
+                        2.0 * grid.radiusFactor() * std::max(cur.radius, tb.radius) / voxel + 1.0;
+                    res.work += side * side * side;
                     const int64_t d = grid.evaluate(&cur, &tb);
                     if (d < bestD) {
                         bestD = d;

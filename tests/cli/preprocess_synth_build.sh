@@ -30,6 +30,10 @@ check_shape torus 48 1 1 0
 check_shape genus2 56 1 2 0
 check_shape hollow 40 1 0 1
 check_shape tube-knot 64 1 1 0
+# Reproducible: the same input and flags give the same model file, whatever the thread count
+# (the relaxation is bounded by work, not by time).
+"$P" build synth:genus2 --resolution 56 --threads 1 -o "$WORK/genus2-t1.k10" --quiet || fail "build --threads 1"
+cmp -s "$WORK/genus2.k10" "$WORK/genus2-t1.k10" && pass || fail "genus2 built twice differs"
 
 "$P" info "$WORK/torus.k10" --json > "$WORK/info.json" || fail "info --json"
 expect_eq "$(json_get "$WORK/info.json" "d['balls'] == d['levels'][0]['primitives']")" True "info balls"

@@ -11,9 +11,12 @@ struct PyramidOptions {
     double floorFraction = 0.01; // stop at this share of level 0's primitives
     int removalsPerStep = 0;     // 0 = automatic (40 % of the current level per step)
     bool quiet = false;
-    // Wall-clock budget of the relaxation over all levels (ms, <= 0: unlimited), shared out
-    // level by level over the levels still expected, so the coarse levels get their share.
-    double relaxBudgetMs = 1500;
+    // Work budget of the relaxation over all levels (RelaxOptions::workBudget units: voxels of
+    // the scored moves' support boxes; <= 0: unlimited), shared out level by level over the
+    // levels still expected, so the coarse levels get their share. Work, not time, so a build
+    // gives the same model on any machine; 3e8 took about 1.5 s for the bunny at 256 on the
+    // machine the benchmarks ran on (README).
+    double relaxWork = 3e8;
 };
 
 struct PyramidTimings {

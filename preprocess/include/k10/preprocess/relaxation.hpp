@@ -22,16 +22,18 @@ namespace k10 {
 struct RelaxOptions {
     int sweeps = 2;
     size_t maxChangedBalls = SIZE_MAX;
-    // Wall-clock cap (ms, <= 0: none). Balls are visited worst first, so stopping early keeps
-    // the most useful moves; every accepted move is complete and exact, so a cut never leaves a
-    // level half-updated.
-    double timeBudgetMs = 0;
+    // Cap on the work (voxels of the support boxes of the scored moves; <= 0: none). Balls are
+    // visited worst first, so stopping early keeps the most useful moves; every accepted move is
+    // complete and exact, so a cut never leaves a level half-updated. Work rather than time keeps
+    // the result independent of the machine.
+    double workBudget = 0;
 };
 
 struct RelaxResult {
     std::vector<uint32_t> changed; // balls whose values changed (indices into `balls`)
     int64_t errorDelta = 0;        // change in misclassified voxels (<= 0)
     size_t moves = 0;
+    double work = 0; // spent, in the units of RelaxOptions::workBudget
 };
 
 // Relaxes the balls with alive[i] != 0, in place in `balls` and on `grid`.
