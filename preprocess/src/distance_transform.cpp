@@ -15,46 +15,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kBlock = 32; // columns gathered together so strided passes use whole cache lines
 } // namespace
 
-void lowerEnvelope(const double* f, int n, double w, double* out, int* arg, int* v, double* z) {
-    const double w2 = w * w;
-    int k = -1;
-    for (int q = 0; q < n; ++q) {
-        if (f[q] == kInf)
-            continue;
-        const double fq = f[q] + w2 * double(q) * double(q);
-        double s = -kInf;
-        while (k >= 0) {
-            const int p = v[k];
-            const double fp = f[p] + w2 * double(p) * double(p);
-            // Abscissa where the parabolas of p and q meet, in grid units.
-            s = (fq - fp) / (2.0 * w2 * double(q - p));
-            if (s > z[k])
-                break;
-            --k;
-        }
-        ++k;
-        v[k] = q;
-        z[k] = (k == 0) ? -kInf : s;
-    }
-    if (k < 0) {
-        for (int i = 0; i < n; ++i) {
-            out[i] = kInf;
-            arg[i] = -1;
-        }
-        return;
-    }
-    z[k + 1] = kInf;
-    int j = 0;
-    for (int i = 0; i < n; ++i) {
-        while (z[j + 1] < double(i))
-            ++j;
-        const int p = v[j];
-        const double d = double(i - p) * w;
-        out[i] = f[p] + d * d;
-        arg[i] = p;
-    }
-}
-
 void lowerEnvelopeOfSites(const int* pos, const double* f, int count, double w2, int n, int* v,
                           double* z, int* best) {
     if (count == 0) {

@@ -86,20 +86,6 @@ TEST_CASE("EDT of a single voxel and of a full row") {
     CHECK(dt[2] == 1.0f);
 }
 
-TEST_CASE("lowerEnvelope finds the minimum of parabolas") {
-    const double inf = std::numeric_limits<double>::infinity();
-    std::vector<double> f{inf, 4, inf, inf, 0, inf};
-    std::vector<double> out(6), z(7);
-    std::vector<int> arg(6), v(6);
-    lowerEnvelope(f.data(), 6, 1.0, out.data(), arg.data(), v.data(), z.data());
-    CHECK(out[0] == 5.0); // min(4 + 1, 0 + 16)
-    CHECK(arg[4] == 4);
-    CHECK(out[5] == 1.0);
-    std::vector<double> none(6, inf);
-    lowerEnvelope(none.data(), 6, 1.0, out.data(), arg.data(), v.data(), z.data());
-    CHECK(arg[3] == -1);
-}
-
 TEST_CASE("EDT of a grid too long for 16-bit offsets equals a windowed brute force") {
     // 140,000 voxels along x: the x and y offsets no longer fit 16 bits, so the transform keeps
     // them in a separate 64-bit buffer. With spacing 4 across a 3 x 3 section, every distance is

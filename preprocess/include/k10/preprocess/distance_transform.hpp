@@ -13,11 +13,6 @@ namespace k10 {
 // (dz sz)^2, rounded towards zero to float. Peak memory: the output plus a few per-thread rows.
 std::vector<float> squaredDistanceTransform(const BinaryVolume& volume);
 
-// Lower envelope of the parabolas f[s] + ((i - s) * w)^2 over the sites s with f[s] < +inf:
-// out[i] = min over s, arg[i] = the minimising s (-1 if there is no site). Linear time.
-// Scratch buffers v (int) and z (double) must hold n and n + 1 entries.
-void lowerEnvelope(const double* f, int n, double w, double* out, int* arg, int* v, double* z);
-
 // Lower envelope of the parabolas f[i] + ((u - pos[i]) * w)^2 over `count` sites at increasing
 // positions pos[i] (all finite), evaluated at u = 0 .. n-1: best[u] = the index of the minimising
 // site (of the two envelope neighbours around u, the smaller exact value). Linear time. Scratch v
