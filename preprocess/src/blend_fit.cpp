@@ -6,6 +6,7 @@
 
 #include "k10/logging.hpp"
 #include "k10/parallel_for.hpp"
+#include "k10/preprocess/ball_slabs.hpp"
 #include "k10/timer.hpp"
 
 namespace k10 {
@@ -140,15 +141,7 @@ void sampleField(const GridGeometry& g, const FitSamples& s, const BallSet& ball
     const int64_t ny = g.dims[1], nz = g.dims[2];
     constexpr int64_t slab = 4;
     const int64_t slabs = (nz + slab - 1) / slab;
-    std::vector<std::vector<uint32_t>> bySlab(size_t(std::max<int64_t>(slabs, 0)));
-    for (size_t b = 0; b < balls.size(); ++b) {
-        const double gz = (balls.z[b] - g.origin[2]) / g.spacing[2];
-        const double rz = k * balls.radius[b] / g.spacing[2];
-        const int64_t s0 = std::clamp<int64_t>(int64_t(std::floor(gz - rz)), 0, nz - 1) / slab;
-        const int64_t s1 = std::clamp<int64_t>(int64_t(std::ceil(gz + rz)), 0, nz - 1) / slab;
-        for (int64_t t = s0; t <= s1; ++t)
-            bySlab[size_t(t)].push_back(uint32_t(b));
-    }
+    const std::vector<std::vector<uint32_t>> bySlab = ballsBySlab(g, balls, k, slab);
     parallelFor(size_t(slabs), [&](size_t begin, size_t end) {
         for (size_t sl = begin; sl < end; ++sl) {
             const int64_t kLo = int64_t(sl) * slab, kHi = std::min<int64_t>(nz, kLo + slab);

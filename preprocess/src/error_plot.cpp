@@ -10,6 +10,7 @@
 
 #include "k10/atomic_file.hpp"
 #include "k10/input_error.hpp"
+#include "k10/preprocess/level_figures.hpp"
 
 namespace k10 {
 namespace {
@@ -50,19 +51,8 @@ std::string levelFiguresJson(const Model& model) {
     j["kernel"] = {{"k", model.kernel.radiusFactor},
                    {"eps", model.kernel.threshold},
                    {"fitted", model.kernel.fitted}};
-    j["levels"] = nlohmann::json::array();
-    for (int l = 0; l < model.levelCount(); ++l) {
-        const LevelStats& s = model.levels[size_t(l)].stats;
-        j["levels"].push_back({{"level", l},
-                               {"primitives", s.primitives},
-                               {"coverage", s.coverage},
-                               {"iou", s.iou},
-                               {"hausdorff_vox", s.hausdorffVox},
-                               {"hausdorff_rel", s.hausdorffRel},
-                               {"b0", s.b0},
-                               {"b1", s.b1},
-                               {"iou_before_relax", s.iouBeforeRelax}});
-    }
+    // Levels written by a build are all measured, so every entry has the plotted fields.
+    j["levels"] = levelFigures(model);
     return j.dump();
 }
 

@@ -13,6 +13,7 @@
 #include "k10/parallel_for.hpp"
 #include "k10/preprocess/error_plot.hpp"
 #include "k10/preprocess/input_loader.hpp"
+#include "k10/preprocess/level_figures.hpp"
 #include "k10/preprocess/level_select.hpp"
 #include "k10/preprocess/model_export.hpp"
 #include "k10/preprocess/pov_export.hpp"
@@ -90,25 +91,6 @@ int64_t graphComponents(const Level& level, size_t nodes) {
         }
     }
     return components;
-}
-
-json levelsJson(const Model& m) {
-    json levels = json::array();
-    for (int l = 0; l < m.levelCount(); ++l) {
-        const LevelStats& s = m.levels[size_t(l)].stats;
-        json entry = {{"level", l}, {"primitives", s.primitives}};
-        if (s.measured) {
-            entry.update({{"coverage", s.coverage},
-                          {"iou", s.iou},
-                          {"hausdorff_vox", s.hausdorffVox},
-                          {"hausdorff_rel", s.hausdorffRel},
-                          {"b0", s.b0},
-                          {"b1", s.b1},
-                          {"iou_before_relax", s.iouBeforeRelax}});
-        }
-        levels.push_back(entry);
-    }
-    return levels;
 }
 
 int runBuild(const BuildArgs& a) {
@@ -190,7 +172,7 @@ int runBuild(const BuildArgs& a) {
           {"radius_factor", model.kernel.radiusFactor},
           {"threshold", model.kernel.threshold},
           {"fitted", model.kernel.fitted}}},
-        {"levels", levelsJson(model)},
+        {"levels", levelFigures(model)},
         {"model", {{"path", a.output}, {"content_hash", model.contentHash}}},
         {"timings_ms", timings},
         {"peak_rss_mb", peakRssMb()}};
@@ -236,7 +218,7 @@ int runInfo(const std::string& path, bool asJson) {
           {"threshold", m.kernel.threshold},
           {"fitted", m.kernel.fitted}}},
         {"balls", m.balls.size()},
-        {"levels", levelsJson(m)}};
+        {"levels", levelFigures(m)}};
     if (asJson) {
         std::cout << info.dump(2) << "\n";
         return 0;

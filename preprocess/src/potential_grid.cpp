@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "k10/parallel_for.hpp"
+#include "k10/preprocess/ball_slabs.hpp"
 #include "k10/preprocess/simple_point.hpp"
 
 namespace k10 {
@@ -61,15 +62,7 @@ void PotentialGrid::build(const BallSet& balls) {
     const int64_t slab = 4;
     const int64_t slabs = (nz + slab - 1) / slab;
     // Each ball is evaluated by the slabs its support crosses; threads own disjoint slabs.
-    std::vector<std::vector<uint32_t>> bySlab(size_t(std::max<int64_t>(slabs, 0)));
-    for (size_t b = 0; b < balls.size(); ++b) {
-        const double gz = (balls.z[b] - g.origin[2]) / g.spacing[2];
-        const double rz = k_ * balls.radius[b] / g.spacing[2];
-        const int64_t s0 = std::clamp<int64_t>(int64_t(std::floor(gz - rz)), 0, nz - 1) / slab;
-        const int64_t s1 = std::clamp<int64_t>(int64_t(std::ceil(gz + rz)), 0, nz - 1) / slab;
-        for (int64_t s = s0; s <= s1; ++s)
-            bySlab[size_t(s)].push_back(uint32_t(b));
-    }
+    const std::vector<std::vector<uint32_t>> bySlab = ballsBySlab(g, balls, k_, slab);
     const size_t slice = size_t(g.dims[0] * g.dims[1]);
     parallelFor(size_t(slabs), [&](size_t begin, size_t end) {
         for (size_t s = begin; s < end; ++s) {
