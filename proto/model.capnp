@@ -1,11 +1,13 @@
 @0xf80de522e92ac889;
 # The K10 model file: one Cap'n Proto message holding every level of detail of an object.
 # Levels are stored once (paper §3-4): each ball carries the level at which it is removed and the
-# survivor it maps to; each level adds only its edges and the primitives relaxation changed.
+# survivor it maps to; each level adds only how its edges differ from the contraction of the
+# previous level's (removed balls replaced by their parents) and the primitives relaxation changed.
 
 $import "/capnp/c++.capnp".namespace("k10::proto");
 
-const modelFormatVersion :UInt32 = 1;
+const modelFormatVersion :UInt32 = 2;
+# Version 1 (still read) stored every level's full edge list in edgeA/edgeB.
 
 struct Grid {
   dims    @0 :List(UInt32);    # x, y, z voxel counts
@@ -54,9 +56,13 @@ struct LevelStats {
 
 struct Level {
   stats   @0 :LevelStats;
-  edgeA   @1 :List(UInt32);    # overlap-graph edges of this level, as index pairs
+  # Overlap-graph edges as index pairs. Level 0: all of them. Levels >= 1: the edges this level
+  # has beyond the contraction of the previous level's edges (pairs (min, max), sorted).
+  edgeA   @1 :List(UInt32);
   edgeB   @2 :List(UInt32);
   changed @3 :List(ChangedBall);  # primitives whose relaxed values differ from the base arrays
+  droppedA @4 :List(UInt32);   # levels >= 1: edges of that contraction this level does not have
+  droppedB @5 :List(UInt32);
 }
 
 struct Topology {

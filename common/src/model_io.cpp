@@ -14,6 +14,7 @@
 
 #include "k10/atomic_file.hpp"
 #include "k10/input_error.hpp"
+#include "k10/level_edges.hpp"
 #include "k10/proto/model.capnp.h"
 
 namespace k10 {
@@ -124,6 +125,19 @@ std::string computeContentHash(const Model& m) {
 }
 
 void writeModel(Model& m, const std::string& path) {
+    // Levels >= 1 are written as differences from the contraction of the level above, and read
+    // back in canonical form: keep them canonical here too, so the hash reads back the same.
+    for (size_t li = 1; li < m.levels.size(); ++li) {
+        EdgeList c = canonicalEdges(m.levels[li].edgeA, m.levels[li].edgeB);
+        m.levels[li].edgeA = std::move(c.a);
+        m.levels[li].edgeB = std::move(c.b);
+    }
+    if (m.removedAtLevel.size() != m.balls.size() || m.parent.size() != m.balls.size())
+        throw InputError(path, "model to write has ball arrays of different lengths");
+    for (const Level& l : m.levels)
+        for (size_t e = 0; e < l.edgeA.size(); ++e)
+            if (l.edgeA[e] >= m.balls.size() || l.edgeB[e] >= m.balls.size())
+                throw InputError(path, "model to write has an edge index out of range");
     m.contentHash = computeContentHash(m);
     capnp::MallocMessageBuilder message;
     auto root = message.initRoot<proto::Model>();
@@ -166,8 +180,20 @@ void writeModel(Model& m, const std::string& path) {
         st.setB1(l.stats.b1);
         st.setIouBeforeRelax(l.stats.iouBeforeRelax);
         st.setMeasured(l.stats.measured);
-        fillList(lb.initEdgeA(unsigned(l.edgeA.size())), l.edgeA);
-        fillList(lb.initEdgeB(unsigned(l.edgeB.size())), l.edgeB);
+        if (li == 0) {
+            fillList(lb.initEdgeA(unsigned(l.edgeA.size())), l.edgeA);
+            fillList(lb.initEdgeB(unsigned(l.edgeB.size())), l.edgeB);
+        } else {
+            const Level& above = m.levels[li - 1];
+            const EdgeList expected =
+                contractEdges(above.edgeA, above.edgeB, m.removedAtLevel, m.parent, int(li));
+            EdgeList added, dropped;
+            edgeDifference(expected, EdgeList{l.edgeA, l.edgeB}, added, dropped);
+            fillList(lb.initEdgeA(unsigned(added.size())), added.a);
+            fillList(lb.initEdgeB(unsigned(added.size())), added.b);
+            fillList(lb.initDroppedA(unsigned(dropped.size())), dropped.a);
+            fillList(lb.initDroppedB(unsigned(dropped.size())), dropped.b);
+        }
         auto ch = lb.initChanged(unsigned(l.changed.size()));
         for (unsigned c = 0; c < l.changed.size(); ++c) {
             ch[c].setIndex(l.changed[c].index);
@@ -206,11 +232,11 @@ Model readModel(const std::string& path) {
         if (message.getEnd() != words.end())
             throw InputError(path, "trailing bytes after the model message");
         auto root = message.getRoot<proto::Model>();
-        if (root.getFormatVersion() != proto::MODEL_FORMAT_VERSION)
-            throw InputError(path,
-                             fmt::format("model format version {} is not supported (this "
-                                         "build reads version {})",
-                                         root.getFormatVersion(), proto::MODEL_FORMAT_VERSION));
+        const uint32_t version = root.getFormatVersion();
+        if (version != 1 && version != proto::MODEL_FORMAT_VERSION)
+            throw InputError(path, fmt::format("model format version {} is not supported (this "
+                                               "build reads versions 1 to {})",
+                                               version, proto::MODEL_FORMAT_VERSION));
         m.source = root.getSource();
         m.createdBy = root.getCreatedBy();
         auto grid = root.getGrid();
@@ -254,11 +280,25 @@ Model readModel(const std::string& path) {
             l.stats.measured = st.getMeasured();
             l.edgeA = toVector<uint32_t>(lr.getEdgeA());
             l.edgeB = toVector<uint32_t>(lr.getEdgeB());
-            if (l.edgeA.size() != l.edgeB.size())
+            std::vector<uint32_t> droppedA = toVector<uint32_t>(lr.getDroppedA()),
+                                  droppedB = toVector<uint32_t>(lr.getDroppedB());
+            if (l.edgeA.size() != l.edgeB.size() || droppedA.size() != droppedB.size())
                 throw InputError(path, "level edge lists have different lengths");
-            for (size_t e = 0; e < l.edgeA.size(); ++e)
-                if (l.edgeA[e] >= n || l.edgeB[e] >= n)
-                    throw InputError(path, "level edge index out of range");
+            for (const auto* list : {&l.edgeA, &l.edgeB, &droppedA, &droppedB})
+                for (uint32_t v : *list)
+                    if (v >= n)
+                        throw InputError(path, "level edge index out of range");
+            if (version >= 2 && !m.levels.empty()) {
+                const Level& above = m.levels.back();
+                const EdgeList expected = contractEdges(above.edgeA, above.edgeB, m.removedAtLevel,
+                                                        m.parent, int(m.levels.size()));
+                EdgeList e = applyEdgeDifference(expected, canonicalEdges(l.edgeA, l.edgeB),
+                                                 canonicalEdges(droppedA, droppedB));
+                l.edgeA = std::move(e.a);
+                l.edgeB = std::move(e.b);
+            } else if (version >= 2 && !droppedA.empty()) {
+                throw InputError(path, "level 0 cannot drop edges");
+            }
             for (auto c : lr.getChanged()) {
                 if (c.getIndex() >= n)
                     throw InputError(path, "changed ball index out of range");

@@ -308,7 +308,7 @@ int main(int argc, char** argv) {
     buildCmd->add_flag("--no-relax{false}", build.relax, "skip relaxation")->excludes(relaxFlag);
     buildCmd
         ->add_option("--removals-per-step", build.removalsPerStep,
-                     "primitives removed per decimation step (0 = 40 % of the level)")
+                     "primitives removed per decimation step (0 = 30 % of the level)")
         ->check(CLI::Range(0, 1 << 30))
         ->capture_default_str();
     buildCmd

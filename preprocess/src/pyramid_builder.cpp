@@ -102,7 +102,7 @@ PyramidTimings buildPyramid(Model& model, const BinaryVolume& object,
     while (pyramid.aliveCount() > floorCount && model.levels.size() < 60000) {
         const size_t alive = pyramid.aliveCount();
         size_t removals = options.removalsPerStep > 0 ? size_t(options.removalsPerStep)
-                                                      : std::max<size_t>(1, alive * 2 / 5);
+                                                      : std::max<size_t>(1, alive * 3 / 10);
         removals = std::min(removals, alive - floorCount);
         t.reset();
         const DecimationPyramid::Step step = pyramid.decimate(grid, removals);
@@ -117,7 +117,9 @@ PyramidTimings buildPyramid(Model& model, const BinaryVolume& object,
         Level lv;
         lv.stats.iouBeforeRelax = grid.iou();
         pyramid.edges(lv.edgeA, lv.edgeB);
-        spent += kBytesPerEdge * double(lv.edgeA.size()) + kBytesPerLevel;
+        // The file stores a level's edges as their difference from the contraction of the
+        // previous level's, which decimation's edges are: nothing to pay for them.
+        spent += kBytesPerLevel;
         ratio = double(pyramid.aliveCount()) / double(alive);
         timings.pyramid += t.elapsedMs();
 
@@ -127,19 +129,27 @@ PyramidTimings buildPyramid(Model& model, const BinaryVolume& object,
         if (options.relax && double(pyramid.aliveCount()) <= kRelaxShare * double(n)) {
             t.reset();
             const double q = std::min(0.95, ratio);
-            const double reserve =
-                (kBytesPerEdge + kBytesPerLevel / 64) * double(pyramid.aliveCount()) * q / (1 - q);
-            const double allowance = 0.5 * (budget - spent - reserve) / kBytesPerChanged;
+            // Levels still to come (this one included) at the observed survivor ratio.
+            const double levelsLeft =
+                1.0 + std::max(0.0, std::log(double(floorCount) / double(pyramid.aliveCount())) /
+                                        std::log(std::max(0.05, q)));
+            const double reserve = kBytesPerLevel * levelsLeft;
+            // The changes the budget still allows are shared by this level and the coarser
+            // ones in proportion to their balls (alive * q / (1 - q) for all those to come).
+            const double futureBalls = double(pyramid.aliveCount()) * q / (1 - q);
+            const double allowance = (budget - spent - reserve) / kBytesPerChanged *
+                                     double(pyramid.aliveCount()) /
+                                     (double(pyramid.aliveCount()) + futureBalls);
             RelaxOptions ro;
             ro.maxChangedBalls = allowance > 0 ? size_t(allowance) : 0;
             if (options.relaxWork > 0) {
-                // Levels still to come (this one included) at the observed survivor ratio.
-                const double left =
-                    1.0 +
-                    std::max(0.0, std::log(double(floorCount) / double(pyramid.aliveCount())) /
-                                      std::log(std::max(0.05, q)));
-                ro.workBudget =
-                    std::max(1.0, (options.relaxWork - relaxWorkSpent) / std::ceil(left));
+                // Half the work left is shared equally by the levels to come, half by their
+                // balls: the finer levels have more balls to fit, the coarser ones larger balls
+                // (each of their moves costs more) and larger errors.
+                const double share =
+                    0.5 / std::ceil(levelsLeft) + 0.5 * double(pyramid.aliveCount()) /
+                                                      (double(pyramid.aliveCount()) + futureBalls);
+                ro.workBudget = std::max(1.0, (options.relaxWork - relaxWorkSpent) * share);
             }
             if (ro.maxChangedBalls > 0) {
                 BallSet& values = pyramid.values();

@@ -6,6 +6,82 @@
 #include "k10/parallel_for.hpp"
 
 namespace k10 {
+namespace {
+
+// Descent direction for ball b in normalised parameters (x, y, z, radius in units of the ball's
+// radius; strength relative): the gradient of the hinge surrogate sum_v max(0, m - y_v (f(v) -
+// eps)) over the voxels of its support, y_v = +1 inside the object and -1 outside. It points the
+// way the misclassified voxels (and the correct ones barely on their side) want the kernel to
+// go, so one exact line search along it replaces most of the coordinate trials. Returns false
+// when no voxel asks for a change. `work` gets the voxels visited.
+bool descentDirection(const PotentialGrid& grid, const KernelBall& b, double dir[5], double& work) {
+    int64_t lo[3], hi[3];
+    for (int a = 0; a < 5; ++a)
+        dir[a] = 0;
+    if (!grid.supportBox(&b, nullptr, lo, hi))
+        return false;
+    const GridGeometry& g = grid.grid();
+    const std::vector<float>& field = grid.field();
+    const std::vector<uint8_t>& inside = grid.object().inside;
+    const double eps = grid.threshold(), margin = 0.5 * eps;
+    const double R = grid.radiusFactor() * double(b.radius), invR2 = 1.0 / (R * R);
+    const double s = b.strength;
+    double gx = 0, gy = 0, gz = 0, gr = 0, gs = 0;
+    work += double(hi[0] - lo[0] + 1) * double(hi[1] - lo[1] + 1) * double(hi[2] - lo[2] + 1);
+    for (int64_t k = lo[2]; k <= hi[2]; ++k) {
+        const double dz = g.origin[2] + double(k) * g.spacing[2] - b.z;
+        for (int64_t j = lo[1]; j <= hi[1]; ++j) {
+            const double dy = g.origin[1] + double(j) * g.spacing[1] - b.y;
+            const size_t row = g.index(0, j, k);
+            for (int64_t i = lo[0]; i <= hi[0]; ++i) {
+                const double dx = g.origin[0] + double(i) * g.spacing[0] - b.x;
+                const double d2 = dx * dx + dy * dy + dz * dz;
+                const double u = 1.0 - d2 * invR2;
+                if (u <= 0)
+                    continue;
+                const size_t v = row + size_t(i);
+                const double y = inside[v] ? 1.0 : -1.0;
+                if (y * (double(field[v]) - eps) >= margin)
+                    continue;
+                // y times the kernel's partial derivatives at this voxel.
+                const double c = y * 4.0 * s * u * invR2;
+                gx += c * dx;
+                gy += c * dy;
+                gz += c * dz;
+                gr += c * d2 / R;
+                gs += y * u * u;
+            }
+        }
+    }
+    // To normalised parameters: lengths in units of r (dR/dr = k), strength relative to s.
+    const double r = b.radius;
+    dir[0] = gx * r;
+    dir[1] = gy * r;
+    dir[2] = gz * r;
+    dir[3] = gr * grid.radiusFactor() * r;
+    dir[4] = gs * s;
+    const double len = std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2] +
+                                 dir[3] * dir[3] + dir[4] * dir[4]);
+    if (!(len > 0))
+        return false;
+    for (int a = 0; a < 5; ++a)
+        dir[a] /= len;
+    return true;
+}
+
+// b moved by `length` (in units of its radius) along the normalised direction.
+KernelBall moved(const KernelBall& b, const double dir[5], double length, double minRadius) {
+    KernelBall t = b;
+    const double r = b.radius;
+    t.x = float(b.x + length * dir[0] * r);
+    t.y = float(b.y + length * dir[1] * r);
+    t.z = float(b.z + length * dir[2] * r);
+    t.radius = float(std::max(minRadius, r * (1.0 + length * dir[3])));
+    t.strength = float(b.strength * std::max(0.1, 1.0 + length * dir[4]));
+    return t;
+}
+
+} // namespace
 
 RelaxResult relaxLevel(PotentialGrid& grid, BallSet& balls, const std::vector<uint8_t>& alive,
                        const RelaxOptions& options) {
@@ -60,6 +136,34 @@ RelaxResult relaxLevel(PotentialGrid& grid, BallSet& balls, const std::vector<ui
             for (int iter = 0; iter < 8 && step > 0.1 && !outOfTime(); ++iter) {
                 KernelBall bestB = cur;
                 int64_t bestD = 0;
+                auto consider = [&](const KernelBall& tb) {
+                    const double side =
+                        2.0 * grid.radiusFactor() * std::max(cur.radius, tb.radius) / voxel + 1.0;
+                    res.work += side * side * side;
+                    const int64_t d = grid.evaluate(&cur, &tb);
+                    if (d < bestD) {
+                        bestD = d;
+                        bestB = tb;
+                    }
+                };
+                // First a line search along the surrogate's descent direction; the coordinate
+                // trials below only when it finds nothing.
+                double dir[5];
+                if (descentDirection(grid, cur, dir, res.work)) {
+                    const double length = std::max(0.25 * step, 0.5 * voxel / cur.radius);
+                    for (double f : {1.0, 0.5, 0.25})
+                        consider(moved(cur, dir, f * length, 0.5 * voxel));
+                }
+                int64_t applied = 0;
+                if (bestD < 0 && grid.apply(&cur, &bestB, true, &applied)) {
+                    cur = bestB;
+                    res.errorDelta += applied;
+                    ++res.moves;
+                    any = true;
+                    continue;
+                }
+                bestB = cur;
+                bestD = 0;
                 const double dr = std::max(0.25 * voxel, 0.25 * step * cur.radius);
                 KernelBall trial[8];
                 for (auto& tb : trial)
@@ -75,21 +179,10 @@ RelaxResult relaxLevel(PotentialGrid& grid, BallSet& balls, const std::vector<ui
                 KernelBall tz[2] = {cur, cur};
                 tz[0].z = float(cur.z + dr);
                 tz[1].z = float(cur.z - dr);
-                auto consider = [&](const KernelBall& tb) {
-                    const double side =
-                        2.0 * grid.radiusFactor() * std::max(cur.radius, tb.radius) / voxel + 1.0;
-                    res.work += side * side * side;
-                    const int64_t d = grid.evaluate(&cur, &tb);
-                    if (d < bestD) {
-                        bestD = d;
-                        bestB = tb;
-                    }
-                };
                 for (const auto& tb : trial)
                     consider(tb);
                 for (const auto& tb : tz)
                     consider(tb);
-                int64_t applied = 0;
                 if (bestD < 0 && grid.apply(&cur, &bestB, true, &applied)) {
                     cur = bestB;
                     res.errorDelta += applied;

@@ -9,7 +9,7 @@ namespace k10 {
 struct PyramidOptions {
     bool relax = true;
     double floorFraction = 0.01; // stop at this share of level 0's primitives
-    int removalsPerStep = 0;     // 0 = automatic (40 % of the current level per step)
+    int removalsPerStep = 0;     // 0 = automatic (30 % of the current level per step)
     bool quiet = false;
     // Work budget of the relaxation over all levels (RelaxOptions::workBudget units: voxels of
     // the scored moves' support boxes; <= 0: unlimited), shared out level by level over the

@@ -2,15 +2,18 @@
 // Relaxation of one level (paper §5): optimise the centres, radii and strengths of its balls so
 // that the revoxelized blend surface follows the object better.
 //
-// Optimiser: a per-ball pattern search (coordinate moves of the strength, the radius and the
-// centre along x, y, z, with steps shrinking when no move helps) on the exact objective — the
-// number of misclassified voxels — evaluated incrementally on the potential grid (only the
-// voxels of the changed supports are visited). Why not a GA or gradient steps: the objective is
-// discrete (IoU of a revoxelized surface) and each move can be scored exactly and cheaply, so a
-// move is accepted only when it strictly lowers the error and flips only simple voxels. IoU can
-// therefore never go down and the topology can never change, which a smooth surrogate or a
-// population method could not guarantee. Balls are visited worst first (most misclassified
-// voxels in their support) so a cap on the number of changed balls spends it where it matters.
+// Optimiser: per ball, first a line search along the descent direction of a smooth surrogate
+// (a hinge on the field at the misclassified and barely classified voxels of its support, with
+// the kernel's analytic derivatives), then, when that finds nothing, a pattern search
+// (coordinate moves of the strength, the radius and the centre along x, y, z, with steps
+// shrinking when no move helps). Every candidate is scored on the exact objective — the number
+// of misclassified voxels — evaluated incrementally on the potential grid (only the voxels of the
+// changed supports are visited). The surrogate only proposes: a move is accepted only when it
+// strictly lowers the exact error and flips only simple voxels, so IoU never goes down and the
+// topology never changes, which a gradient method on the surrogate alone or a GA could not
+// guarantee; the direction saves most of the coordinate trials. Balls are visited worst first
+// (most misclassified voxels near their support) so a cap on the number of changed balls spends
+// it where it matters.
 #include <cstdint>
 #include <vector>
 
