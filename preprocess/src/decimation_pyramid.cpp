@@ -95,11 +95,13 @@ DecimationPyramid::Step DecimationPyramid::decimate(PotentialGrid& grid, size_t 
                                             : std::max(c, std::get<0>(queue.top()));
         int64_t delta = 0;
         const PotentialGrid::Outcome outcome = grid.tryApply(&kb, nullptr, true, limit, &delta);
+        ++step.tries;
         if (outcome == PotentialGrid::Outcome::tooCostly) {
             queue.emplace(delta, r, v);
             continue;
         }
         if (outcome == PotentialGrid::Outcome::notSimple) {
+            ++step.refused;
             state[v] = 2; // removing it would change the topology of the surface
             continue;
         }

@@ -295,11 +295,28 @@ void PotentialGrid::forEachChangedVoxel(const KernelBall* from, const KernelBall
                         const float invF = float(cf.inv), invT = float(ct.inv);
                         const float sF = rowF ? float(cf.strength) : 0.0f,
                                     sT = rowT ? float(ct.strength) : 0.0f;
-                        for (int32_t i = int32_t(a); i <= int32_t(e); ++i) {
-                            const float dxF = (float(i) - cxF) * fsx, dxT = (float(i) - cxT) * fsx;
-                            const float uF = std::max(0.0f, 1.0f - (dxF * dxF + yzF) * invF);
-                            const float uT = std::max(0.0f, 1.0f - (dxT * dxT + yzT) * invT);
-                            fn(row + size_t(i), sT * uT * uT - sF * uF * uF);
+                        // A removal (or an addition) skips the absent kernel: 0 * u * u - x
+                        // is exactly -x, so the change is bit-identical to the general loop's.
+                        if (!rowT) {
+                            for (int32_t i = int32_t(a); i <= int32_t(e); ++i) {
+                                const float dxF = (float(i) - cxF) * fsx;
+                                const float uF = std::max(0.0f, 1.0f - (dxF * dxF + yzF) * invF);
+                                fn(row + size_t(i), -(sF * uF * uF));
+                            }
+                        } else if (!rowF) {
+                            for (int32_t i = int32_t(a); i <= int32_t(e); ++i) {
+                                const float dxT = (float(i) - cxT) * fsx;
+                                const float uT = std::max(0.0f, 1.0f - (dxT * dxT + yzT) * invT);
+                                fn(row + size_t(i), sT * uT * uT);
+                            }
+                        } else {
+                            for (int32_t i = int32_t(a); i <= int32_t(e); ++i) {
+                                const float dxF = (float(i) - cxF) * fsx,
+                                            dxT = (float(i) - cxT) * fsx;
+                                const float uF = std::max(0.0f, 1.0f - (dxF * dxF + yzF) * invF);
+                                const float uT = std::max(0.0f, 1.0f - (dxT * dxT + yzT) * invT);
+                                fn(row + size_t(i), sT * uT * uT - sF * uF * uF);
+                            }
                         }
                     }
                 }
@@ -310,12 +327,10 @@ int64_t PotentialGrid::evaluate(const KernelBall* from, const KernelBall* to) co
     const float eps = float(eps_);
     int64_t delta = 0;
     forEachChangedVoxel(from, to, true, 0, blockDims_[2], [&](size_t v, float change) {
-        const bool a = field_[v] >= eps, b = field_[v] + change >= eps;
-        // (change == 0 needs no test: then a == b.)
-        if (a == b)
-            return;
-        // Becoming inside: a background voxel is a new error, an object voxel one less.
-        delta += (b != bool(object_.inside[v])) ? 1 : -1;
+        // Branch-free: side = +1 entering the surface, -1 leaving, 0 staying. Entering makes
+        // a background voxel an error and an object voxel right; leaving the reverse.
+        const int side = int(field_[v] + change >= eps) - int(field_[v] >= eps);
+        delta += side * (1 - 2 * int(object_.inside[v]));
     });
     return delta;
 }

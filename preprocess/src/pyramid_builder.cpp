@@ -167,9 +167,10 @@ PyramidTimings buildPyramid(Model& model, const BinaryVolume& object,
         }
         t.reset();
         LevelStats st = meter.measure(grid.surface());
-        spdlog::debug("level {}: decimation {:.0f} ms ({} removed), relaxation {:.0f} ms, errors "
-                      "{:.0f} ms",
-                      model.levels.size(), decimateMs, step.removed.size(), relaxMs, t.elapsedMs());
+        spdlog::debug("level {}: decimation {:.0f} ms ({} removed, {} measured, {} refused by "
+                      "topology), relaxation {:.0f} ms, errors {:.0f} ms",
+                      model.levels.size(), decimateMs, step.removed.size(), step.tries,
+                      step.refused, relaxMs, t.elapsedMs());
         st.primitives = uint32_t(pyramid.aliveCount());
         st.iouBeforeRelax = lv.stats.iouBeforeRelax;
         lv.stats = st;

@@ -8,7 +8,7 @@ target_link_libraries(k10-bench-skeleton PRIVATE k10_preprocess nlohmann_json::n
 target_compile_definitions(k10-bench-skeleton PRIVATE K10_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 add_executable(k10-bench-pyramid bench_pyramid.cpp)
-target_link_libraries(k10-bench-pyramid PRIVATE k10_preprocess k10_common)
+target_link_libraries(k10-bench-pyramid PRIVATE k10_preprocess k10_common CLI11::CLI11)
 
 # k10-bench-voxelize [K10_DATA]: mesh reading and voxelization of the bunny at 128/256/384.
 add_executable(k10-bench-voxelize bench_voxelize.cpp)

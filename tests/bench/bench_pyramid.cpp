@@ -2,6 +2,9 @@
 // input, against a naive baseline measured in the same run: at each level's primitive count, a
 // greedy largest-ball-first cover of the same minimal balls, blend fitted the same way.
 //   k10-bench-pyramid [INPUT=$K10_DATA/meshes/bunny00.off] [RESOLUTION=256] [--no-relax]
+// It ends with the figures: the best levels with at most 3,000 and 1,000 primitives, and
+// the level with at most 19 % of level 0's (the paper's mushroom figure).
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -9,6 +12,7 @@
 #include <numeric>
 #include <string>
 
+#include "k10/input_error.hpp"
 #include "k10/logging.hpp"
 #include "k10/model_io.hpp"
 #include "k10/parallel_for.hpp"
@@ -58,21 +62,30 @@ BallSet naiveCover(const GridGeometry& grid, const BallSet& balls, size_t count)
 
 } // namespace
 
+int run(std::string input, int resolution, bool relax);
+
 int main(int argc, char** argv) {
     setupLogging("k10-bench-pyramid", false);
     std::setvbuf(stdout, nullptr, _IOLBF, 0);
+    CLI::App app{"Multiresolution stage (graph, pyramid, errors, relaxation) against a naive "
+                 "largest-ball-first cover"};
     std::string input;
     int resolution = 256;
-    bool relax = true;
-    for (int a = 1; a < argc; ++a) {
-        const std::string s = argv[a];
-        if (s == "--no-relax")
-            relax = false;
-        else if (input.empty())
-            input = s;
-        else
-            resolution = std::atoi(s.c_str());
+    bool noRelax = false;
+    app.add_option("input", input, "mesh, volume or synth:NAME (default: the bunny of K10_DATA)");
+    app.add_option("resolution", resolution, "voxels along the longest side of a mesh")
+        ->capture_default_str();
+    app.add_flag("--no-relax", noRelax, "skip the relaxation");
+    CLI11_PARSE(app, argc, argv);
+    try {
+        return run(input, resolution, !noRelax);
+    } catch (const InputError& e) {
+        std::fprintf(stderr, "k10-bench-pyramid: %s\n", e.what());
+        return 2;
     }
+}
+
+int run(std::string input, int resolution, bool relax) {
     if (input.empty()) {
         const char* env = std::getenv("K10_DATA");
         const std::string data = env ? env : K10_SOURCE_DIR "/../shared/data";
@@ -146,5 +159,35 @@ int main(int argc, char** argv) {
     }
     std::printf("K10 beats the naive cover on both iou and hausdorff_rel at %d of %d counts\n",
                 wins, compared);
+    // The figures: the best level under a primitive count, and the first level at or
+    // below 19 % of level 0.
+    auto bestUnder = [&](double count) {
+        int best = -1;
+        for (int l = 0; l < model.levelCount(); ++l)
+            if (model.levels[size_t(l)].stats.primitives <= count &&
+                (best < 0 ||
+                 model.levels[size_t(l)].stats.iou > model.levels[size_t(best)].stats.iou))
+                best = l;
+        return best;
+    };
+    auto report = [&](const char* what, int l) {
+        if (l < 0) {
+            std::printf("%s: no level\n", what);
+            return;
+        }
+        const LevelStats& s = model.levels[size_t(l)].stats;
+        std::printf("%s: level %d, %u primitives (%.1f %% of level 0), iou %.4f, hausdorff_rel "
+                    "%.4f, b0 %d, b1 %d\n",
+                    what, l, s.primitives,
+                    100.0 * s.primitives / double(model.levels[0].stats.primitives), s.iou,
+                    s.hausdorffRel, s.b0, s.b1);
+    };
+    report("best level with <= 3000 primitives", bestUnder(3000));
+    report("best level with <= 1000 primitives", bestUnder(1000));
+    int at19 = -1;
+    for (int l = 0; l < model.levelCount() && at19 < 0; ++l)
+        if (model.levels[size_t(l)].stats.primitives <= 0.19 * model.levels[0].stats.primitives)
+            at19 = l;
+    report("level with <= 19 % of level 0's primitives", at19);
     return 0;
 }

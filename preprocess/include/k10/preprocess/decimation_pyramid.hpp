@@ -29,6 +29,7 @@ class DecimationPyramid {
     struct Step {
         std::vector<uint32_t> removed, parent;
         int64_t errorDelta = 0;
+        size_t tries = 0, refused = 0; // changes measured on the grid; refused by topology
     };
     // Removes up to `removals` balls from the grid and the graph.
     Step decimate(PotentialGrid& grid, size_t removals);
