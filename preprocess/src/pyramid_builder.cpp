@@ -136,7 +136,9 @@ PyramidTimings buildPyramid(Model& model, const BinaryVolume& object,
             const double reserve = kBytesPerLevel * levelsLeft;
             // The changes the budget still allows are shared by this level and the coarser
             // ones in proportion to their balls (alive * q / (1 - q) for all those to come).
-            const double futureBalls = double(pyramid.aliveCount()) * q / (1 - q);
+            // The level at the floor is the last: it gets all that is left.
+            const bool last = pyramid.aliveCount() <= floorCount;
+            const double futureBalls = last ? 0.0 : double(pyramid.aliveCount()) * q / (1 - q);
             const double allowance = (budget - spent - reserve) / kBytesPerChanged *
                                      double(pyramid.aliveCount()) /
                                      (double(pyramid.aliveCount()) + futureBalls);
@@ -146,9 +148,10 @@ PyramidTimings buildPyramid(Model& model, const BinaryVolume& object,
                 // Half the work left is shared equally by the levels to come, half by their
                 // balls: the finer levels have more balls to fit, the coarser ones larger balls
                 // (each of their moves costs more) and larger errors.
-                const double share =
-                    0.5 / std::ceil(levelsLeft) + 0.5 * double(pyramid.aliveCount()) /
-                                                      (double(pyramid.aliveCount()) + futureBalls);
+                const double share = last ? 1.0
+                                          : 0.5 / std::ceil(levelsLeft) +
+                                                0.5 * double(pyramid.aliveCount()) /
+                                                    (double(pyramid.aliveCount()) + futureBalls);
                 ro.workBudget = std::max(1.0, (options.relaxWork - relaxWorkSpent) * share);
             }
             if (ro.maxChangedBalls > 0) {

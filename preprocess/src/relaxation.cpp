@@ -136,23 +136,35 @@ RelaxResult relaxLevel(PotentialGrid& grid, BallSet& balls, const std::vector<ui
             for (int iter = 0; iter < 8 && step > 0.1 && !outOfTime(); ++iter) {
                 KernelBall bestB = cur;
                 int64_t bestD = 0;
-                auto consider = [&](const KernelBall& tb) {
-                    const double side =
-                        2.0 * grid.radiusFactor() * std::max(cur.radius, tb.radius) / voxel + 1.0;
-                    res.work += side * side * side;
-                    const int64_t d = grid.evaluate(&cur, &tb);
-                    if (d < bestD) {
-                        bestD = d;
-                        bestB = tb;
+                // Scores a set of trials (read-only, so over the worker threads) and keeps the
+                // first with the lowest error change: the same pick as scoring them in turn.
+                auto consider = [&](const KernelBall* trials, size_t count) {
+                    int64_t d[16];
+                    for (size_t t = 0; t < count; ++t) {
+                        const double side = 2.0 * grid.radiusFactor() *
+                                                std::max(cur.radius, trials[t].radius) / voxel +
+                                            1.0;
+                        res.work += side * side * side;
                     }
+                    parallelFor(count, [&](size_t b, size_t e) {
+                        for (size_t t = b; t < e; ++t)
+                            d[t] = grid.evaluate(&cur, &trials[t]);
+                    });
+                    for (size_t t = 0; t < count; ++t)
+                        if (d[t] < bestD) {
+                            bestD = d[t];
+                            bestB = trials[t];
+                        }
                 };
                 // First a line search along the surrogate's descent direction; the coordinate
                 // trials below only when it finds nothing.
                 double dir[5];
                 if (descentDirection(grid, cur, dir, res.work)) {
                     const double length = std::max(0.25 * step, 0.5 * voxel / cur.radius);
-                    for (double f : {1.0, 0.5, 0.25})
-                        consider(moved(cur, dir, f * length, 0.5 * voxel));
+                    const KernelBall line[3] = {moved(cur, dir, length, 0.5 * voxel),
+                                                moved(cur, dir, 0.5 * length, 0.5 * voxel),
+                                                moved(cur, dir, 0.25 * length, 0.5 * voxel)};
+                    consider(line, 3);
                 }
                 int64_t applied = 0;
                 if (bestD < 0 && grid.apply(&cur, &bestB, true, &applied)) {
@@ -165,7 +177,7 @@ RelaxResult relaxLevel(PotentialGrid& grid, BallSet& balls, const std::vector<ui
                 bestB = cur;
                 bestD = 0;
                 const double dr = std::max(0.25 * voxel, 0.25 * step * cur.radius);
-                KernelBall trial[8];
+                KernelBall trial[10];
                 for (auto& tb : trial)
                     tb = cur;
                 trial[0].strength = float(cur.strength * (1 + 0.3 * step));
@@ -176,13 +188,9 @@ RelaxResult relaxLevel(PotentialGrid& grid, BallSet& balls, const std::vector<ui
                 trial[5].x = float(cur.x - dr);
                 trial[6].y = float(cur.y + dr);
                 trial[7].y = float(cur.y - dr);
-                KernelBall tz[2] = {cur, cur};
-                tz[0].z = float(cur.z + dr);
-                tz[1].z = float(cur.z - dr);
-                for (const auto& tb : trial)
-                    consider(tb);
-                for (const auto& tb : tz)
-                    consider(tb);
+                trial[8].z = float(cur.z + dr);
+                trial[9].z = float(cur.z - dr);
+                consider(trial, 10);
                 if (bestD < 0 && grid.apply(&cur, &bestB, true, &applied)) {
                     cur = bestB;
                     res.errorDelta += applied;
