@@ -59,9 +59,77 @@ DecimationPyramid::Step DecimationPyramid::decimate(PotentialGrid& grid, size_t 
     // 0 = undecided, 1 = removed this step, 2 = kept (neighbour of a removed ball, or refused).
     std::vector<uint8_t> state(n, 0);
     std::vector<uint32_t> tmp;
-    while (!queue.empty() && step.removed.size() < removals) {
-        auto [c, r, v] = queue.top();
-        queue.pop();
+    // The queue is processed in order, but the costly part of each try — measuring the flips of
+    // a removal on the grid — is done ahead for a few entries at the front at once, over the
+    // worker threads, when their support boxes are disjoint: processing one then cannot change
+    // what was measured for another (their field values differ only inside their own boxes),
+    // so every decision, and the model, is the same as one by one.
+    struct Ahead {
+        Entry entry;
+        bool measured = false;
+        int64_t predicted = 0;
+        std::vector<uint32_t> flips;
+        int64_t lo[3], hi[3];
+    };
+    const size_t aheadMax = size_t(std::max(1, 2 * threadCount()));
+    std::vector<Ahead> ahead(aheadMax);
+    size_t aheadCount = 0, next = 0;
+    auto disjoint = [&](const int64_t lo[3], const int64_t hi[3]) {
+        for (size_t t = next; t < aheadCount; ++t) {
+            const Ahead& o = ahead[t];
+            if (!o.measured)
+                continue;
+            bool apart = false;
+            for (int a = 0; a < 3; ++a)
+                apart |= hi[a] < o.lo[a] || o.hi[a] < lo[a];
+            if (!apart)
+                return false;
+        }
+        return true;
+    };
+    // Refills the look-ahead from the front of the queue: entries still undecided are measured
+    // when their boxes are apart from those already ahead (the first one always); the fill stops
+    // at the first that is not, so the order is kept.
+    auto refill = [&] {
+        aheadCount = next = 0;
+        while (!queue.empty() && aheadCount < aheadMax) {
+            Ahead& h = ahead[aheadCount];
+            const uint32_t v = std::get<2>(queue.top());
+            h.measured = false;
+            if (state[v] == 0) {
+                const KernelBall kb = kernelBallOf(balls_, v);
+                if (!grid.supportBox(&kb, nullptr, h.lo, h.hi)) {
+                    h.lo[0] = h.lo[1] = h.lo[2] = 0;
+                    h.hi[0] = h.hi[1] = h.hi[2] = -1; // empty: apart from everything
+                }
+                if (!disjoint(h.lo, h.hi))
+                    break;
+                h.measured = true;
+            }
+            h.entry = queue.top();
+            queue.pop();
+            ++aheadCount;
+        }
+        size_t toMeasure = 0;
+        for (size_t t = 0; t < aheadCount; ++t)
+            toMeasure += ahead[t].measured;
+        parallelFor(aheadCount, [&](size_t b, size_t e) {
+            for (size_t t = b; t < e; ++t)
+                if (ahead[t].measured) {
+                    const KernelBall kb = kernelBallOf(balls_, std::get<2>(ahead[t].entry));
+                    ahead[t].predicted =
+                        grid.collectFlips(&kb, nullptr, ahead[t].flips, toMeasure == 1);
+                }
+        });
+    };
+    while (step.removed.size() < removals) {
+        if (next == aheadCount) {
+            refill();
+            if (aheadCount == 0)
+                break;
+        }
+        Ahead& h = ahead[next++];
+        auto [c, r, v] = h.entry;
         if (state[v] != 0)
             continue;
         const KernelBall kb = kernelBallOf(balls_, v);
@@ -90,16 +158,28 @@ DecimationPyramid::Step DecimationPyramid::decimate(PotentialGrid& grid, size_t 
             continue;
         }
         // Lazy greedy: the cost is re-measured on the current grid; if it is no longer the
-        // infimum of the queue, the ball goes back with its new cost.
-        const int64_t limit = queue.empty() ? std::numeric_limits<int64_t>::max()
-                                            : std::max(c, std::get<0>(queue.top()));
-        int64_t delta = 0;
-        const PotentialGrid::Outcome outcome = grid.tryApply(&kb, nullptr, true, limit, &delta);
-        ++step.tries;
-        if (outcome == PotentialGrid::Outcome::tooCostly) {
-            queue.emplace(delta, r, v);
+        // infimum of the queue (the look-ahead entries included), the ball goes back with its
+        // new cost.
+        int64_t topCost = std::numeric_limits<int64_t>::max();
+        if (next < aheadCount)
+            topCost = std::get<0>(ahead[next].entry);
+        if (!queue.empty())
+            topCost = std::min(topCost, std::get<0>(queue.top()));
+        const int64_t limit =
+            topCost == std::numeric_limits<int64_t>::max() ? topCost : std::max(c, topCost);
+        if (!h.measured) { // cannot happen: undecided entries are measured when taken ahead
+            h.predicted = grid.collectFlips(&kb, nullptr, h.flips, true);
+            h.measured = true;
+        }
+        const int64_t delta0 = h.predicted;
+        if (delta0 > limit) {
+            queue.emplace(delta0, r, v);
+            ++step.tries;
             continue;
         }
+        ++step.tries;
+        int64_t delta = 0;
+        const PotentialGrid::Outcome outcome = grid.applyFlips(&kb, nullptr, true, h.flips, &delta);
         if (outcome == PotentialGrid::Outcome::notSimple) {
             ++step.refused;
             state[v] = 2; // removing it would change the topology of the surface
