@@ -161,68 +161,44 @@ TEST_CASE("a pure contraction costs no edges in the file") {
 
 TEST_CASE("version 1 files (every level's full edge list) are still read") {
     Model m = randomPyramid(3, true);
-    for (size_t l = 1; l < m.levels.size(); ++l) { // version 1 stored levels as written
-        EdgeList c = canonicalEdges(m.levels[l].edgeA, m.levels[l].edgeB);
-        m.levels[l].edgeA = c.a;
-        m.levels[l].edgeB = c.b;
-    }
-    const std::string hash = computeContentHash(m);
+    const std::string path = tmpPath("_v1.k10");
+    writeModel(m, path); // version 2, levels >= 1 canonical in m now
+    // Rewrite it as version 1 would have: the same content with every level's full edges.
     capnp::MallocMessageBuilder message;
-    auto root = message.initRoot<proto::Model>();
+    {
+        const int fd = ::open(path.c_str(), O_RDONLY);
+        REQUIRE(fd >= 0);
+        capnp::StreamFdMessageReader reader(fd);
+        message.setRoot(reader.getRoot<proto::Model>());
+        ::close(fd);
+    }
+    auto root = message.getRoot<proto::Model>();
     root.setFormatVersion(1);
-    root.setSource(m.source);
-    auto grid = root.initGrid();
-    auto dims = grid.initDims(3);
-    auto spacing = grid.initSpacing(3);
-    auto origin = grid.initOrigin(3);
-    for (unsigned a = 0; a < 3; ++a) {
-        dims.set(a, uint32_t(m.grid.dims[a]));
-        spacing.set(a, m.grid.spacing[a]);
-        origin.set(a, m.grid.origin[a]);
-    }
-    root.initKernel().setRadiusFactor(m.kernel.radiusFactor);
-    root.getKernel().setThreshold(m.kernel.threshold);
-    const unsigned n = unsigned(m.balls.size());
-    auto balls = root.initBalls();
-    auto x = balls.initX(n), y = balls.initY(n), z = balls.initZ(n), r = balls.initRadius(n),
-         s = balls.initStrength(n);
-    auto rem = balls.initRemovedAtLevel(n);
-    auto par = balls.initParent(n);
-    for (unsigned i = 0; i < n; ++i) {
-        x.set(i, m.balls.x[i]);
-        y.set(i, m.balls.y[i]);
-        z.set(i, m.balls.z[i]);
-        r.set(i, m.balls.radius[i]);
-        s.set(i, m.balls.strength[i]);
-        rem.set(i, m.removedAtLevel[i]);
-        par.set(i, m.parent[i]);
-    }
-    auto levels = root.initLevels(unsigned(m.levels.size()));
-    for (unsigned l = 0; l < m.levels.size(); ++l) {
-        levels[l].initStats().setPrimitives(m.levels[l].stats.primitives);
-        auto ea = levels[l].initEdgeA(unsigned(m.levels[l].edgeA.size()));
-        auto eb = levels[l].initEdgeB(unsigned(m.levels[l].edgeB.size()));
+    for (unsigned l = 1; l < m.levels.size(); ++l) {
+        auto level = root.getLevels()[l];
+        auto ea = level.initEdgeA(unsigned(m.levels[l].edgeA.size()));
+        auto eb = level.initEdgeB(unsigned(m.levels[l].edgeB.size()));
         for (unsigned e = 0; e < ea.size(); ++e) {
             ea.set(e, m.levels[l].edgeA[e]);
             eb.set(e, m.levels[l].edgeB[e]);
         }
+        level.initDroppedA(0);
+        level.initDroppedB(0);
     }
-    root.initTopology();
-    root.setContentHash(hash);
-    const std::string path = tmpPath("_v1.k10");
-    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    REQUIRE(fd >= 0);
-    capnp::writeMessageToFd(fd, message);
-    ::close(fd);
+    auto rewrite = [&] {
+        const int fd = ::open(path.c_str(), O_WRONLY | O_TRUNC);
+        REQUIRE(fd >= 0);
+        capnp::writeMessageToFd(fd, message);
+        ::close(fd);
+    };
+    rewrite();
     Model read = readModel(path);
-    CHECK(read.contentHash == hash);
+    CHECK(read.contentHash == m.contentHash);
     for (size_t l = 0; l < m.levels.size(); ++l)
         CHECK(read.levels[l].edgeA == m.levels[l].edgeA);
     // The same file claiming version 2 now means differences: its hash no longer matches.
     root.setFormatVersion(2);
-    const int fd2 = ::open(path.c_str(), O_WRONLY | O_TRUNC);
-    capnp::writeMessageToFd(fd2, message);
-    ::close(fd2);
+    rewrite();
     CHECK_THROWS_AS(readModel(path), InputError);
     std::remove(path.c_str());
 }
