@@ -37,6 +37,7 @@ struct BuildArgs {
     bool quiet = false;
     int removalsPerStep = 0;
     double floorFraction = 0.01;
+    double relaxWork = PyramidOptions{}.relaxWork;
 };
 
 double peakRssMb() {
@@ -137,6 +138,7 @@ int runBuild(const BuildArgs& a) {
     pyramidOptions.quiet = a.quiet;
     pyramidOptions.removalsPerStep = a.removalsPerStep;
     pyramidOptions.floorFraction = a.floorFraction;
+    pyramidOptions.relaxWork = a.relaxWork;
     const PyramidTimings pyramid = buildPyramid(model, object, topology, pyramidOptions);
     timings["graph"] = pyramid.graph;
     timings["pyramid"] = pyramid.pyramid;
@@ -315,6 +317,12 @@ int main(int argc, char** argv) {
         ->add_option("--floor", build.floorFraction,
                      "stop the pyramid at this share of level 0's primitives (0..1)")
         ->check(CLI::Range(0.0, 1.0))
+        ->capture_default_str();
+    buildCmd
+        ->add_option("--relax-work", build.relaxWork,
+                     "relaxation budget over all levels, in voxels of the scored moves' support "
+                     "boxes (0 = unlimited; the same value gives the same model on any machine)")
+        ->check(CLI::Range(0.0, 1e15))
         ->capture_default_str();
     buildCmd->add_option("--report", build.report, "write the build report as JSON ('-' = stdout)");
     buildCmd->add_flag("--quiet", quiet, "only warnings and errors");
