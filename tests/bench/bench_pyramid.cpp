@@ -62,7 +62,7 @@ BallSet naiveCover(const GridGeometry& grid, const BallSet& balls, size_t count)
 
 } // namespace
 
-int run(std::string input, int resolution, bool relax);
+int run(std::string input, int resolution, bool relax, double relaxWork);
 
 int main(int argc, char** argv) {
     setupLogging("k10-bench-pyramid", false);
@@ -76,16 +76,19 @@ int main(int argc, char** argv) {
     app.add_option("resolution", resolution, "voxels along the longest side of a mesh")
         ->capture_default_str();
     app.add_flag("--no-relax", noRelax, "skip the relaxation");
+    double relaxWork = PyramidOptions{}.relaxWork;
+    app.add_option("--relax-work", relaxWork, "relaxation budget (as k10-preprocess build)")
+        ->capture_default_str();
     CLI11_PARSE(app, argc, argv);
     try {
-        return run(input, resolution, !noRelax);
+        return run(input, resolution, !noRelax, relaxWork);
     } catch (const InputError& e) {
         std::fprintf(stderr, "k10-bench-pyramid: %s\n", e.what());
         return 2;
     }
 }
 
-int run(std::string input, int resolution, bool relax) {
+int run(std::string input, int resolution, bool relax, double relaxWork) {
     if (input.empty()) {
         const char* env = std::getenv("K10_DATA");
         const std::string data = env ? env : K10_SOURCE_DIR "/../shared/data";
@@ -111,6 +114,7 @@ int run(std::string input, int resolution, bool relax) {
     Model model = Model::singleLevel(input, object.grid, sk.balls);
     PyramidOptions po;
     po.relax = relax;
+    po.relaxWork = relaxWork;
     po.quiet = false;
     Timer total;
     const PyramidTimings t = buildPyramid(model, object, topo, po);
