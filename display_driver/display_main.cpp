@@ -8,29 +8,9 @@
 #include "k10/input_error.hpp"
 #include "k10/logging.hpp"
 #include "k10/messaging.hpp"
+#include "k10/view_parse.hpp"
 
-namespace {
-
-k10::ViewSpec parseView(const std::string& text) {
-    k10::ViewSpec v;
-    char c1 = 0, c2 = 0;
-    std::istringstream in(text);
-    if (!(in >> v.azimuthDeg >> c1 >> v.elevationDeg >> c2 >> v.distance) || c1 != ',' ||
-        c2 != ',' || !in.eof())
-        throw k10::InputError("--view", "expected AZ,EL,DIST, got '" + text + "'");
-    if (!(std::fabs(v.elevationDeg) < 90) || !(v.distance > 0))
-        throw k10::InputError("--view", "elevation must be in (-90, 90) and distance > 0");
-    return v;
-}
-
-void parseSize(const std::string& text, int& w, int& h) {
-    char x = 0;
-    std::istringstream in(text);
-    if (!(in >> w >> x >> h) || x != 'x' || !in.eof() || w < 1 || h < 1 || w > 8192 || h > 8192)
-        throw k10::InputError("--size", "expected WxH (1..8192), got '" + text + "'");
-}
-
-} // namespace
+namespace {} // namespace
 
 int main(int argc, char** argv) {
     CLI::App app{"K10 display driver: a trackball window (or --headless orbit) fed by the image "
@@ -60,9 +40,9 @@ int main(int argc, char** argv) {
     }
     k10::setupLogging("k10-display", quiet, verbose);
     try {
-        parseSize(size, opt.width, opt.height);
+        k10::parseSize(size, opt.width, opt.height);
         if (!view.empty())
-            opt.home = parseView(view);
+            opt.home = k10::parseView(view);
         if (mode == "union")
             opt.mode = k10::RenderMode::Union;
         else if (mode != "blend")

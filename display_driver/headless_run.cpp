@@ -77,18 +77,20 @@ int runHeadless(const DisplayOptions& opt) {
         std::snprintf(name, sizeof(name), "frame_%04d.png", i);
         writePng((std::filesystem::path(opt.outDir) / name).string(), link.canvas().width(),
                  link.canvas().height(), link.canvas().pixels());
-        frames.push_back({{"file", name},
-                          {"view", {s.view.azimuthDeg, s.view.elevationDeg, s.view.distance}},
-                          {"level", s.level},
-                          {"mode", s.mode == RenderMode::Union ? "union" : "blend"},
-                          {"size", {s.width, s.height}},
-                          {"tiles", r.tiles},
-                          {"clients", r.clients},
-                          {"requeued_tiles", r.requeued},
-                          {"server_ms", r.elapsedMs},
-                          {"server_first_tile_ms", r.firstTileMs},
-                          {"display_ms", r.displayMs},
-                          {"display_first_tile_ms", r.displayFirstTileMs}});
+        frames.push_back(
+            {{"file", name},
+             {"view",
+              {s.view.azimuthDeg, s.view.elevationDeg, s.view.distance, s.view.panX, s.view.panY}},
+             {"level", s.level},
+             {"mode", s.mode == RenderMode::Union ? "union" : "blend"},
+             {"size", {s.width, s.height}},
+             {"tiles", r.tiles},
+             {"clients", r.clients},
+             {"requeued_tiles", r.requeued},
+             {"server_ms", r.elapsedMs},
+             {"server_first_tile_ms", r.firstTileMs},
+             {"display_ms", r.displayMs},
+             {"display_first_tile_ms", r.displayFirstTileMs}});
         spdlog::info("frame {}: {} tiles from {} clients, {:.1f} ms (first tile {:.1f} ms)", i,
                      r.tiles, r.clients, r.displayMs, r.displayFirstTileMs);
     }

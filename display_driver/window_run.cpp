@@ -162,9 +162,12 @@ int runWindow(const DisplayOptions& opt) {
             completions.push_back(Clock::now());
             requestDone = true;
             if (refineRequest != 0 && link.lastCompleted().requestId == refineRequest) {
-                spdlog::info("refined to full quality {:.0f} ms after the motion stopped",
-                             std::chrono::duration<double, std::milli>(Clock::now() - motionStopped)
-                                 .count());
+                const ViewSpec& v = st.trackball.view();
+                spdlog::info(
+                    "refined to full quality {:.0f} ms after the motion stopped (view "
+                    "{:.2f},{:.2f},{:.2f},{:.3f},{:.3f})",
+                    std::chrono::duration<double, std::milli>(Clock::now() - motionStopped).count(),
+                    v.azimuthDeg, v.elevationDeg, v.distance, v.panX, v.panY);
                 refineRequest = 0;
             }
         }
@@ -239,7 +242,6 @@ int runWindow(const DisplayOptions& opt) {
             glLoadIdentity();
             glMatrixMode(GL_MODELVIEW);
             glLoadIdentity();
-            glTranslated(2 * st.trackball.panX(), 2 * st.trackball.panY(), 0);
             // Row 0 of the image is the top: flip t.
             glBegin(GL_QUADS);
             glTexCoord2f(0, 1), glVertex2f(-1, -1);

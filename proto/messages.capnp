@@ -9,10 +9,12 @@ $import "/capnp/c++.capnp".namespace("k10::proto");
 const protocolVersion :UInt32 = 1;
 
 struct View {
-  # Same meaning as --view AZ,EL,DIST (k10/render_types.hpp ViewSpec).
+  # Same meaning as --view AZ,EL,DIST,PANX,PANY (k10/render_types.hpp ViewSpec).
   azimuthDeg   @0 :Float64;
   elevationDeg @1 :Float64;
   distance     @2 :Float64;
+  panX         @3 :Float64;    # 0 from senders that do not pan
+  panY         @4 :Float64;
 }
 
 enum RenderMode {

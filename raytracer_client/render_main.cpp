@@ -111,7 +111,8 @@ int run(int argc, char** argv) {
         j["level"] = level;
         j["size"] = {fs.width, fs.height};
         j["mode"] = mode;
-        j["view"] = {fs.view.azimuthDeg, fs.view.elevationDeg, fs.view.distance};
+        j["view"] = {fs.view.azimuthDeg, fs.view.elevationDeg, fs.view.distance, fs.view.panX,
+                     fs.view.panY};
         j["threads"] = threadCount();
         j["prepare_ms"] = prepareMs;
         j["load_ms"] = loadMs;

@@ -17,8 +17,10 @@ double Camera::horizontalFovDeg() const {
 
 std::string viewProblem(const ViewSpec& view) {
     if (!std::isfinite(view.azimuthDeg) || !std::isfinite(view.elevationDeg) ||
-        !std::isfinite(view.distance))
-        return "azimuth, elevation and distance must be finite numbers";
+        !std::isfinite(view.distance) || !std::isfinite(view.panX) || !std::isfinite(view.panY))
+        return "azimuth, elevation, distance and pan must be finite numbers";
+    if (std::fabs(view.panX) > kMaxPan || std::fabs(view.panY) > kMaxPan)
+        return "pan must be within +-" + std::to_string(int(kMaxPan)) + " bounding-sphere radii";
     // At the poles the z-up "sky" is parallel to the line of sight and the frame is undefined.
     if (std::fabs(view.elevationDeg) >= 90.0)
         return "elevation must be strictly between -90 and 90 degrees";
@@ -49,10 +51,13 @@ Camera makeCamera(const GridGeometry& grid, const ViewSpec& view, int width, int
         c.sceneRadius = 1.0; // empty grid: still a usable camera
     const double az = view.azimuthDeg * kDeg, el = view.elevationDeg * kDeg;
     const Vec3 toEye{std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
-    c.eye = c.target + toEye * (view.distance * c.sceneRadius);
     c.forward = -toEye;
     c.right = normalize(cross(c.forward, Vec3{0, 0, 1}));
     c.up = cross(c.right, c.forward);
+    // Pan slides the orbit centre in the image plane, so the picture moves without turning.
+    if (view.panX != 0 || view.panY != 0)
+        c.target = c.target + (c.right * view.panX + c.up * view.panY) * c.sceneRadius;
+    c.eye = c.target + toEye * (view.distance * c.sceneRadius);
     return c;
 }
 

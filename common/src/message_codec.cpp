@@ -1,5 +1,7 @@
 #include "k10/message_codec.hpp"
 
+#include "k10/camera.hpp"
+
 #include <capnp/serialize.h>
 #include <cmath>
 #include <cstring>
@@ -124,13 +126,18 @@ void writeView(proto::View::Builder out, const ViewSpec& view) {
     out.setAzimuthDeg(view.azimuthDeg);
     out.setElevationDeg(view.elevationDeg);
     out.setDistance(view.distance);
+    out.setPanX(view.panX);
+    out.setPanY(view.panY);
 }
 
 ViewSpec readView(proto::View::Reader in) {
-    ViewSpec v{in.getAzimuthDeg(), in.getElevationDeg(), in.getDistance()};
+    ViewSpec v{in.getAzimuthDeg(), in.getElevationDeg(), in.getDistance(), in.getPanX(),
+               in.getPanY()};
     if (!std::isfinite(v.azimuthDeg) || !std::isfinite(v.elevationDeg) ||
-        !std::isfinite(v.distance))
+        !std::isfinite(v.distance) || !std::isfinite(v.panX) || !std::isfinite(v.panY))
         throw DecodeError("view has a non-finite value");
+    if (std::fabs(v.panX) > kMaxPan || std::fabs(v.panY) > kMaxPan)
+        throw DecodeError("view pan out of range");
     if (v.distance <= 0 || v.distance > 1e6)
         throw DecodeError("view distance " + std::to_string(v.distance) + " out of range");
     if (std::fabs(v.elevationDeg) >= 90.0)

@@ -1,5 +1,7 @@
 #include "k10/trackball.hpp"
 
+#include "k10/camera.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -83,6 +85,8 @@ void Trackball::rotate(double x0, double y0, double x1, double y1, int width, in
     Quat q = quatBetween(toWorld(a), toWorld(b));
     Vec3 eye = ::k10::rotate(conjugate(q), toEye);
     ViewSpec next = viewFromEyeDirection(eye, view_.distance);
+    next.panX = view_.panX; // turning keeps the pan (the centre stays where it was slid)
+    next.panY = view_.panY;
     // Near a pole the azimuth of a z-up orbit is ill-defined: keep the old one there.
     if (std::fabs(next.elevationDeg) > kMaxElevationDeg) {
         next.elevationDeg = std::copysign(kMaxElevationDeg, next.elevationDeg);
@@ -95,8 +99,14 @@ void Trackball::rotate(double x0, double y0, double x1, double y1, int width, in
 void Trackball::pan(double dx, double dy, int width, int height) {
     if (width <= 0 || height <= 0)
         return;
-    panX_ = std::clamp(panX_ + dx / width, -1.0, 1.0);
-    panY_ = std::clamp(panY_ - dy / height, -1.0, 1.0);
+    (void)width;
+    // The window's height spans 2 * distance * tan(fov / 2) radii at the orbit centre's depth:
+    // moving the centre against the drag by that share keeps the point under the cursor.
+    const double perPixel = 2.0 * view_.distance *
+                            std::tan(0.5 * kVerticalFovDeg * std::numbers::pi / 180.0) /
+                            double(height);
+    view_.panX = std::clamp(view_.panX - dx * perPixel, -kMaxPan, kMaxPan);
+    view_.panY = std::clamp(view_.panY + dy * perPixel, -kMaxPan, kMaxPan);
 }
 
 void Trackball::zoom(double wheelSteps) {
@@ -106,7 +116,6 @@ void Trackball::zoom(double wheelSteps) {
 
 void Trackball::reset() {
     view_ = home_;
-    panX_ = panY_ = 0;
 }
 
 } // namespace k10

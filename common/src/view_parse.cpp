@@ -42,9 +42,12 @@ ViewSpec parseView(const std::string& text) {
         start = comma + 1;
     }
     ViewSpec v;
-    if (parts.size() != 3 || !parseNumber(parts[0], v.azimuthDeg) ||
-        !parseNumber(parts[1], v.elevationDeg) || !parseNumber(parts[2], v.distance))
-        throw InputError("--view " + text, "expected AZ,EL,DIST (degrees, degrees, radii)");
+    if ((parts.size() != 3 && parts.size() != 5) || !parseNumber(parts[0], v.azimuthDeg) ||
+        !parseNumber(parts[1], v.elevationDeg) || !parseNumber(parts[2], v.distance) ||
+        (parts.size() == 5 && (!parseNumber(parts[3], v.panX) || !parseNumber(parts[4], v.panY))))
+        throw InputError("--view " + text,
+                         "expected AZ,EL,DIST or AZ,EL,DIST,PANX,PANY (degrees, degrees, radii, "
+                         "radii, radii)");
     const std::string problem = viewProblem(v);
     if (!problem.empty())
         throw InputError("--view " + text, problem);

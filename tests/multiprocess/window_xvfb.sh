@@ -51,6 +51,26 @@ note "pixels changed by the drag: $changed"
 
 wait_for_log display "refined to full quality" 10
 note "$(grep -o "refined to full quality.*" "$LOGS/display.log" | tail -1)"
+
+# A right drag pans: the orbit centre slides (the view's pan leaves 0) and the view changes.
+shot "$WORK/before-pan.png"
+xdotool mousemove --window "$wid" 200 200 mousedown 3
+for x in 190 180 170 160 150 140; do xdotool mousemove --window "$wid" $x 200; sleep 0.03; done
+xdotool mouseup 3
+sleep 1.5
+shot "$WORK/after-pan.png"
+changed=$(compare -metric AE -fuzz 2% "$WORK/before-pan.png" "$WORK/after-pan.png" null: 2>&1)
+note "pixels changed by the pan: $changed"
+[ "${changed%%.*}" -gt 500 ] 2>/dev/null || fail "the pan did not change the view ($changed pixels)"
+for ((i = 0; i < 50; i++)); do
+    panx=$(grep -o "refined to full quality.*view [^)]*" "$LOGS/display.log" | tail -1 |
+        sed 's/.*view //' | cut -d, -f4)
+    [ -n "$panx" ] && "$PY" -c "import sys; sys.exit(0 if float(sys.argv[1]) > 0 else 1)" "$panx" && break
+    sleep 0.2
+done
+note "pan x after dragging left: $panx radii"
+"$PY" -c "import sys; sys.exit(0 if float(sys.argv[1]) > 0 else 1)" "${panx:-0}" \
+    || fail "a left drag of the right button should slide the centre right (pan x $panx)"
 title=$(xdotool getwindowname "$wid")
 note "title: $title"
 [[ "$title" == *"level 0"* && "$title" == *"2 clients"* && "$title" == *"fps"* ]] \

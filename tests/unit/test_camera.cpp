@@ -45,6 +45,20 @@ TEST_CASE("camera orbits the bounding-box centre at DIST bounding-sphere radii")
     CHECK(c3.eye.z == doctest::Approx(15 + radius * std::sin(60 * M_PI / 180)));
 }
 
+TEST_CASE("pan moves the orbit centre along the image's right and up axes") {
+    const GridGeometry g = unitGrid();
+    const Camera c = makeCamera(g, ViewSpec{30, 20, 2}, 64, 64);
+    const Camera p = makeCamera(g, ViewSpec{30, 20, 2, 0.5, -0.25}, 64, 64);
+    const Vec3 shift = p.target - c.target;
+    CHECK(dot(shift, c.right) == doctest::Approx(0.5 * c.sceneRadius));
+    CHECK(dot(shift, c.up) == doctest::Approx(-0.25 * c.sceneRadius));
+    CHECK(dot(shift, c.forward) == doctest::Approx(0.0).epsilon(1e-9));
+    CHECK(length((p.eye - p.target) - (c.eye - c.target)) == doctest::Approx(0.0));
+    CHECK(dot(p.forward, c.forward) == doctest::Approx(1.0));
+    CHECK_THROWS_AS(makeCamera(g, ViewSpec{30, 20, 2, 11, 0}, 64, 64), InputError);
+    CHECK_THROWS_AS(makeCamera(g, ViewSpec{30, 20, 2, 0, NAN}, 64, 64), InputError);
+}
+
 TEST_CASE("image orientation: z is up, row 0 at the top, not mirrored") {
     const GridGeometry g = unitGrid();
     // From +x looking at -x with z up, +y is on the right of the image (right-handed world).
@@ -77,7 +91,20 @@ TEST_CASE("vertical field of view is fixed and horizontal follows the aspect rat
     CHECK(py == doctest::Approx(0).epsilon(1e-9));
 }
 
+TEST_CASE("views parse with or without a pan") {
+    const ViewSpec v = parseView("10,20,3");
+    CHECK(v.panX == 0);
+    CHECK(v.panY == 0);
+    const ViewSpec p = parseView("10,20,3,0.5,-1.25");
+    CHECK(p.distance == 3);
+    CHECK(p.panX == 0.5);
+    CHECK(p.panY == -1.25);
+}
+
 TEST_CASE("bad views and sizes are input errors") {
+    CHECK_THROWS_AS(parseView("1,2,3,4"), InputError);
+    CHECK_THROWS_AS(parseView("1,2,3,4,x"), InputError);
+    CHECK_THROWS_AS(parseView("1,2,3,40,0"), InputError);
     CHECK_THROWS_AS(parseView("1,2"), InputError);
     CHECK_THROWS_AS(parseView("a,b,c"), InputError);
     CHECK_THROWS_AS(parseView("0,90,3"), InputError);

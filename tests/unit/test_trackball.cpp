@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "k10/camera.hpp"
 #include "k10/trackball.hpp"
 
 using namespace k10;
@@ -64,11 +65,33 @@ TEST_CASE("elevation stays off the poles and zoom is clamped and reset restores 
         tb.zoom(-1);
     CHECK(tb.view().distance == doctest::Approx(Trackball::kMaxDistance));
     tb.pan(100, 50, 512, 512);
-    CHECK(tb.panX() > 0);
-    CHECK(tb.panY() < 0);
+    // Dragging right and down slides the orbit centre left and up, so the object follows.
+    CHECK(tb.view().panX < 0);
+    CHECK(tb.view().panY > 0);
+    tb.rotate(256, 256, 300, 256, 512, 512); // turning keeps the pan
+    CHECK(tb.view().panX < 0);
     tb.reset();
     CHECK(tb.view().azimuthDeg == 0);
     CHECK(tb.view().elevationDeg == 80);
     CHECK(tb.view().distance == 3);
-    CHECK(tb.panX() == 0);
+    CHECK(tb.view().panX == 0);
+    CHECK(tb.view().panY == 0);
+}
+
+TEST_CASE("pan keeps the point under the cursor at the orbit centre's depth") {
+    GridGeometry g;
+    g.dims = {11, 21, 31};
+    Trackball tb(ViewSpec{30, 20, 3});
+    const Camera before = makeCamera(g, tb.view(), 400, 300);
+    tb.pan(40, -30, 400, 300); // 40 px right, 30 px up
+    const Camera after = makeCamera(g, tb.view(), 400, 300);
+    // The old centre now projects 40 px right and 30 px up of the image centre.
+    const Vec3 v = before.target - after.eye;
+    const double z = dot(v, after.forward);
+    const double px = (dot(v, after.right) / z / (after.tanHalfV * after.aspect) + 1) * 200;
+    const double py = (1 - dot(v, after.up) / z / after.tanHalfV) * 150;
+    CHECK(px == doctest::Approx(200 + 40));
+    CHECK(py == doctest::Approx(150 - 30));
+    // Same orientation: only the centre moved.
+    CHECK(dot(before.forward, after.forward) == doctest::Approx(1.0));
 }

@@ -4,7 +4,8 @@
 //
 // Conventions (right-handed world, z up):
 //  - the camera orbits the centre of the grid's bounding box at distance
-//    view.distance * (half the bounding-box diagonal);
+//    view.distance * (half the bounding-box diagonal); a pan moves that centre by
+//    (panX * right + panY * up) * (half the diagonal), right and up being the image's axes;
 //  - azimuth is measured from +x towards +y, elevation up from the xy plane (|elevation| < 90);
 //  - perspective with a fixed VERTICAL field of view of kVerticalFovDeg; the horizontal field
 //    follows from the aspect ratio width / height (square pixels);
@@ -20,10 +21,11 @@
 namespace k10 {
 
 inline constexpr double kVerticalFovDeg = 30.0;
+inline constexpr double kMaxPan = 10.0; // |panX|, |panY| in bounding-sphere radii
 
 struct Camera {
     Vec3 eye;
-    Vec3 target;         // look-at point (bounding-box centre)
+    Vec3 target;         // look-at point (bounding-box centre, moved by the pan)
     Vec3 forward;        // unit, eye -> target
     Vec3 right;          // unit, image +x direction
     Vec3 up;             // unit, image up direction (row 0 is up)

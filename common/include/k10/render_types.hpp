@@ -8,12 +8,15 @@ namespace k10 {
 
 enum class RenderMode : uint8_t { Blend = 0, Union = 1 };
 
-// --view AZ,EL,DIST: degrees, degrees, distance in bounding-sphere radii, orbiting the centre
-// of the model grid's bounding box (z is up).
+// --view AZ,EL,DIST[,PANX,PANY]: degrees, degrees, distance in bounding-sphere radii, orbiting
+// the centre of the model grid's bounding box (z is up), that centre moved by the pan along the
+// image's right and up directions (in bounding-sphere radii; 0, 0 by default).
 struct ViewSpec {
     double azimuthDeg = 30.0;
     double elevationDeg = 20.0;
     double distance = 3.0;
+    double panX = 0.0;
+    double panY = 0.0;
 };
 
 struct FrameSettings {

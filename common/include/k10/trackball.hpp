@@ -4,8 +4,9 @@
 // carries one onto the other. The network camera is the orbit ViewSpec (azimuth, elevation,
 // distance, z up; k10/camera.hpp), so the rotation is applied to the eye direction and read back
 // as azimuth/elevation; the roll an arcball could add has no place in a z-up orbit and is dropped.
-// Pan moves the picture in the window (an image-space offset, since the orbit camera always looks
-// at the model's centre), the wheel changes the distance.
+// Pan slides the orbit centre in the image plane (ViewSpec::panX/panY) so the object follows the
+// cursor at the centre's depth and the newly visible parts are rendered; the wheel changes the
+// distance.
 #include "k10/render_types.hpp"
 #include "k10/vec3.hpp"
 
@@ -35,8 +36,6 @@ class Trackball {
 
     explicit Trackball(ViewSpec home = {}) : home_(home), view_(home) {}
     const ViewSpec& view() const { return view_; }
-    double panX() const { return panX_; } // image-space offset, in window widths / heights
-    double panY() const { return panY_; }
 
     // Window pixel coordinates (x right, y down) and the window size.
     void rotate(double x0, double y0, double x1, double y1, int width, int height);
@@ -46,7 +45,6 @@ class Trackball {
 
   private:
     ViewSpec home_, view_;
-    double panX_ = 0, panY_ = 0;
 };
 
 } // namespace k10

@@ -8,7 +8,7 @@
 namespace k10 {
 
 void parseSize(const std::string& text, int& width, int& height); // "WxH", both in 1..32768
-ViewSpec parseView(const std::string& text);                      // "AZ,EL,DIST", validated
-RenderMode parseMode(const std::string& text);                    // "blend" | "union"
+ViewSpec parseView(const std::string& text);   // "AZ,EL,DIST[,PANX,PANY]", validated
+RenderMode parseMode(const std::string& text); // "blend" | "union"
 
 } // namespace k10
