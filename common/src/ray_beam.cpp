@@ -23,6 +23,24 @@ inline double boxReach(const BvhNode& b, const Vec3& eye, const Plane& p) {
     return s;
 }
 
+// A lower bound of the distance at which a ray of the cone enters a ball of radius r whose
+// centre is at distance dist from the eye and `outside` beyond one of the cone's side planes.
+// A ray at angle theta from the centre direction enters at dist cos(theta) - sqrt(r^2 -
+// dist^2 sin^2(theta)), which grows with theta when the eye is outside the ball, and every ray
+// of the cone is at least asin(outside / dist) away from the centre direction. Both the angle
+// and the distance are taken with margins far above rounding, so the bound stays conservative.
+inline double entryLowerBound(double dist, double r, double outside, double pad) {
+    const double margin = 1e-9 * (dist + r) + pad;
+    const double reach = outside - pad;
+    if (!(dist > r) || !(reach > 0))
+        return dist - r - margin; // the ball may hold the eye or lie across the cone
+    const double sinT = std::min(reach / dist, 1.0);
+    const double cosT = std::sqrt(1.0 - sinT * sinT);
+    const double h2 = dist * dist * sinT * sinT;
+    const double half = h2 < r * r ? std::sqrt(r * r - h2) : 0.0;
+    return dist * cosT - half - margin;
+}
+
 struct Keyed {
     double key;
     uint32_t slot;
@@ -81,15 +99,18 @@ void gatherBeam(const PreparedLevel& L, RenderMode mode, const Vec3& eye, const 
             const double r = blend ? L.supportRadius[i] : L.ballRadius[i];
             const Vec3 oc{double(L.cx[i]) - eye.x, double(L.cy[i]) - eye.y,
                           double(L.cz[i]) - eye.z};
+            // outside: how far the centre lies beyond the farthest side plane it is outside of.
+            double outside = 0;
             bool in = true;
-            for (int k = 0; k < 4 && in; ++k)
-                in = oc.x * planes[k].n[0] + oc.y * planes[k].n[1] + oc.z * planes[k].n[2] >=
-                     -(r + pad);
+            for (int k = 0; k < 4 && in; ++k) {
+                const double s =
+                    oc.x * planes[k].n[0] + oc.y * planes[k].n[1] + oc.z * planes[k].n[2];
+                in = s >= -(r + pad);
+                outside = std::max(outside, -s);
+            }
             if (!in)
                 continue;
-            // Every point of the ball is at least |oc| - r from the eye.
-            const double dist = length(oc);
-            keyed.push_back({dist - r - 1e-9 * (dist + r) - pad, i});
+            keyed.push_back({entryLowerBound(length(oc), r, outside, pad), i});
         }
     }
     std::sort(keyed.begin(), keyed.end(), [](const Keyed& a, const Keyed& b) {

@@ -36,12 +36,17 @@ struct Scratch {
     std::vector<Interval> ivals; // every support met by this ray before the hit bound
     std::vector<Event> pending;  // entries not reached yet, ascending from pendingHead
     size_t pendingHead = 0;
-    std::vector<Event> active; // kernels active at the sweep point, descending: next exit last
+    // Kernels active at the sweep point, in entry order (later supports mostly exit later, so
+    // keeping them sorted by exit would shift most of the list on every entry; exits before the
+    // hit are rare). nextExit indexes the first of them to exit.
+    std::vector<Event> active;
+    size_t nextExit = 0;
     void reset() {
         ivals.clear();
         pending.clear();
         pendingHead = 0;
         active.clear();
+        nextExit = 0;
     }
 };
 thread_local Scratch tlsScratch;
@@ -79,12 +84,17 @@ inline void insertPending(Scratch& S, const Event& e) {
 
 inline void insertActive(Scratch& S, const Event& e) {
     S.active.push_back(e);
-    size_t j = S.active.size() - 1;
-    while (j > 0 && eventBefore(S.active[j - 1], e)) {
-        S.active[j] = S.active[j - 1];
-        --j;
-    }
-    S.active[j] = e;
+    if (S.active.size() == 1 || eventBefore(e, S.active[S.nextExit]))
+        S.nextExit = S.active.size() - 1;
+}
+
+// Removes the kernel that exits first, keeping the entry order of the others.
+inline void removeNextExit(Scratch& S) {
+    S.active.erase(S.active.begin() + std::ptrdiff_t(S.nextExit));
+    S.nextExit = 0;
+    for (size_t j = 1; j < S.active.size(); ++j)
+        if (eventBefore(S.active[j], S.active[S.nextExit]))
+            S.nextExit = j;
 }
 
 Vec3 blendNormal(const PreparedLevel& L, const Scratch& S, const Vec3& p, const Vec3& dir) {
@@ -128,7 +138,8 @@ inline void shiftQuartic(double P[5], double delta) {
 inline double bernsteinMax(const double P[5], double eps, double w) {
     const double a0 = P[0] - eps, a1 = P[1] * w, a2 = P[2] * w * w, a3 = P[3] * w * w * w,
                  a4 = P[4] * w * w * w * w;
-    const double b1 = a0 + a1 / 4.0, b2 = a0 + a1 / 2.0 + a2 / 6.0,
+    // (Products by reciprocals, not divisions: this only rejects, with a margin far above them.)
+    const double b1 = a0 + a1 * 0.25, b2 = a0 + a1 * 0.5 + a2 * (1.0 / 6.0),
                  b3 = a0 + 0.75 * a1 + 0.5 * a2 + 0.25 * a3, b4 = a0 + a1 + a2 + a3 + a4;
     return std::max(std::max(a0, b1), std::max(std::max(b2, b3), b4));
 }
@@ -238,7 +249,7 @@ RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3&
         double nextEntry, nextExit;
         for (;;) {
             nextEntry = S.pendingHead < S.pending.size() ? S.pending[S.pendingHead].t : kInf;
-            nextExit = S.active.empty() ? kInf : S.active.back().t;
+            nextExit = S.active.empty() ? kInf : S.active[S.nextExit].t;
             if (!src.more() || src.key() >= std::min(std::min(nextEntry, nextExit), bound))
                 break;
             src.take(S, bound);
@@ -285,8 +296,8 @@ RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3&
         }
         tcur = tEvent;
         if (nextExit <= nextEntry) {
-            addKernel(P, S.ivals[S.active.back().index], ref, -1.0);
-            S.active.pop_back();
+            addKernel(P, S.ivals[S.active[S.nextExit].index], ref, -1.0);
+            removeNextExit(S);
             if (S.active.empty()) { // drop the accumulated rounding
                 P[0] = P[1] = P[2] = P[3] = P[4] = 0;
             }
