@@ -45,8 +45,16 @@ uint8_t encode(double linear) {
     static const GammaTable table;
     if (!(linear > 0))
         return 0; // also NaN, as clamp-then-pow would give
-    return uint8_t(std::upper_bound(table.first.begin(), table.first.end(), linear) -
-                   table.first.begin());
+    // std::upper_bound without branches: the halving steps are selects, not coin-toss jumps
+    // (three binary searches per pixel were a tenth of the frame's branch misses).
+    const double* b = table.first.data();
+    size_t len = table.first.size();
+    while (len > 1) {
+        const size_t half = len / 2;
+        b = b[half] <= linear ? b + half : b;
+        len -= half;
+    }
+    return uint8_t(size_t(b - table.first.data()) + size_t(*b <= linear));
 }
 
 } // namespace

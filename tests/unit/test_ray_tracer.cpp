@@ -396,7 +396,7 @@ TEST_CASE("beam tracing gives the same hits as single rays from outside and insi
     // Views from afar and from inside the cloud (eye inside supports and balls).
     const ViewSpec views[] = {{30, 20, 2.2}, {200, -40, 1.3}, {75, 10, 0.2}, {310, 60, 0.05}};
     BeamCandidates beam;
-    size_t rays = 0, hits = 0, candidates = 0, beams = 0;
+    size_t rays = 0, hits = 0, candidates = 0, beams = 0, keyChecks = 0, keyViolations = 0;
     for (const ViewSpec& v : views) {
         const Camera cam = makeCamera(g, v, 61, 47);
         auto corner = [&](double x, double y) {
@@ -420,6 +420,20 @@ TEST_CASE("beam tracing gives the same hits as single rays from outside and insi
                     for (int y = by; y < ey; ++y)
                         for (int x = bx; x < ex; ++x) {
                             const Vec3 d = cam.rayDirection(x, y);
+                            // Every key is a lower bound of where this ray enters that ball.
+                            for (size_t j = 0; j < beam.size(); ++j) {
+                                const Vec3 oc{beam.ox[j], beam.oy[j], beam.oz[j]};
+                                const double tc = dot(oc, d);
+                                const Vec3 perp = oc - d * tc;
+                                const double h2 = dot(perp, perp);
+                                if (h2 >= beam.r2[j])
+                                    continue;
+                                const double half = std::sqrt(beam.r2[j] - h2);
+                                if (tc + half <= 0)
+                                    continue;
+                                keyViolations += beam.key[j] > std::max(tc - half, 0.0);
+                                ++keyChecks;
+                            }
                             const RayHit a = traceRay(*L, mode, cam.eye, d);
                             const RayHit c = traceBeamRay(*L, mode, beam, d);
                             ++rays;
@@ -440,6 +454,8 @@ TEST_CASE("beam tracing gives the same hits as single rays from outside and insi
     }
     CHECK(hits > rays / 4);
     CHECK(hits < rays);
+    CHECK(keyChecks > rays);
+    CHECK(keyViolations == 0);
     // The cull must actually cull: far fewer candidates per beam than balls.
     CHECK(double(candidates) / double(beams) < 0.5 * double(b.size()));
 }
