@@ -332,8 +332,18 @@ struct BeamSource {
         // The arrays are padded to whole blocks with entries no ray crosses.
         constexpr size_t kBlock = kBeamPad;
         double tc[kBlock], h2[kBlock];
-        for (size_t k = 0; k < kBlock; ++k)
-            closestApproach(B.ox[j + k], B.oy[j + k], B.oz[j + k], d, tc[k], h2[k]);
+        const double* __restrict ox = B.ox.data() + j;
+        const double* __restrict oy = B.oy.data() + j;
+        const double* __restrict oz = B.oz.data() + j;
+        const double dx = d.x, dy = d.y, dz = d.z;
+        // closestApproach lane by lane, spelled out over the block so it compiles to packed
+        // arithmetic (the same operations in the same order, hence the same bits).
+        for (size_t k = 0; k < kBlock; ++k) {
+            const double t = ox[k] * dx + oy[k] * dy + oz[k] * dz;
+            const double px = ox[k] - t * dx, py = oy[k] - t * dy, pz = oz[k] - t * dz;
+            tc[k] = t;
+            h2[k] = px * px + py * py + pz * pz;
+        }
         const size_t n = std::min(kBlock, B.size() - j);
         for (size_t k = 0; k < n; ++k) {
             if (!(h2[k] < B.r2[j + k]))
