@@ -59,11 +59,13 @@ DecimationPyramid::Step DecimationPyramid::decimate(PotentialGrid& grid, size_t 
     // 0 = undecided, 1 = removed this step, 2 = kept (neighbour of a removed ball, or refused).
     std::vector<uint8_t> state(n, 0);
     std::vector<uint32_t> tmp;
-    // The queue is processed in order, but the costly part of each try — measuring the flips of
-    // a removal on the grid — is done ahead for a few entries at the front at once, over the
-    // worker threads, when their support boxes are disjoint: processing one then cannot change
-    // what was measured for another (their field values differ only inside their own boxes),
-    // so every decision, and the model, is the same as one by one.
+    // The queue is processed in order, but the costly parts of each try — measuring the flips
+    // of a removal on the grid, and updating the field once it is made — run for a few entries
+    // at the front at once, over the worker threads, when their support boxes share no block of
+    // the grid: processing one then cannot change what was measured for another (their field
+    // values differ only inside their own boxes), the decisions and surface flips still happen
+    // one by one in queue order, and the deferred field updates write disjoint voxels and
+    // blocks. Every decision, and the model, is the same as one by one.
     struct Ahead {
         Entry entry;
         bool measured = false;
@@ -101,6 +103,12 @@ DecimationPyramid::Step DecimationPyramid::decimate(PotentialGrid& grid, size_t 
                 if (!grid.supportBox(&kb, nullptr, h.lo, h.hi)) {
                     h.lo[0] = h.lo[1] = h.lo[2] = 0;
                     h.hi[0] = h.hi[1] = h.hi[2] = -1; // empty: apart from everything
+                } else {
+                    const int64_t block = PotentialGrid::blockSize();
+                    for (int a = 0; a < 3; ++a) { // whole blocks
+                        h.lo[a] = h.lo[a] / block * block;
+                        h.hi[a] = h.hi[a] / block * block + block - 1;
+                    }
                 }
                 if (!disjoint(h.lo, h.hi))
                     break;
@@ -122,8 +130,17 @@ DecimationPyramid::Step DecimationPyramid::decimate(PotentialGrid& grid, size_t 
                 }
         });
     };
+    std::vector<KernelBall> removedAhead; // applied, field update pending
+    auto updateFields = [&] {
+        parallelFor(removedAhead.size(), [&](size_t b, size_t e) {
+            for (size_t t = b; t < e; ++t)
+                grid.updateField(&removedAhead[t], nullptr, removedAhead.size() == 1);
+        });
+        removedAhead.clear();
+    };
     while (step.removed.size() < removals) {
         if (next == aheadCount) {
+            updateFields();
             refill();
             if (aheadCount == 0)
                 break;
@@ -168,6 +185,7 @@ DecimationPyramid::Step DecimationPyramid::decimate(PotentialGrid& grid, size_t 
         const int64_t limit =
             topCost == std::numeric_limits<int64_t>::max() ? topCost : std::max(c, topCost);
         if (!h.measured) { // cannot happen: undecided entries are measured when taken ahead
+            updateFields();
             h.predicted = grid.collectFlips(&kb, nullptr, h.flips, true);
             h.measured = true;
         }
@@ -179,12 +197,14 @@ DecimationPyramid::Step DecimationPyramid::decimate(PotentialGrid& grid, size_t 
         }
         ++step.tries;
         int64_t delta = 0;
-        const PotentialGrid::Outcome outcome = grid.applyFlips(&kb, nullptr, true, h.flips, &delta);
+        const PotentialGrid::Outcome outcome =
+            grid.flipSurface(&kb, nullptr, true, h.flips, &delta);
         if (outcome == PotentialGrid::Outcome::notSimple) {
             ++step.refused;
             state[v] = 2; // removing it would change the topology of the surface
             continue;
         }
+        removedAhead.push_back(kb);
         const uint32_t p = uint32_t(best);
         state[v] = 1;
         for (uint32_t w : adj_[v])
@@ -206,6 +226,7 @@ DecimationPyramid::Step DecimationPyramid::decimate(PotentialGrid& grid, size_t 
         step.parent.push_back(p);
         step.errorDelta += delta;
     }
+    updateFields();
     return step;
 }
 

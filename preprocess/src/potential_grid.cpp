@@ -434,13 +434,19 @@ PotentialGrid::Outcome PotentialGrid::tryApply(const KernelBall* from, const Ker
 PotentialGrid::Outcome PotentialGrid::applyFlips(const KernelBall* from, const KernelBall* to,
                                                  bool guard, const std::vector<uint32_t>& flips,
                                                  int64_t* errorDelta) {
-    int64_t lo[3], hi[3];
-    if (!supportBox(from, to, lo, hi))
-        return Outcome::applied; // nothing changes
-    const int64_t bk0 = lo[2] / kBlock, bk1 = hi[2] / kBlock;
-    const bool split =
-        threadCount() > 1 &&
-        (hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1) >= kParallelVoxels;
+    const Outcome outcome = flipSurface(from, to, guard, flips, errorDelta);
+    if (outcome == Outcome::applied)
+        updateField(from, to, true);
+    return outcome;
+}
+
+PotentialGrid::Outcome PotentialGrid::flipSurface(const KernelBall* from, const KernelBall* to,
+                                                  bool guard, const std::vector<uint32_t>& flips,
+                                                  int64_t* errorDelta) {
+    (void)from;
+    (void)to;
+    if (errorDelta)
+        *errorDelta = 0;
     const GridGeometry& g = object_.grid;
     const size_t nx = size_t(g.dims[0]), nxy = nx * size_t(g.dims[1]);
     if (guard && !flips.empty()) {
@@ -495,6 +501,19 @@ PotentialGrid::Outcome PotentialGrid::applyFlips(const KernelBall* from, const K
             delta -= 1;
         }
     }
+    if (errorDelta)
+        *errorDelta = delta;
+    return Outcome::applied;
+}
+
+void PotentialGrid::updateField(const KernelBall* from, const KernelBall* to, bool threaded) {
+    int64_t lo[3], hi[3];
+    if (!supportBox(from, to, lo, hi))
+        return; // nothing changes
+    const int64_t bk0 = lo[2] / kBlock, bk1 = hi[2] / kBlock;
+    const bool split =
+        threaded && threadCount() > 1 &&
+        (hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1) >= kParallelVoxels;
     // The field changes over the whole support, then the field range of its blocks.
     auto update = [&](int64_t first, int64_t last) {
         forEachChangedVoxel(from, to, false, first, last,
@@ -508,9 +527,6 @@ PotentialGrid::Outcome PotentialGrid::applyFlips(const KernelBall* from, const K
                     [&](size_t a, size_t b) { update(bk0 + int64_t(a), bk0 + int64_t(b) - 1); });
     else
         update(bk0, bk1);
-    if (errorDelta)
-        *errorDelta = delta;
-    return Outcome::applied;
 }
 
 int64_t PotentialGrid::errorsNear(const KernelBall& b, int64_t* blocks) const {

@@ -48,6 +48,14 @@ class PotentialGrid {
                          bool threaded) const;
     Outcome applyFlips(const KernelBall* from, const KernelBall* to, bool guardTopology,
                        const std::vector<uint32_t>& flips, int64_t* errorDelta);
+    // The two halves of applyFlips: the surface side (the guarded flips, counts and per-block
+    // errors) and then the field and its block ranges over the support. Between them the field
+    // is stale inside the support's box; changes whose boxes share no block may update their
+    // fields concurrently (updateField with threaded = false).
+    Outcome flipSurface(const KernelBall* from, const KernelBall* to, bool guardTopology,
+                        const std::vector<uint32_t>& flips, int64_t* errorDelta);
+    void updateField(const KernelBall* from, const KernelBall* to, bool threaded);
+    static constexpr int64_t blockSize() { return kBlock; }
 
     const GridGeometry& grid() const { return object_.grid; }
     const BinaryVolume& object() const { return object_; }
