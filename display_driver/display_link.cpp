@@ -14,6 +14,7 @@ DisplayLink::DisplayLink(const std::string& endpoint)
     configureSocket(socket_, false);
     limits_.maxBytes = size_t(16) << 20;
     socket_.connect(endpoint);
+    waiter_.add(socket_, false);
     OutgoingMessage hello;
     hello.body().initDisplayHello().setName(processName());
     sendMessage(socket_, hello.toZmq());
@@ -26,6 +27,7 @@ void DisplayLink::sayBye() {
     OutgoingMessage bye;
     bye.body().initBye().setReason("display closing");
     sendMessage(socket_, bye.toZmq());
+    waiter_.touched(0);
 }
 
 uint64_t DisplayLink::request(const FrameSettings& s) {
@@ -40,6 +42,7 @@ uint64_t DisplayLink::request(const FrameSettings& s) {
     r.setWidth(uint32_t(s.width));
     r.setHeight(uint32_t(s.height));
     sendMessage(socket_, m.toZmq());
+    waiter_.touched(0);
     pendingRequest_ = id;
     requested_.emplace_back(id, s);
     if (requested_.size() > 64)
@@ -60,15 +63,9 @@ std::optional<std::string> DisplayLink::takeRejection() {
 
 bool DisplayLink::poll(int timeoutMs) {
     completedNow_ = false;
-    zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
-    try {
-        zmq::poll(&item, 1, std::chrono::milliseconds(timeoutMs));
-    } catch (const zmq::error_t& e) {
-        if (e.num() != EINTR)
-            throw;
-    }
+    waiter_.wait(timeoutMs); // returns at once while the socket may still hold input
     for (int i = 0; i < 4096; ++i) {
-        auto msg = receiveMessage(socket_, false);
+        auto msg = waiter_.receive(0);
         if (!msg)
             break;
         lastHeardUs_ = steadyMicros();
@@ -84,6 +81,7 @@ bool DisplayLink::poll(int timeoutMs) {
         OutgoingMessage hb;
         hb.body().initHeartbeat().setSentUs(now);
         sendMessage(socket_, hb.toZmq());
+        waiter_.touched(0);
     }
     return completedNow_;
 }
@@ -125,19 +123,20 @@ void DisplayLink::handle(const Received& msg) {
             inProgress_.tiles = st.getTiles();
             break;
         }
-        case Body::TILE_RESULT: {
-            auto t = body.getTileResult();
-            uint64_t f = t.getFrameId();
-            if (f != currentFrame_) {
-                if (f < currentFrame_)
-                    ++staleAfterStart_;
-                break; // never paint a tile of another view
+        case Body::TILE_RESULTS: {
+            for (auto t : body.getTileResults().getResults()) {
+                uint64_t f = t.getFrameId();
+                if (f != currentFrame_) {
+                    if (f < currentFrame_)
+                        ++staleAfterStart_;
+                    continue; // never paint a tile of another view
+                }
+                auto px = t.getPixels();
+                if (!canvas_.paste(readRect(t.getRect()), px.begin(), px.size()))
+                    throw DecodeError("tile does not fit the frame");
+                if (inProgress_.displayFirstTileMs < 0)
+                    inProgress_.displayFirstTileMs = (steadyMicros() - requestSentUs_) / 1000.0;
             }
-            auto px = t.getPixels();
-            if (!canvas_.paste(readRect(t.getRect()), px.begin(), px.size()))
-                throw DecodeError("tile does not fit the frame");
-            if (inProgress_.displayFirstTileMs < 0)
-                inProgress_.displayFirstTileMs = (steadyMicros() - requestSentUs_) / 1000.0;
             break;
         }
         case Body::FRAME_STATS: {

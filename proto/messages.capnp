@@ -6,7 +6,8 @@
 
 $import "/capnp/c++.capnp".namespace("k10::proto");
 
-const protocolVersion :UInt32 = 1;
+const protocolVersion :UInt32 = 2;
+# 2: tile jobs and tile results travel in lists (TileJobs, TileResults), several per message.
 
 struct View {
   # Same meaning as --view AZ,EL,DIST (k10/render_types.hpp ViewSpec).
@@ -80,6 +81,12 @@ struct TileJob {
   rect    @8 :Rect;
 }
 
+struct TileJobs {
+  # The jobs for a client's free credits, in one message: one message per tile was what routing
+  # spent its time on (wake-ups and system calls, not bytes). Every job is self-contained.
+  jobs @0 :List(TileJob);
+}
+
 struct TileResult {
   frameId  @0 :UInt64;
   tileId   @1 :UInt32;
@@ -87,6 +94,12 @@ struct TileResult {
   encoding @3 :PixelEncoding;
   pixels   @4 :Data;
   renderMs @5 :Float64;
+}
+
+struct TileResults {
+  # Finished tiles in one message: from a client, the results it rendered back to back; from the
+  # server to the display, every tile validated since the server's input was last idle.
+  results @0 :List(TileResult);
 }
 
 struct Heartbeat {
@@ -169,8 +182,8 @@ struct Envelope {
     modelRequest  @3 :ModelRequest;
     modelChunk    @4 :ModelChunk;
     clientReady   @5 :ClientReady;
-    tileJob       @6 :TileJob;
-    tileResult    @7 :TileResult;
+    tileJobs      @6 :TileJobs;
+    tileResults   @7 :TileResults;
     heartbeat     @8 :Heartbeat;
     bye           @9 :Bye;
     frameRequest  @10 :FrameRequest;

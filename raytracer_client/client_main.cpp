@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -19,6 +20,7 @@
 #include "k10/model_io.hpp"
 #include "k10/parallel_for.hpp"
 #include "k10/tile_renderer.hpp"
+#include "k10/tile_results.hpp"
 #include "k10/timer.hpp"
 
 namespace {
@@ -100,6 +102,8 @@ class RaytracerClient {
         zmq::socket_t sock(context_, zmq::socket_type::dealer);
         k10::configureSocket(sock, false);
         sock.connect(opt_.server);
+        jobs_.clear(); // jobs of an earlier session belong to frames this server never made
+        results_.clear();
         sendHello(sock);
         bool welcomed = false;
         Clock::time_point lastHeard = Clock::now(), nextBeat = Clock::now();
@@ -110,7 +114,8 @@ class RaytracerClient {
         waiter.add(sock, false);
         while (!g_stop) {
             waiter.wait(100);
-            // Results are sent while draining, so the drain's last receive settles the socket.
+            // Take every waiting message first (the jobs go into jobs_), so the tiles in hand are
+            // rendered back to back and their results can share messages.
             while (auto msg = waiter.receive(0)) {
                 lastHeard = Clock::now();
                 try {
@@ -121,6 +126,10 @@ class RaytracerClient {
                 } catch (const k10::DecodeError& e) {
                     spdlog::warn("ignored a message from the server: {}", e.what());
                 }
+            }
+            if (!jobs_.empty()) {
+                renderJobs(sock);
+                waiter.touched(0);
             }
             auto now = Clock::now();
             if (now - lastHeard > deadAfter) {
@@ -156,6 +165,7 @@ class RaytracerClient {
                 return SessionEnd::Stop;
             }
             welcomed = true;
+            credits_ = std::clamp<uint32_t>(w.getMaxInFlight(), 1, kMaxJobsPerMessage);
             spdlog::info("welcomed by the server ({} credits)", w.getMaxInFlight());
             if (!haveModel_) {
                 expectedHash_ = w.getModelHash();
@@ -169,8 +179,8 @@ class RaytracerClient {
         }
         case Body::MODEL_CHUNK:
             return onModelChunk(sock, body.getModelChunk());
-        case Body::TILE_JOB:
-            onTileJob(sock, body.getTileJob());
+        case Body::TILE_JOBS:
+            onTileJobs(body.getTileJobs());
             return std::nullopt;
         case Body::HEARTBEAT:
             return std::nullopt;
@@ -264,9 +274,30 @@ class RaytracerClient {
         return *it->second;
     }
 
-    void onTileJob(zmq::socket_t& sock, k10::proto::TileJob::Reader job) {
+    // Validates the jobs and keeps them for renderJobs; a bad job is logged and skipped.
+    void onTileJobs(k10::proto::TileJobs::Reader message) {
         if (!haveModel_)
-            throw k10::DecodeError("tile job before the model is loaded");
+            throw k10::DecodeError("tile jobs before the model is loaded");
+        auto list = message.getJobs();
+        if (list.size() == 0 || list.size() > kMaxJobsPerMessage)
+            throw k10::DecodeError(std::to_string(list.size()) + " tile jobs in one message");
+        for (auto job : list) {
+            try {
+                jobs_.push_back(k10::guardDecode([&] { return readJob(job); }));
+            } catch (const k10::DecodeError& e) {
+                spdlog::warn("ignored a tile job from the server: {}", e.what());
+            }
+        }
+    }
+
+    struct Job {
+        uint64_t frameId;
+        uint32_t tileId;
+        k10::FrameSettings settings;
+        k10::TileRect rect;
+    };
+
+    Job readJob(k10::proto::TileJob::Reader job) {
         k10::FrameSettings s;
         s.view = k10::readView(job.getView());
         s.mode = k10::fromProto(job.getMode());
@@ -280,11 +311,38 @@ class RaytracerClient {
         if (r.width <= 0 || r.height <= 0 || r.x0 < 0 || r.y0 < 0 || r.x0 + r.width > s.width ||
             r.y0 + r.height > s.height || size_t(r.width) * size_t(r.height) > (size_t(1) << 20))
             throw k10::DecodeError("job rectangle outside the image");
+        return {job.getFrameId(), job.getTileId(), s, r};
+    }
+
+    // Renders the jobs in hand in order; results go out together while tiles are quick
+    // (k10::holdResult), one by one otherwise.
+    void renderJobs(zmq::socket_t& sock) {
+        k10::Timer batchAge;
+        for (size_t i = 0; i < jobs_.size(); ++i) {
+            const Job& job = jobs_[i];
+            if (results_.empty())
+                batchAge.reset();
+            if (buffers_.size() <= results_.size())
+                buffers_.emplace_back();
+            k10::Pixels& pixels = buffers_[results_.size()]; // stays put until the batch is sent
+            k10::Timer t;
+            renderJob(job, pixels);
+            double ms = t.elapsedMs();
+            results_.add(job.frameId, job.tileId, job.rect, pixels.data(), pixels.size(), ms);
+            if (!k10::holdResult(i + 1 < jobs_.size(), ms, batchAge.elapsedMs(), results_.size(),
+                                 credits_))
+                k10::sendMessage(sock, results_.take());
+        }
+        jobs_.clear();
+    }
+
+    void renderJob(const Job& job, k10::Pixels& pixels) {
+        const k10::FrameSettings& s = job.settings;
+        const k10::TileRect& r = job.rect;
         const k10::PreparedLevel& prep = level(s.level);
-        k10::Timer t;
-        pixels_.resize(size_t(3) * r.width * r.height);
+        pixels.resize(size_t(3) * r.width * r.height);
         if (opt_.threads <= 1 || r.height < 2) {
-            k10::renderTile(prep, s, r, pixels_);
+            k10::renderTile(prep, s, r, pixels);
         } else {
             // Rows are independent: split the tile into bands, one per worker.
             int bands = std::min(opt_.threads, r.height);
@@ -294,28 +352,23 @@ class RaytracerClient {
                     int y0 = int(b) * r.height / bands, y1 = int(b + 1) * r.height / bands;
                     k10::TileRect sub{r.x0, r.y0 + y0, r.width, y1 - y0};
                     k10::renderTile(prep, s, sub, band);
-                    std::copy(band.begin(), band.end(), pixels_.begin() + size_t(3) * r.width * y0);
+                    std::copy(band.begin(), band.end(), pixels.begin() + size_t(3) * r.width * y0);
                 }
             });
         }
-        double ms = t.elapsedMs();
-        k10::OutgoingMessage m(unsigned(pixels_.size() / 8 + 64)); // one segment
-        auto res = m.body().initTileResult();
-        res.setFrameId(job.getFrameId());
-        res.setTileId(job.getTileId());
-        k10::writeRect(res.initRect(), r);
-        res.setEncoding(k10::proto::PixelEncoding::RGB8);
-        res.setPixels(kj::arrayPtr(pixels_.data(), pixels_.size()));
-        res.setRenderMs(ms);
-        send(sock, m);
     }
+
+    static constexpr uint32_t kMaxJobsPerMessage = 64; // the server grants at most 64 credits
 
     Options opt_;
     zmq::context_t context_;
     k10::Model model_;
     bool haveModel_ = false;
     std::map<int, std::shared_ptr<const k10::PreparedLevel>> prepared_;
-    k10::Pixels pixels_;
+    uint32_t credits_ = 1;
+    std::vector<Job> jobs_;           // received, not rendered yet
+    std::deque<k10::Pixels> buffers_; // pixels of the results not sent yet, one per tile
+    k10::TileResultsBuilder results_;
     std::string expectedHash_;
     uint64_t expectedSize_ = 0, fetchedBytes_ = 0;
     FetchedModelFile fetched_;

@@ -27,11 +27,10 @@ size_t OutgoingMessage::sizeInBytes() {
 }
 
 IncomingMessage::IncomingMessage(const void* data, size_t size, const DecodeLimits& limits) {
-    init(data, size, limits, true);
+    init(data, size, limits);
 }
 
-void IncomingMessage::init(const void* data, size_t size, const DecodeLimits& limits,
-                           bool inPlace) {
+void IncomingMessage::init(const void* data, size_t size, const DecodeLimits& limits) {
     if (size == 0)
         throw DecodeError("empty message");
     if (size > limits.maxBytes)
@@ -42,7 +41,7 @@ void IncomingMessage::init(const void* data, size_t size, const DecodeLimits& li
                           " bytes is not a whole number of words");
     // ZeroMQ buffers are not guaranteed to be 8-byte aligned: copy only when they are not.
     kj::ArrayPtr<const capnp::word> view;
-    if (inPlace && reinterpret_cast<uintptr_t>(data) % alignof(capnp::word) == 0) {
+    if (reinterpret_cast<uintptr_t>(data) % alignof(capnp::word) == 0) {
         view = kj::arrayPtr(static_cast<const capnp::word*>(data), size / sizeof(capnp::word));
     } else {
         words_ = kj::heapArray<capnp::word>(size / sizeof(capnp::word));
@@ -67,8 +66,9 @@ void IncomingMessage::init(const void* data, size_t size, const DecodeLimits& li
         throw DecodeError("unknown message type " + std::to_string(unsigned(which)));
 }
 
-IncomingMessage::IncomingMessage(zmq::message_t&& msg, const DecodeLimits& limits) {
-    init(msg.data(), msg.size(), limits, false); // copied: independent of msg from now on
+IncomingMessage::IncomingMessage(zmq::message_t&& msg, const DecodeLimits& limits)
+    : owned_(std::move(msg)) {
+    init(owned_.data(), owned_.size(), limits);
 }
 
 void rethrowKjAsDecodeError() {
@@ -94,10 +94,10 @@ const char* bodyName(proto::Envelope::Body::Which which) {
         return "modelChunk";
     case B::CLIENT_READY:
         return "clientReady";
-    case B::TILE_JOB:
-        return "tileJob";
-    case B::TILE_RESULT:
-        return "tileResult";
+    case B::TILE_JOBS:
+        return "tileJobs";
+    case B::TILE_RESULTS:
+        return "tileResults";
     case B::HEARTBEAT:
         return "heartbeat";
     case B::BYE:

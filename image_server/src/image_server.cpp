@@ -1,6 +1,7 @@
 #include "k10/server/image_server.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <spdlog/spdlog.h>
 
@@ -56,9 +57,12 @@ ImageServer::ImageServer(zmq::context_t& context, ImageServerOptions options)
         spdlog::info("model {} ({} levels, {} bytes, hash {})", options_.modelPath,
                      levelStats_.size(), modelBytes_.size(), modelHash_);
     }
-    // A tile result holds at most tile^2 RGB8 pixels; allow headroom for the envelope.
-    clientLimits_.maxBytes =
-        std::max<size_t>(size_t(3) * options_.tileSize * options_.tileSize + 4096, 64 * 1024);
+    // A client's results hold at most one tile of tile^2 RGB8 pixels per credit; allow headroom
+    // for the envelope.
+    clientLimits_.maxBytes = std::max<size_t>(
+        size_t(options_.maxInFlight) * (size_t(3) * options_.tileSize * options_.tileSize + 256) +
+            4096,
+        64 * 1024);
     displayLimits_.maxBytes = 16 * 1024; // frame requests and hellos are tiny
     configureSocket(clients_, true);
     configureSocket(display_, true);
@@ -88,17 +92,20 @@ void ImageServer::run(const std::atomic<bool>& stop) {
         Clock::now() + std::chrono::duration_cast<Clock::duration>(
                            std::chrono::duration<double>(options_.throughputLogSeconds));
     while (!stop.load()) {
-        // Drain in bounded batches so neither port can starve the other or the timers. Jobs go
-        // out as soon as a result frees a credit, inside the drain, so the clients' port usually
-        // ends settled (last operation a receive that found nothing) and can be slept on.
+        // Drain in bounded batches so neither port can starve the other or the timers. What the
+        // drain freed goes out once it ends: each client's new jobs in one message, then the
+        // validated tiles to the display in one message. Messages, not bytes, are what routing
+        // costs; a drain ends as soon as the input is idle, so batching adds no waiting.
         if (waiter_.shouldRead(kClientPort)) {
             for (int i = 0; i < 256; ++i) {
                 auto m = waiter_.receive(kClientPort);
                 if (!m)
                     break;
                 onClientMessage(*m);
-                dispatch();
             }
+            dispatch();
+            flushToDisplay();
+            heldInputs_.clear();
         }
         if (waiter_.shouldRead(kDisplayPort)) {
             for (int i = 0; i < 64; ++i) {
@@ -138,7 +145,8 @@ void ImageServer::onClientMessage(Received& msg) {
         return;
     }
     try {
-        IncomingMessage in(msg.body, clientLimits_);
+        // Kept until the drain ends: accepted tiles are read from it until the flush.
+        const IncomingMessage& in = heldInputs_.emplace_back(std::move(msg.body), clientLimits_);
         auto it = clientMap_.find(msg.peer);
         Client* client = it == clientMap_.end() ? nullptr : &it->second;
         if (client)
@@ -174,10 +182,10 @@ void ImageServer::onClientMessage(Received& msg) {
                 spdlog::info("client {} ready", client->name);
                 break;
             }
-            case Body::TILE_RESULT:
+            case Body::TILE_RESULTS:
                 if (!client)
                     throw DecodeError("unknown client: send a hello first");
-                handleTileResult(*client, msg, body.getTileResult());
+                handleTileResults(*client, body.getTileResults());
                 break;
             case Body::BYE:
                 if (client)
@@ -269,8 +277,24 @@ void ImageServer::releaseTile(Client& client, uint64_t frameId, uint32_t tileId,
     }
 }
 
-void ImageServer::handleTileResult(Client& client, const Received& msg,
-                                   proto::TileResult::Reader result) {
+void ImageServer::handleTileResults(Client& client, proto::TileResults::Reader results) {
+    auto list = results.getResults();
+    // A client holds at most its credits, so it cannot have more results than that.
+    if (list.size() == 0 || list.size() > client.credits)
+        throw DecodeError(std::to_string(list.size()) + " tile results in one message from a " +
+                          "client with " + std::to_string(client.credits) + " credits");
+    for (auto result : list) {
+        try {
+            guardDecode([&] { return acceptTileResult(client, result); });
+        } catch (const DecodeError& e) {
+            reject(clients_, client.peer, "client", e.what()); // the others still count
+        }
+    }
+    if (frame_.active && frame_.doneCount == frame_.tiles.size())
+        finishFrame();
+}
+
+bool ImageServer::acceptTileResult(Client& client, proto::TileResult::Reader result) {
     uint64_t frameId = result.getFrameId();
     uint32_t tileId = result.getTileId();
     bool assigned = std::find(client.inFlight.begin(), client.inFlight.end(),
@@ -283,7 +307,7 @@ void ImageServer::handleTileResult(Client& client, const Received& msg,
     if (frameId != frame_.id || !frame_.active) {
         releaseTile(client, frameId, tileId, false);
         ++counters_.lateTilesDropped; // superseded: never painted over a newer view
-        return;
+        return false;
     }
     const TileRect& expected = frame_.tiles.at(tileId);
     TileRect got = readRect(result.getRect());
@@ -310,28 +334,40 @@ void ImageServer::handleTileResult(Client& client, const Received& msg,
         client.renderMsSinceLog += renderMs;
     }
     if (frame_.done[tileId])
-        return; // a re-queued tile finished twice: keep the first copy
+        return false; // a re-queued tile finished twice: keep the first copy
     frame_.done[tileId] = 1;
     frame_.doneCount++;
     frame_.contributors.insert(client.peer);
     counters_.tilesCompleted++;
+    if (toDisplay_.pixelBytes() + pixels.size() > kDisplayBatchBytes)
+        flushToDisplay();
+    // The pixels stay in heldInputs_ until the flush copies them into the display's message.
+    toDisplay_.add(frameId, tileId, got, pixels.begin(), pixels.size(),
+                   std::isfinite(renderMs) ? renderMs : 0.0);
+    return true;
+}
+
+void ImageServer::flushToDisplay() {
+    if (toDisplay_.empty())
+        return;
+    if (!frame_.active) { // abandoned (display gone) or superseded after a flush: nobody wants them
+        toDisplay_.clear();
+        return;
+    }
     if (frame_.firstTileMs < 0)
         frame_.firstTileMs = msSince(frame_.start);
-    // Forward the validated message as it came: same bytes, no re-encoding.
-    zmq::message_t copy;
-    copy.copy(const_cast<zmq::message_t&>(msg.body));
-    if (!post(display_, frame_.display, std::move(copy))) {
+    if (!post(display_, frame_.display, toDisplay_.take())) {
         ++counters_.displaySendFailures;
         spdlog::warn("display gone: abandoning frame {}", frame_.id);
         frame_.active = false;
         frame_.queue.clear();
-        return;
     }
-    if (frame_.doneCount == frame_.tiles.size())
-        finishFrame();
 }
 
 void ImageServer::finishFrame() {
+    flushToDisplay(); // the frame's last tiles before its stats
+    if (!frame_.active)
+        return; // the display went away during the flush
     double ms = msSince(frame_.start);
     OutgoingMessage out;
     auto s = out.body().initFrameStats();
@@ -382,6 +418,7 @@ void ImageServer::onDisplayMessage(Received& msg) {
                     displayPeer_.clear();
                     frame_.active = false;
                     frame_.queue.clear();
+                    toDisplay_.clear();
                 }
                 break;
             default:
@@ -423,6 +460,7 @@ void ImageServer::handleFrameRequest(const std::string& peer, proto::FrameReques
     s.width = int(w);
     s.height = int(h);
     s.level = int(level);
+    flushToDisplay(); // tiles of the old frame that are already validated go before its successor
     if (frame_.active) {
         spdlog::debug("frame {} superseded with {} of {} tiles done", frame_.id, frame_.doneCount,
                       frame_.tiles.size());
@@ -466,35 +504,50 @@ void ImageServer::fillJob(proto::TileJob::Builder job, uint32_t tileId) const {
 void ImageServer::dispatch() {
     if (!frame_.active || frame_.queue.empty() || roundRobin_.empty())
         return;
-    // One tile per client per pass, so credits spread work; fast clients come back sooner and
-    // therefore get more tiles. (Holding jobs back to send them in batches was tried: ZeroMQ
-    // already coalesces the small job messages into the socket writes, and the emptier pipeline
-    // cost more wake-ups than it saved.)
+    // Deal one tile per client per pass, so credits spread the work (fast clients come back
+    // sooner and therefore get more tiles), then send each client its share in one message.
+    dealt_.resize(roundRobin_.size());
+    for (auto& d : dealt_)
+        d.clear();
     bool progress = true;
     while (!frame_.queue.empty() && progress) {
         progress = false;
         for (size_t k = 0; k < roundRobin_.size() && !frame_.queue.empty(); ++k) {
             rrCursor_ = (rrCursor_ + 1) % roundRobin_.size();
             Client& c = clientMap_.at(roundRobin_[rrCursor_]);
-            if (!c.ready || c.inFlight.size() >= c.credits)
+            if (!c.ready || c.inFlight.size() + dealt_[rrCursor_].size() >= c.credits)
                 continue;
             uint32_t tileId = frame_.queue.front();
             frame_.queue.pop_front();
-            if (frame_.done[tileId])
-                continue;
-            OutgoingMessage out;
-            fillJob(out.body().initTileJob(), tileId);
-            if (!post(clients_, c.peer, out.toZmq())) {
-                frame_.queue.push_front(tileId);
-                dropClient(c.peer, "unreachable");
-                progress = true;
-                break; // roundRobin_ changed
-            }
-            c.inFlight.emplace_back(frame_.id, tileId);
-            counters_.tilesSent++;
             progress = true;
+            if (!frame_.done[tileId])
+                dealt_[rrCursor_].push_back(tileId);
         }
     }
+    std::vector<std::string> unreachable;
+    for (size_t k = 0; k < roundRobin_.size(); ++k) {
+        const std::vector<uint32_t>& tiles = dealt_[k];
+        if (tiles.empty())
+            continue;
+        Client& c = clientMap_.at(roundRobin_[k]);
+        OutgoingMessage out{unsigned(32 + 24 * tiles.size())};
+        auto jobs = out.body().initTileJobs().initJobs(unsigned(tiles.size()));
+        for (unsigned i = 0; i < tiles.size(); ++i)
+            fillJob(jobs[i], tiles[i]);
+        if (!post(clients_, c.peer, out.toZmq())) {
+            for (auto t = tiles.rbegin(); t != tiles.rend(); ++t)
+                frame_.queue.push_front(*t); // central tiles stay early
+            unreachable.push_back(c.peer);
+            continue;
+        }
+        for (uint32_t t : tiles)
+            c.inFlight.emplace_back(frame_.id, t);
+        counters_.tilesSent += tiles.size();
+    }
+    for (const std::string& peer : unreachable)
+        dropClient(peer, "unreachable");
+    if (!unreachable.empty())
+        dispatch(); // the others may take the tiles (each call drops a client: it ends)
 }
 
 void ImageServer::dropClient(const std::string& peer, const std::string& why) {

@@ -12,6 +12,7 @@
 #include <atomic>
 #include <cstdio>
 #include <ctime>
+#include <deque>
 #include <pthread.h>
 #include <spdlog/spdlog.h>
 #include <thread>
@@ -20,6 +21,7 @@
 
 #include "k10/messaging.hpp"
 #include "k10/server/image_server.hpp"
+#include "k10/tile_results.hpp"
 #include "k10/timer.hpp"
 
 using namespace k10;
@@ -27,19 +29,32 @@ using Body = proto::Envelope::Body;
 
 namespace {
 
-// Pixels of the right size for the job, sent back at once, as k10-raytracer would.
-void answer(zmq::socket_t& s, proto::TileJob::Reader job, std::vector<uint8_t>& pixels,
-            std::atomic<uint64_t>& answered) {
-    TileRect rect = readRect(job.getRect());
-    pixels.resize(size_t(3) * rect.width * rect.height);
-    OutgoingMessage m(unsigned(pixels.size() / 8 + 64));
-    auto res = m.body().initTileResult();
-    res.setFrameId(job.getFrameId());
-    res.setTileId(job.getTileId());
-    writeRect(res.initRect(), rect);
-    res.setPixels(kj::arrayPtr(pixels.data(), pixels.size()));
-    sendMessage(s, m.toZmq());
-    answered++;
+struct Job {
+    uint64_t frameId;
+    uint32_t tileId;
+    TileRect rect;
+};
+
+// Pixels of the right size for each job in hand, sent back at once, grouped into messages by
+// the rule k10-raytracer follows (k10::holdResult): here every tile is quick.
+void answer(zmq::socket_t& s, const std::vector<Job>& jobs, std::deque<Pixels>& buffers,
+            TileResultsBuilder& results, uint32_t credits, std::atomic<uint64_t>& answered) {
+    Timer batchAge;
+    for (size_t i = 0; i < jobs.size(); ++i) {
+        if (results.empty())
+            batchAge.reset();
+        if (buffers.size() <= results.size())
+            buffers.emplace_back();
+        Pixels& pixels = buffers[results.size()];
+        Timer t;
+        pixels.resize(size_t(3) * jobs[i].rect.width * jobs[i].rect.height);
+        double ms = t.elapsedMs();
+        results.add(jobs[i].frameId, jobs[i].tileId, jobs[i].rect, pixels.data(), pixels.size(),
+                    ms);
+        if (!holdResult(i + 1 < jobs.size(), ms, batchAge.elapsedMs(), results.size(), credits))
+            sendMessage(s, results.take());
+        answered++;
+    }
 }
 
 void fakeClient(zmq::context_t& ctx, const std::string& ep, const std::atomic<bool>& stop,
@@ -54,18 +69,30 @@ void fakeClient(zmq::context_t& ctx, const std::string& ep, const std::atomic<bo
     h.setMaxInFlight(uint32_t(credits));
     h.setName("bench-client");
     sendMessage(s, hello.toZmq());
-    std::vector<uint8_t> pixels;
+    std::vector<Job> jobs;
+    std::deque<Pixels> buffers;
+    TileResultsBuilder results;
+    uint32_t granted = 1;
     SocketWaiter waiter; // the same event loop as k10-raytracer
     waiter.add(s, false);
     DecodeLimits limits;
     auto lastBeat = std::chrono::steady_clock::now();
     while (!stop) {
         waiter.wait(20);
+        // Like k10-raytracer: take every waiting message, then answer the jobs in hand.
         while (auto r = waiter.receive(0)) {
             IncomingMessage in(r->body, limits);
             auto body = in.envelope().getBody();
-            if (in.which() == Body::TILE_JOB)
-                answer(s, body.getTileJob(), pixels, answered);
+            if (in.which() == Body::WELCOME)
+                granted = std::max<uint32_t>(1, body.getWelcome().getMaxInFlight());
+            if (in.which() == Body::TILE_JOBS)
+                for (auto j : body.getTileJobs().getJobs())
+                    jobs.push_back({j.getFrameId(), j.getTileId(), readRect(j.getRect())});
+        }
+        if (!jobs.empty()) {
+            answer(s, jobs, buffers, results, granted, answered);
+            jobs.clear();
+            waiter.touched(0);
         }
         if (std::chrono::steady_clock::now() - lastBeat > std::chrono::milliseconds(500)) {
             lastBeat = std::chrono::steady_clock::now();
@@ -122,8 +149,8 @@ Result runFrames(zmq::socket_t& display, SocketWaiter& waiter, int frames, int s
             waiter.wait(1000);
             while (auto msg = waiter.receive(0)) {
                 IncomingMessage in(msg->body, limits);
-                if (in.which() == Body::TILE_RESULT)
-                    ++tiles;
+                if (in.which() == Body::TILE_RESULTS)
+                    tiles += in.envelope().getBody().getTileResults().getResults().size();
                 if (in.which() == Body::FRAME_STATS)
                     done = true;
             }
@@ -140,11 +167,13 @@ Result runFrames(zmq::socket_t& display, SocketWaiter& waiter, int frames, int s
 
 int main(int argc, char** argv) {
     CLI::App app{"Tile routing through k10's image server with clients that answer at once"};
-    int clients = 2, frames = 2000, credits = 3;
+    int clients = 2, frames = 2000, credits = 3, ioThreads = 2;
     std::string transport = "ipc";
     app.add_option("--clients", clients)->capture_default_str();
     app.add_option("--frames", frames)->capture_default_str();
     app.add_option("--credits", credits)->capture_default_str();
+    app.add_option("--io-threads", ioThreads, "ZeroMQ I/O threads of the shared context")
+        ->capture_default_str();
     app.add_option("--transport", transport, "inproc, ipc or tcp")->capture_default_str();
     bool quick = false;
     app.add_flag("--quick", quick, "only the 64-tile 512x512 configuration");
@@ -156,7 +185,7 @@ int main(int argc, char** argv) {
     for (auto [tile, size, label] : {std::tuple{64, 512, "64 tiles of 64x64 (512x512)"},
                                      {32, 512, "256 tiles of 32x32 (512x512)"},
                                      {16, 128, "64 tiles of 16x16 (128x128)"}}) {
-        zmq::context_t ctx(2);
+        zmq::context_t ctx(ioThreads);
         ImageServerOptions o;
         if (transport == "inproc") {
             o.clientsEndpoint = "inproc://bench-clients";

@@ -104,7 +104,7 @@ int main(int argc, char** argv) {
             sendMessage(s, m.toZmq());
         } else if (kind == "unknown-frame" || kind == "bad-tile") {
             OutgoingMessage m;
-            auto r = m.body().initTileResult();
+            auto r = m.body().initTileResults().initResults(1)[0];
             r.setFrameId(kind == "unknown-frame" ? 1u << 30 : 1);
             r.setTileId(kind == "bad-tile" ? 1u << 20 : 0);
             writeRect(r.initRect(), TileRect{-5, 0, 8, 8});

@@ -2,6 +2,7 @@
 // of hostile input becomes a DecodeError rather than a crash.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -19,7 +20,7 @@ using namespace k10;
 namespace {
 zmq::message_t sampleJob() {
     OutgoingMessage m;
-    auto job = m.body().initTileJob();
+    auto job = m.body().initTileJobs().initJobs(1)[0];
     job.setFrameId(42);
     job.setTileId(7);
     writeView(job.initView(), ViewSpec{12.5, -30, 2.5});
@@ -35,8 +36,9 @@ zmq::message_t sampleJob() {
 TEST_CASE("a tile job survives the round trip with every field") {
     zmq::message_t z = sampleJob();
     IncomingMessage in(z);
-    REQUIRE(in.which() == proto::Envelope::Body::TILE_JOB);
-    auto job = in.envelope().getBody().getTileJob();
+    REQUIRE(in.which() == proto::Envelope::Body::TILE_JOBS);
+    REQUIRE(in.envelope().getBody().getTileJobs().getJobs().size() == 1);
+    auto job = in.envelope().getBody().getTileJobs().getJobs()[0];
     CHECK(job.getFrameId() == 42);
     CHECK(job.getTileId() == 7);
     ViewSpec v = readView(job.getView());
@@ -50,6 +52,23 @@ TEST_CASE("a tile job survives the round trip with every field") {
     CHECK(r.width == 32);
     CHECK(r.height == 16);
     CHECK(in.envelope().getVersion() == proto::PROTOCOL_VERSION);
+}
+
+TEST_CASE("a message taken over from ZeroMQ stays readable, aligned or not") {
+    zmq::message_t good = sampleJob();
+    // ZeroMQ hands out receive buffers at any offset: put the bytes at an odd address.
+    std::vector<uint8_t> storage(good.size() + 1);
+    std::memcpy(storage.data() + 1, good.data(), good.size());
+    zmq::message_t odd(storage.data() + 1, good.size(), nullptr, nullptr); // not owned, not copied
+    zmq::message_t aligned = sampleJob();
+    IncomingMessage fromOdd(std::move(odd)), fromAligned(std::move(aligned));
+    std::fill(storage.begin(), storage.end(), uint8_t(0xff)); // the caller's buffer is reused
+    for (const IncomingMessage* in : {&fromOdd, &fromAligned}) {
+        REQUIRE(in->which() == proto::Envelope::Body::TILE_JOBS);
+        auto job = in->envelope().getBody().getTileJobs().getJobs()[0];
+        CHECK(job.getFrameId() == 42);
+        CHECK(readRect(job.getRect()).x0 == 64);
+    }
 }
 
 TEST_CASE("empty and unaligned and truncated and oversized messages are rejected") {
@@ -96,11 +115,12 @@ TEST_CASE("random garbage never escapes as anything but DecodeError") {
             // Reading every field of whatever it claims to be must be guarded too.
             guardDecode([&] {
                 auto body = in.envelope().getBody();
-                if (body.which() == proto::Envelope::Body::TILE_JOB) {
-                    auto j = body.getTileJob();
-                    (void)readView(j.getView());
-                    (void)readRect(j.getRect());
-                    (void)fromProto(j.getMode());
+                if (body.which() == proto::Envelope::Body::TILE_JOBS) {
+                    for (auto j : body.getTileJobs().getJobs()) {
+                        (void)readView(j.getView());
+                        (void)readRect(j.getRect());
+                        (void)fromProto(j.getMode());
+                    }
                 }
                 return 0;
             });

@@ -3,7 +3,9 @@
 // input.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <deque>
 #include <thread>
 
 #include "k10/messaging.hpp"
@@ -44,8 +46,15 @@ struct Harness {
     }
 };
 
+struct Job {
+    uint64_t frame;
+    uint32_t tile;
+    TileRect rect;
+};
+
 struct Peer {
     zmq::socket_t s;
+    std::deque<Job> jobs; // received in a TileJobs message, not taken yet
     Peer(zmq::context_t& ctx, const std::string& ep) : s(ctx, zmq::socket_type::dealer) {
         configureSocket(s, false);
         s.connect(ep);
@@ -93,30 +102,62 @@ uint64_t requestFrame(Peer& d, uint64_t requestId, int w, int h, double az = 30)
     return st->envelope().getBody().getFrameStarted().getFrameId();
 }
 
-struct Job {
-    uint64_t frame;
-    uint32_t tile;
-    TileRect rect;
-};
-
-Job takeJob(Peer& c, int timeoutMs = 2000) {
+// The jobs of one TileJobs message (checked to be one), in order.
+std::vector<Job> takeJobMessage(Peer& c, int timeoutMs = 2000) {
     auto in = c.next(timeoutMs);
     REQUIRE(in);
-    REQUIRE(in->which() == Body::TILE_JOB);
-    auto j = in->envelope().getBody().getTileJob();
-    return {j.getFrameId(), j.getTileId(), readRect(j.getRect())};
+    REQUIRE(in->which() == Body::TILE_JOBS);
+    std::vector<Job> jobs;
+    for (auto j : in->envelope().getBody().getTileJobs().getJobs())
+        jobs.push_back({j.getFrameId(), j.getTileId(), readRect(j.getRect())});
+    return jobs;
+}
+
+Job takeJob(Peer& c, int timeoutMs = 2000) {
+    if (c.jobs.empty())
+        for (const Job& j : takeJobMessage(c, timeoutMs))
+            c.jobs.push_back(j);
+    REQUIRE_FALSE(c.jobs.empty());
+    Job j = c.jobs.front();
+    c.jobs.pop_front();
+    return j;
+}
+
+// Results for the jobs in one TileResults message; bytes != 0 gives every tile that many bytes.
+void answerAll(Peer& c, const std::vector<Job>& jobs, size_t bytes = 0) {
+    OutgoingMessage m;
+    auto list = m.body().initTileResults().initResults(unsigned(jobs.size()));
+    for (unsigned i = 0; i < jobs.size(); ++i) {
+        const Job& j = jobs[i];
+        auto r = list[i];
+        r.setFrameId(j.frame);
+        r.setTileId(j.tile);
+        writeRect(r.initRect(), j.rect);
+        std::vector<uint8_t> px(bytes ? bytes : size_t(3) * j.rect.width * j.rect.height,
+                                uint8_t(j.tile));
+        r.setPixels(kj::arrayPtr(px.data(), px.size()));
+    }
+    c.send(m);
 }
 
 void answer(Peer& c, const Job& j, size_t bytes = 0) {
-    OutgoingMessage m;
-    auto r = m.body().initTileResult();
-    r.setFrameId(j.frame);
-    r.setTileId(j.tile);
-    writeRect(r.initRect(), j.rect);
-    std::vector<uint8_t> px(bytes ? bytes : size_t(3) * j.rect.width * j.rect.height,
-                            uint8_t(j.tile));
-    r.setPixels(kj::arrayPtr(px.data(), px.size()));
-    c.send(m);
+    answerAll(c, {j}, bytes);
+}
+
+// Tiles of the display's TileResults messages until the frame's stats; their frame ids.
+std::vector<uint64_t> tilesUntilStats(Peer& display) {
+    std::vector<uint64_t> frames;
+    for (;;) {
+        auto in = display.next();
+        REQUIRE(in);
+        if (in->which() == Body::TILE_RESULTS) {
+            for (auto t : in->envelope().getBody().getTileResults().getResults())
+                frames.push_back(t.getFrameId());
+            continue;
+        }
+        if (in->which() == Body::FRAME_STATS)
+            return frames;
+    }
 }
 
 void expectWelcome(Peer& c, bool accepted) {
@@ -128,7 +169,8 @@ void expectWelcome(Peer& c, bool accepted) {
 
 } // namespace
 
-TEST_CASE("server: credits bound the tiles in flight and tiles come centre first and frame completes") {
+TEST_CASE(
+    "server: credits bound the tiles in flight and tiles come centre first and frame completes") {
     Harness h;
     Peer display(h.ctx, h.displayEp), client(h.ctx, h.clientsEp);
     hello(client, "abc", 2);
@@ -150,8 +192,8 @@ TEST_CASE("server: credits bound the tiles in flight and tiles come centre first
     for (;;) {
         auto in = display.next();
         REQUIRE(in);
-        if (in->which() == Body::TILE_RESULT) {
-            ++tiles;
+        if (in->which() == Body::TILE_RESULTS) {
+            tiles += int(in->envelope().getBody().getTileResults().getResults().size());
             continue;
         }
         REQUIRE(in->which() == Body::FRAME_STATS);
@@ -167,7 +209,8 @@ TEST_CASE("server: credits bound the tiles in flight and tiles come centre first
     CHECK(c.tilesCompleted == 8);
 }
 
-TEST_CASE("server: a new camera supersedes the frame - late tiles are dropped and never forwarded") {
+TEST_CASE(
+    "server: a new camera supersedes the frame - late tiles are dropped and never forwarded") {
     Harness h;
     Peer display(h.ctx, h.displayEp), client(h.ctx, h.clientsEp);
     hello(client, "abc", 3);
@@ -188,8 +231,9 @@ TEST_CASE("server: a new camera supersedes the frame - late tiles are dropped an
     for (;;) {
         auto in = display.next();
         REQUIRE(in);
-        if (in->which() == Body::TILE_RESULT)
-            CHECK(in->envelope().getBody().getTileResult().getFrameId() == f2);
+        if (in->which() == Body::TILE_RESULTS)
+            for (auto t : in->envelope().getBody().getTileResults().getResults())
+                CHECK(t.getFrameId() == f2);
         if (in->which() == Body::FRAME_STATS) {
             CHECK(in->envelope().getBody().getFrameStats().getDroppedTiles() == 3);
             break;
@@ -219,10 +263,9 @@ TEST_CASE("server: a silent client is declared dead and its tiles go to another"
         hb.body().initHeartbeat();
         good.send(hb);
         auto in = good.next(30);
-        if (in && in->which() == Body::TILE_JOB) {
-            auto j = in->envelope().getBody().getTileJob();
-            got.push_back({j.getFrameId(), j.getTileId(), readRect(j.getRect())});
-        }
+        if (in && in->which() == Body::TILE_JOBS)
+            for (auto j : in->envelope().getBody().getTileJobs().getJobs())
+                got.push_back({j.getFrameId(), j.getTileId(), readRect(j.getRect())});
     }
     REQUIRE(got.size() == 2);
     for (auto& j : got)
@@ -319,4 +362,81 @@ TEST_CASE("server: hostile input is rejected and the next frame still completes"
     CHECK(complete);
     auto c = h.finish();
     CHECK(c.rejected >= 12);
+}
+
+TEST_CASE("server: jobs for all free credits come in one message and a results batch counts tile "
+          "by tile") {
+    Harness h;
+    Peer display(h.ctx, h.displayEp), client(h.ctx, h.clientsEp);
+    hello(client, "abc", 3);
+    expectWelcome(client, true);
+    uint64_t f = requestFrame(display, 1, 128, 64); // 8 tiles
+    std::vector<Job> first = takeJobMessage(client);
+    REQUIRE(first.size() == 3); // three credits, one message
+    CHECK(client.next(200) == nullptr);
+    // One good result, one with a wrong pixel count, one good: the bad one alone is rejected
+    // (and re-queued); the good ones reach the display.
+    OutgoingMessage m;
+    auto list = m.body().initTileResults().initResults(3);
+    std::vector<std::vector<uint8_t>> px;
+    for (unsigned i = 0; i < 3; ++i) {
+        const Job& j = first[i];
+        auto r = list[i];
+        r.setFrameId(j.frame);
+        r.setTileId(j.tile);
+        writeRect(r.initRect(), j.rect);
+        px.emplace_back(i == 1 ? 5 : size_t(3) * j.rect.width * j.rect.height, uint8_t(i));
+        r.setPixels(kj::arrayPtr(px.back().data(), px.back().size()));
+    }
+    client.send(m);
+    std::vector<Job> next;
+    bool rejected = false;
+    while (next.size() < 3) { // the three freed credits come back as jobs (maybe in two messages)
+        auto in = client.next();
+        REQUIRE(in);
+        if (in->which() == Body::REJECT) {
+            rejected = true;
+            continue;
+        }
+        REQUIRE(in->which() == Body::TILE_JOBS);
+        for (auto j : in->envelope().getBody().getTileJobs().getJobs())
+            next.push_back({j.getFrameId(), j.getTileId(), readRect(j.getRect())});
+    }
+    if (!rejected) {
+        auto in = client.next();
+        REQUIRE(in);
+        rejected = in->which() == Body::REJECT;
+    }
+    CHECK(rejected);
+    CHECK(std::any_of(next.begin(), next.end(),
+                      [&](const Job& j) { return j.tile == first[1].tile; }));
+    // More results in one message than the client has credits: the whole message is refused.
+    std::vector<Job> four(next.begin(), next.end());
+    four.push_back(next.front());
+    answerAll(client, four);
+    auto refusal = client.next();
+    REQUIRE(refusal);
+    REQUIRE(refusal->which() == Body::REJECT);
+    CHECK(
+        std::string(refusal->envelope().getBody().getReject().getReason().cStr()).find("credits") !=
+        std::string::npos);
+    // Now finish the frame properly, answering each batch as one message.
+    answerAll(client, next);
+    for (;;) {
+        auto in = client.next(300);
+        if (!in)
+            break;
+        if (in->which() != Body::TILE_JOBS)
+            continue;
+        std::vector<Job> jobs;
+        for (auto j : in->envelope().getBody().getTileJobs().getJobs())
+            jobs.push_back({j.getFrameId(), j.getTileId(), readRect(j.getRect())});
+        answerAll(client, jobs);
+    }
+    std::vector<uint64_t> frames = tilesUntilStats(display);
+    CHECK(frames.size() == 8);
+    CHECK(std::all_of(frames.begin(), frames.end(), [&](uint64_t id) { return id == f; }));
+    auto c = h.finish();
+    CHECK(c.tilesCompleted == 8);
+    CHECK(c.framesCompleted == 1);
 }

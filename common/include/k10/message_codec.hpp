@@ -50,13 +50,16 @@ class IncomingMessage {
     IncomingMessage(const void* data, size_t size, const DecodeLimits& limits);
     explicit IncomingMessage(const zmq::message_t& msg, const DecodeLimits& limits = {})
         : IncomingMessage(msg.data(), msg.size(), limits) {}
-    // Takes the buffer over, so the message may outlive the caller's zmq::message_t.
+    // Takes the buffer over (read in place when aligned, else copied), so the message may
+    // outlive the caller's zmq::message_t. Not movable: the reader may point into owned_.
     explicit IncomingMessage(zmq::message_t&& msg, const DecodeLimits& limits = {});
+    IncomingMessage(IncomingMessage&&) = delete;
     proto::Envelope::Reader envelope() const { return root_; }
     proto::Envelope::Body::Which which() const { return root_.getBody().which(); }
 
   private:
-    void init(const void* data, size_t size, const DecodeLimits& limits, bool inPlace);
+    void init(const void* data, size_t size, const DecodeLimits& limits);
+    zmq::message_t owned_;
     kj::Array<capnp::word> words_;
     kj::Own<capnp::FlatArrayMessageReader> reader_;
     proto::Envelope::Reader root_;

@@ -17,6 +17,7 @@
 #include "k10/messaging.hpp"
 #include "k10/model.hpp"
 #include "k10/render_types.hpp"
+#include "k10/tile_results.hpp"
 
 namespace k10 {
 
@@ -78,7 +79,13 @@ class ImageServer {
     void onClientMessage(Received& msg);
     void onDisplayMessage(Received& msg);
     void handleHello(Client* existing, const std::string& peer, proto::ClientHello::Reader hello);
-    void handleTileResult(Client& client, const Received& msg, proto::TileResult::Reader result);
+    void handleTileResults(Client& client, proto::TileResults::Reader results);
+    // Validates one result; true when it is a new tile of the current frame (queued for the
+    // display). Throws DecodeError for a result the client should not have sent.
+    bool acceptTileResult(Client& client, proto::TileResult::Reader result);
+    // Sends the tiles validated so far to the display in one message (before anything else goes
+    // to the display, and whenever the clients' input is drained, so latency does not grow).
+    void flushToDisplay();
     void handleModelRequest(const std::string& peer, proto::ModelRequest::Reader request);
     void handleFrameRequest(const std::string& peer, proto::FrameRequest::Reader request);
     void dispatch();
@@ -94,6 +101,8 @@ class ImageServer {
     bool post(zmq::socket_t& socket, const std::string& peer, zmq::message_t&& body);
 
     static constexpr size_t kClientPort = 0, kDisplayPort = 1; // indices in waiter_
+    // A flush to the display stays well under the display's 16 MiB message limit.
+    static constexpr size_t kDisplayBatchBytes = size_t(4) << 20;
 
     ImageServerOptions options_;
     zmq::socket_t clients_, display_;
@@ -110,6 +119,11 @@ class ImageServer {
     Clock::time_point nextHeartbeat_, nextThroughputLog_;
     DecodeLimits clientLimits_, displayLimits_;
     SocketWaiter waiter_;
+    // Client messages of the current drain: accepted tiles' pixels are read from them in place
+    // until they are flushed to the display.
+    std::deque<IncomingMessage> heldInputs_;
+    TileResultsBuilder toDisplay_;
+    std::vector<std::vector<uint32_t>> dealt_; // dispatch(): tiles per client of roundRobin_
     ImageServerCounters counters_;
 };
 
