@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
         return app.exit(e) == 0 ? 0 : 2;
     }
     k10::setupLogging("k10-display", quiet, verbose);
+    k10::keepFreedMessageMemory();
     try {
         parseSize(size, opt.width, opt.height);
         if (!view.empty())

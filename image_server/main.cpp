@@ -29,6 +29,9 @@ int main(int argc, char** argv) {
     app.add_option("--max-in-flight", opt.maxInFlight, "tiles a client may hold at once")
         ->capture_default_str();
     app.add_option("--heartbeat-ms", opt.heartbeatMs, "heartbeat interval")->capture_default_str();
+    app.add_option("--display-hold-ms", opt.displayHoldMs,
+                   "longest a finished tile waits to share a message to the display (0: none)")
+        ->capture_default_str();
     app.add_flag("--quiet", quiet, "only warnings and errors");
     app.add_flag("--verbose", verbose, "debug log");
     try {
@@ -37,11 +40,14 @@ int main(int argc, char** argv) {
         return app.exit(e) == 0 ? 0 : 2;
     }
     k10::setupLogging("k10-image-server", quiet, verbose);
+    k10::keepFreedMessageMemory();
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
     try {
         if (opt.heartbeatMs < 10 || opt.heartbeatMs > 60000)
             throw k10::InputError("--heartbeat-ms", "must be in [10, 60000]");
+        if (!(opt.displayHoldMs >= 0 && opt.displayHoldMs <= 100))
+            throw k10::InputError("--display-hold-ms", "must be in [0, 100]");
         zmq::context_t context(1);
         k10::ImageServer server(context, opt);
         server.run(g_stop);

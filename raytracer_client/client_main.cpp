@@ -397,6 +397,7 @@ int main(int argc, char** argv) {
         return app.exit(e) == 0 ? 0 : 2;
     }
     k10::setupLogging("k10-raytracer", quiet, verbose);
+    k10::keepFreedMessageMemory();
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
     try {

@@ -1,5 +1,8 @@
 #include "k10/messaging.hpp"
 
+#include <algorithm>
+#include <ctime>
+#include <malloc.h>
 #include <poll.h>
 #include <stdexcept>
 #include <unistd.h>
@@ -118,7 +121,7 @@ bool SocketWaiter::allSettled() const {
     return true;
 }
 
-void SocketWaiter::wait(int timeoutMs) {
+void SocketWaiter::wait(std::chrono::microseconds timeout) {
     if (!allSettled()) {
         for (Entry& e : entries_)
             e.fired = false;
@@ -128,10 +131,17 @@ void SocketWaiter::wait(int timeoutMs) {
     size_t n = entries_.size();
     for (size_t i = 0; i < n; ++i)
         fds[i] = {entries_[i].fd, POLLIN, 0};
-    int rc = ::poll(fds, nfds_t(n), timeoutMs);
+    int64_t us = std::max<int64_t>(0, timeout.count());
+    timespec ts{time_t(us / 1000000), long(us % 1000000) * 1000};
+    int rc = ::ppoll(fds, nfds_t(n), &ts, nullptr); // microseconds, not poll(2)'s milliseconds
     for (size_t i = 0; i < n; ++i)
         entries_[i].fired = rc > 0 && (fds[i].revents & (POLLIN | POLLERR | POLLHUP)) != 0;
     // rc < 0 is EINTR (a signal): the caller checks its stop flag and comes back.
+}
+
+void keepFreedMessageMemory() {
+    mallopt(M_TRIM_THRESHOLD, 64 << 20); // setting it also stops glibc's dynamic adjustment
+    mallopt(M_MMAP_THRESHOLD, 32 << 20); // glibc's maximum
 }
 
 std::string processName() {

@@ -82,7 +82,9 @@ ImageServer::ImageServer(zmq::context_t& context, ImageServerOptions options)
 ImageServer::~ImageServer() = default;
 
 bool ImageServer::post(zmq::socket_t& socket, const std::string& peer, zmq::message_t&& body) {
-    waiter_.touched(&socket == &clients_ ? kClientPort : kDisplayPort);
+    bool toClient = &socket == &clients_;
+    waiter_.touched(toClient ? kClientPort : kDisplayPort);
+    ++(toClient ? counters_.clientMessagesOut : counters_.displayMessagesOut);
     return sendMessage(socket, peer, std::move(body));
 }
 
@@ -92,32 +94,43 @@ void ImageServer::run(const std::atomic<bool>& stop) {
         Clock::now() + std::chrono::duration_cast<Clock::duration>(
                            std::chrono::duration<double>(options_.throughputLogSeconds));
     while (!stop.load()) {
-        // Drain in bounded batches so neither port can starve the other or the timers. What the
-        // drain freed goes out once it ends: each client's new jobs in one message, then the
-        // validated tiles to the display in one message. Messages, not bytes, are what routing
-        // costs; a drain ends as soon as the input is idle, so batching adds no waiting.
+        // Drain in bounded batches so neither port can starve the other or the timers. What a
+        // drain freed goes out once it ends, each client's new jobs in one message: messages, not
+        // bytes, are what routing costs, and a drain ends as soon as the input is idle.
         if (waiter_.shouldRead(kClientPort)) {
             for (int i = 0; i < 256; ++i) {
                 auto m = waiter_.receive(kClientPort);
                 if (!m)
                     break;
+                ++counters_.clientMessagesIn;
                 onClientMessage(*m);
             }
             dispatch();
-            flushToDisplay();
-            heldInputs_.clear();
         }
         if (waiter_.shouldRead(kDisplayPort)) {
             for (int i = 0; i < 64; ++i) {
                 auto m = waiter_.receive(kDisplayPort);
                 if (!m)
                     break;
+                ++counters_.displayMessagesIn;
                 onDisplayMessage(*m);
             }
         }
         dispatch();
         tick();
-        waiter_.wait(50); // returns at once while a port may still hold input
+        // Validated tiles go to the display together once the oldest has waited displayHoldMs
+        // (and always before the frame's stats or its successor's start).
+        auto held = Clock::now() - toDisplaySince_;
+        auto hold = std::chrono::duration_cast<Clock::duration>(
+            std::chrono::duration<double, std::milli>(options_.displayHoldMs));
+        if (!toDisplay_.empty() && held >= hold)
+            flushToDisplay();
+        if (toDisplay_.empty())
+            heldInputs_.clear(); // no tile refers to them any more
+        auto timeout = std::chrono::microseconds(50000);
+        if (!toDisplay_.empty())
+            timeout = std::min(timeout, std::chrono::ceil<std::chrono::microseconds>(hold - held));
+        waiter_.wait(timeout); // returns at once while a port may still hold input
     }
     // Tell the clients we are going so they start reconnecting at once.
     for (auto& [peer, c] : clientMap_) {
@@ -341,6 +354,8 @@ bool ImageServer::acceptTileResult(Client& client, proto::TileResult::Reader res
     counters_.tilesCompleted++;
     if (toDisplay_.pixelBytes() + pixels.size() > kDisplayBatchBytes)
         flushToDisplay();
+    if (toDisplay_.empty())
+        toDisplaySince_ = Clock::now();
     // The pixels stay in heldInputs_ until the flush copies them into the display's message.
     toDisplay_.add(frameId, tileId, got, pixels.begin(), pixels.size(),
                    std::isfinite(renderMs) ? renderMs : 0.0);

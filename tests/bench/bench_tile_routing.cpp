@@ -168,17 +168,21 @@ Result runFrames(zmq::socket_t& display, SocketWaiter& waiter, int frames, int s
 int main(int argc, char** argv) {
     CLI::App app{"Tile routing through k10's image server with clients that answer at once"};
     int clients = 2, frames = 2000, credits = 3, ioThreads = 2;
+    double displayHoldMs = ImageServerOptions{}.displayHoldMs;
     std::string transport = "ipc";
     app.add_option("--clients", clients)->capture_default_str();
     app.add_option("--frames", frames)->capture_default_str();
     app.add_option("--credits", credits)->capture_default_str();
     app.add_option("--io-threads", ioThreads, "ZeroMQ I/O threads of the shared context")
         ->capture_default_str();
+    app.add_option("--display-hold-ms", displayHoldMs, "the server's --display-hold-ms")
+        ->capture_default_str();
     app.add_option("--transport", transport, "inproc, ipc or tcp")->capture_default_str();
     bool quick = false;
     app.add_flag("--quick", quick, "only the 64-tile 512x512 configuration");
     CLI11_PARSE(app, argc, argv);
     pthread_setname_np(pthread_self(), "bench-display");
+    keepFreedMessageMemory(); // as k10-image-server, k10-raytracer and k10-display do
     spdlog::set_level(spdlog::level::warn);
 
     std::string base = "/tmp/k10-bench-" + std::to_string(getpid());
@@ -199,6 +203,7 @@ int main(int argc, char** argv) {
         }
         o.tileSize = tile;
         o.maxInFlight = credits;
+        o.displayHoldMs = displayHoldMs;
         o.throughputLogSeconds = 1e9;
         ImageServer server(ctx, o);
         std::atomic<bool> stop{false}, stopClients{false};
@@ -227,12 +232,19 @@ int main(int argc, char** argv) {
             w.join();
         stop = true;
         serverThread.join();
+        // Over the warm-up and the measured frames (the counters are read once the server stopped).
+        const ImageServerCounters& c = server.counters();
+        double perFrame = 1.0 / double(c.framesCompleted);
         std::printf("%-30s %s, %d clients x %d credits: %8.0f tiles/s, %.3f ms/frame wall "
                     "(median %.3f, p95 %.3f); server CPU %.3f ms/frame = %.0f tiles per "
                     "server CPU second; all threads CPU %.3f ms/frame\n",
                     label, transport.c_str(), clients, credits, r.tilesPerS, r.msPerFrame,
                     r.medianMs, r.p95Ms, serverCpuMs / frames, r.tiles / (serverCpuMs / 1000.0),
                     allCpuMs / frames);
+        std::printf("%-30s messages per frame: clients -> server %.1f, server -> clients %.1f, "
+                    "server -> display %.1f\n",
+                    "", c.clientMessagesIn * perFrame, c.clientMessagesOut * perFrame,
+                    c.displayMessagesOut * perFrame);
         std::fflush(stdout);
         if (quick)
             break;

@@ -23,7 +23,7 @@ struct Harness {
     std::thread thread;
     std::string clientsEp, displayEp;
 
-    explicit Harness(int heartbeatMs = 1000) {
+    explicit Harness(int heartbeatMs = 1000, double displayHoldMs = 1.0) {
         static int n = 0;
         ++n;
         ImageServerOptions o;
@@ -32,6 +32,7 @@ struct Harness {
         o.tileSize = 32;
         o.maxInFlight = 3;
         o.heartbeatMs = heartbeatMs;
+        o.displayHoldMs = displayHoldMs;
         server = std::make_unique<ImageServer>(ctx, o);
         thread = std::thread([this] { server->run(stop); });
     }
@@ -439,4 +440,32 @@ TEST_CASE("server: jobs for all free credits come in one message and a results b
     auto c = h.finish();
     CHECK(c.tilesCompleted == 8);
     CHECK(c.framesCompleted == 1);
+}
+
+TEST_CASE(
+    "server: finished tiles wait at most the display hold, and never once the frame is done") {
+    Harness h(1000, 150.0); // a long hold, so the test can see it
+    Peer display(h.ctx, h.displayEp), client(h.ctx, h.clientsEp);
+    hello(client, "abc", 1);
+    expectWelcome(client, true);
+    requestFrame(display, 1, 64, 32); // 2 tiles
+    auto t0 = std::chrono::steady_clock::now();
+    answer(client, takeJob(client));
+    Job second = takeJob(client);
+    CHECK(display.next(50) == nullptr); // held: the hold has not passed
+    auto held = display.next(1000);
+    REQUIRE(held);
+    REQUIRE(held->which() == Body::TILE_RESULTS);
+    CHECK(held->envelope().getBody().getTileResults().getResults().size() == 1);
+    CHECK(std::chrono::steady_clock::now() - t0 >= std::chrono::milliseconds(140));
+    // The frame's last tile goes out with its stats at once, whatever the hold.
+    t0 = std::chrono::steady_clock::now();
+    answer(client, second);
+    auto last = display.next(1000);
+    REQUIRE(last);
+    REQUIRE(last->which() == Body::TILE_RESULTS);
+    auto stats = display.next(1000);
+    REQUIRE(stats);
+    CHECK(stats->which() == Body::FRAME_STATS);
+    CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(100));
 }

@@ -58,9 +58,10 @@ class SocketWaiter {
     // Socket i may have input: its descriptor fired in the last wait, or it is not settled.
     bool shouldRead(size_t i) const { return entries_[i].fired || !entries_[i].settled; }
     bool allSettled() const;
-    // Sleeps until a descriptor fires or timeoutMs passes, only if every socket is settled;
+    // Sleeps until a descriptor fires or the timeout passes, only if every socket is settled;
     // otherwise returns at once (marking nothing fired), so the caller reads again.
-    void wait(int timeoutMs);
+    void wait(int timeoutMs) { wait(std::chrono::microseconds(int64_t(timeoutMs) * 1000)); }
+    void wait(std::chrono::microseconds timeout);
 
   private:
     static constexpr size_t kMaxSockets = 8;
@@ -72,6 +73,14 @@ class SocketWaiter {
     };
     std::vector<Entry> entries_;
 };
+
+// Process-wide allocator setting for programs that pass large messages between threads. ZeroMQ's
+// I/O thread frees the buffers another thread allocated (what it sent, and the other way round
+// for what it received), and glibc then gives the allocating thread's heap top back to the kernel
+// with madvise after nearly every large message: page faults to get it back, and TLB
+// shoot-downs across cores (a tenth of all routing CPU in k10-bench-tile-routing). This keeps up
+// to 64 MiB of freed memory per heap and serves messages up to 32 MiB from the heaps, not mmap.
+void keepFreedMessageMemory();
 
 // "host:pid", for logs and hellos.
 std::string processName();

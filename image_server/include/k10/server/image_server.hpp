@@ -32,6 +32,10 @@ struct ImageServerOptions {
     size_t modelChunkBytes = size_t(1) << 20;
     int maxImageSide = 8192;
     double throughputLogSeconds = 5.0;
+    // Validated tiles are forwarded to the display together, once the oldest has waited this
+    // long (or the frame is complete): one message per tile was most of routing's cost, and a
+    // display refreshes every ~16 ms anyway. 0: whenever the server's input is drained.
+    double displayHoldMs = 1.0;
 };
 
 // Totals since start, for tests, the benchmark and the log.
@@ -41,6 +45,9 @@ struct ImageServerCounters {
     uint64_t lateTilesDropped = 0; // results of superseded frames
     uint64_t rejected = 0;         // messages refused (undecodable, out of range, ...)
     uint64_t displaySendFailures = 0;
+    // Messages through the ports (what routing costs: wake-ups and system calls per message).
+    uint64_t clientMessagesIn = 0, clientMessagesOut = 0, displayMessagesIn = 0,
+             displayMessagesOut = 0;
 };
 
 class ImageServer {
@@ -83,8 +90,8 @@ class ImageServer {
     // Validates one result; true when it is a new tile of the current frame (queued for the
     // display). Throws DecodeError for a result the client should not have sent.
     bool acceptTileResult(Client& client, proto::TileResult::Reader result);
-    // Sends the tiles validated so far to the display in one message (before anything else goes
-    // to the display, and whenever the clients' input is drained, so latency does not grow).
+    // Sends the tiles validated so far to the display in one message (before the frame's stats or
+    // its successor's start, and once the oldest has waited options_.displayHoldMs).
     void flushToDisplay();
     void handleModelRequest(const std::string& peer, proto::ModelRequest::Reader request);
     void handleFrameRequest(const std::string& peer, proto::FrameRequest::Reader request);
@@ -123,6 +130,7 @@ class ImageServer {
     // until they are flushed to the display.
     std::deque<IncomingMessage> heldInputs_;
     TileResultsBuilder toDisplay_;
+    Clock::time_point toDisplaySince_;         // when the oldest tile in toDisplay_ was validated
     std::vector<std::vector<uint32_t>> dealt_; // dispatch(): tiles per client of roundRobin_
     ImageServerCounters counters_;
 };
