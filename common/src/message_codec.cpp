@@ -1,25 +1,79 @@
 #include "k10/message_codec.hpp"
 
+#include <algorithm>
+#include <bit>
 #include <capnp/serialize.h>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <kj/exception.h>
+#include <new>
 
 namespace k10 {
 
+namespace {
+capnp::word* zeroedWords(size_t n) {
+    auto* p = static_cast<capnp::word*>(std::calloc(n, sizeof(capnp::word)));
+    if (!p)
+        throw std::bad_alloc();
+    return p;
+}
+void freeBuffer(void* data, void*) {
+    std::free(data);
+}
+} // namespace
+
+ZmqMessageBuilder::ZmqMessageBuilder(unsigned firstSegmentWords)
+    : buffer_(zeroedWords(size_t(firstSegmentWords) + 1)), firstWords_(firstSegmentWords) {}
+
+ZmqMessageBuilder::~ZmqMessageBuilder() noexcept(false) {
+    // Segment memory is not touched by the base class's destructor: buffer_ may belong to
+    // ZeroMQ by now (nullptr then).
+    std::free(buffer_);
+    for (capnp::word* p : more_)
+        std::free(p);
+}
+
+kj::ArrayPtr<capnp::word> ZmqMessageBuilder::allocateSegment(unsigned minimumSize) {
+    if (!firstGiven_ && minimumSize <= firstWords_) {
+        firstGiven_ = true;
+        allocatedWords_ = firstWords_;
+        return kj::arrayPtr(buffer_ + 1, firstWords_);
+    }
+    firstGiven_ = true;
+    // Grow like capnp's GROW_HEURISTICALLY: each new segment as big as all before it.
+    size_t words = std::max<size_t>({minimumSize, allocatedWords_, 1024});
+    more_.push_back(zeroedWords(words));
+    allocatedWords_ += words;
+    return kj::arrayPtr(more_.back(), words);
+}
+
+zmq::message_t ZmqMessageBuilder::release() {
+    auto segments = getSegmentsForOutput();
+    if (segments.size() == 1 && segments[0].begin() == buffer_ + 1 && buffer_) {
+        // Segment table of a one-segment message: (segment count - 1) = 0, then its size.
+        uint32_t table[2] = {0, uint32_t(segments[0].size())};
+        static_assert(std::endian::native == std::endian::little, "Cap'n Proto's wire order");
+        std::memcpy(buffer_, table, sizeof(table));
+        size_t bytes = (1 + segments[0].size()) * sizeof(capnp::word);
+        zmq::message_t msg(buffer_, bytes, freeBuffer, nullptr);
+        buffer_ = nullptr; // ZeroMQ frees it once sent
+        return msg;
+    }
+    size_t bytes = capnp::computeSerializedSizeInWords(segments) * sizeof(capnp::word);
+    zmq::message_t msg(bytes);
+    kj::ArrayOutputStream out(kj::arrayPtr(static_cast<kj::byte*>(msg.data()), bytes));
+    capnp::writeMessage(out, segments);
+    return msg;
+}
+
 OutgoingMessage::OutgoingMessage(unsigned firstSegmentWords)
-    : builder_(firstSegmentWords, capnp::AllocationStrategy::GROW_HEURISTICALLY),
-      root_(builder_.initRoot<proto::Envelope>()) {
+    : builder_(firstSegmentWords), root_(builder_.initRoot<proto::Envelope>()) {
     root_.setVersion(proto::PROTOCOL_VERSION);
 }
 
 zmq::message_t OutgoingMessage::toZmq() {
-    // Serialise straight into the ZeroMQ buffer: one copy of the payload, not two.
-    size_t bytes = capnp::computeSerializedSizeInWords(builder_) * sizeof(capnp::word);
-    zmq::message_t msg(bytes);
-    kj::ArrayOutputStream out(kj::arrayPtr(static_cast<kj::byte*>(msg.data()), bytes));
-    capnp::writeMessage(out, builder_);
-    return msg;
+    return builder_.release();
 }
 
 size_t OutgoingMessage::sizeInBytes() {

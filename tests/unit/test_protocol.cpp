@@ -244,3 +244,26 @@ TEST_CASE("socket waiter sleeps only on drained sockets and wakes on a message")
     waiter.wait(2000);
     CHECK(since(t0) < 500);
 }
+
+TEST_CASE("outgoing messages decode the same whether they fit their first segment or spill over") {
+    std::vector<uint8_t> px(3 * 32 * 32);
+    for (size_t i = 0; i < px.size(); ++i)
+        px[i] = uint8_t(i * 7);
+    for (unsigned firstWords : {4u, 1024u}) { // 4: more segments (copied); 1024: one, handed over
+        OutgoingMessage m(firstWords);
+        auto r = m.body().initTileResults().initResults(2);
+        for (unsigned i = 0; i < 2; ++i) {
+            r[i].setTileId(i + 5);
+            r[i].setPixels(kj::arrayPtr(px.data(), px.size()));
+        }
+        zmq::message_t z = m.toZmq();
+        IncomingMessage in(std::move(z));
+        REQUIRE(in.which() == proto::Envelope::Body::TILE_RESULTS);
+        auto got = in.envelope().getBody().getTileResults().getResults();
+        REQUIRE(got.size() == 2);
+        CHECK(got[1].getTileId() == 6);
+        auto data = got[1].getPixels();
+        REQUIRE(data.size() == px.size());
+        CHECK(std::equal(data.begin(), data.end(), px.begin()));
+    }
+}

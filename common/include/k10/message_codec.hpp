@@ -9,6 +9,7 @@
 #include <kj/io.h>
 #include <stdexcept>
 #include <string>
+#include <vector>
 #include <zmq.hpp>
 
 #include "k10/proto/messages.capnp.h"
@@ -28,17 +29,36 @@ struct DecodeLimits {
     int nestingLimit = 16;             // our schema nests 4 deep; 16 leaves room for growth
 };
 
+// A Cap'n Proto builder whose first segment sits one word into a buffer ZeroMQ can own: when the
+// message fits that segment, release() writes the segment table into the word before it and
+// hands the buffer over, so the payload (tile pixels) is not copied a second time.
+class ZmqMessageBuilder final : public capnp::MessageBuilder {
+  public:
+    explicit ZmqMessageBuilder(unsigned firstSegmentWords);
+    ~ZmqMessageBuilder() noexcept(false) override;
+    kj::ArrayPtr<capnp::word> allocateSegment(unsigned minimumSize) override;
+    // The flat message (copied when it spilled into more segments). Call once, last.
+    zmq::message_t release();
+
+  private:
+    capnp::word* buffer_; // segment table word, then the first segment (zeroed, as capnp needs)
+    unsigned firstWords_;
+    bool firstGiven_ = false;
+    size_t allocatedWords_ = 0;
+    std::vector<capnp::word*> more_; // further segments, when the first was too small
+};
+
 // An Envelope builder with the version already set.
 class OutgoingMessage {
   public:
     // firstSegmentWords: most messages are tiny; a tile result passes its pixel count.
     explicit OutgoingMessage(unsigned firstSegmentWords = 128);
     proto::Envelope::Body::Builder body() { return root_.getBody(); }
-    zmq::message_t toZmq(); // flat array of the message's segments
+    zmq::message_t toZmq(); // the flat message; the builder is spent afterwards
     size_t sizeInBytes();
 
   private:
-    capnp::MallocMessageBuilder builder_;
+    ZmqMessageBuilder builder_;
     proto::Envelope::Builder root_;
 };
 
