@@ -158,7 +158,7 @@ void ImageServer::onClientMessage(Received& msg) {
         return;
     }
     try {
-        // Kept until the drain ends: accepted tiles are read from it until the flush.
+        // Kept while the tiles waiting for the display may point into it (see run()).
         const IncomingMessage& in = heldInputs_.emplace_back(std::move(msg.body), clientLimits_);
         auto it = clientMap_.find(msg.peer);
         Client* client = it == clientMap_.end() ? nullptr : &it->second;
