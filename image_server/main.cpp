@@ -30,7 +30,8 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--heartbeat-ms", opt.heartbeatMs, "heartbeat interval")->capture_default_str();
     app.add_option("--display-hold-ms", opt.displayHoldMs,
-                   "longest a finished tile waits to share a message to the display (0: none)")
+                   "longest a finished tile may wait to share a message to the display (0: "
+                   "until the server's input is drained)")
         ->capture_default_str();
     app.add_flag("--quiet", quiet, "only warnings and errors");
     app.add_flag("--verbose", verbose, "debug log");

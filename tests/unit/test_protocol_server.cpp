@@ -23,7 +23,8 @@ struct Harness {
     std::thread thread;
     std::string clientsEp, displayEp;
 
-    explicit Harness(int heartbeatMs = 1000, double displayHoldMs = 1.0) {
+    explicit Harness(int heartbeatMs = 1000,
+                     double displayHoldMs = ImageServerOptions{}.displayHoldMs) {
         static int n = 0;
         ++n;
         ImageServerOptions o;

@@ -32,10 +32,11 @@ struct ImageServerOptions {
     size_t modelChunkBytes = size_t(1) << 20;
     int maxImageSide = 8192;
     double throughputLogSeconds = 5.0;
-    // Validated tiles are forwarded to the display together, once the oldest has waited this
-    // long (or the frame is complete): one message per tile was most of routing's cost, and a
-    // display refreshes every ~16 ms anyway. 0: whenever the server's input is drained.
-    double displayHoldMs = 1.0;
+    // Validated tiles are forwarded to the display together: whenever the server's input is
+    // drained (0), or once the oldest has waited this long (always at once when the frame is
+    // complete). 1 ms cuts the display's messages fourfold in the routing bench, but the timer
+    // wake-ups cost about what that saves on this 2-core machine, so the default adds no latency.
+    double displayHoldMs = 0.0;
 };
 
 // Totals since start, for tests, the benchmark and the log.
