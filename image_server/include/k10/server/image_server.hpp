@@ -34,8 +34,9 @@ struct ImageServerOptions {
     double throughputLogSeconds = 5.0;
     // Validated tiles are forwarded to the display together: whenever the server's input is
     // drained (0), or once the oldest has waited this long (always at once when the frame is
-    // complete). 1 ms cuts the display's messages fourfold in the routing bench, but the timer
-    // wake-ups cost about what that saves on this 2-core machine, so the default adds no latency.
+    // complete). 1 ms cuts the display's messages fourfold in the routing bench, but under the
+    // load we could measure at the gain was lost in the noise (its timer wakes the server too),
+    // so the default adds no latency.
     double displayHoldMs = 0.0;
 };
 
