@@ -1,27 +1,81 @@
 #include "k10/message_codec.hpp"
 
-#include "k10/camera.hpp"
-
+#include <algorithm>
+#include <bit>
 #include <capnp/serialize.h>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <kj/exception.h>
+#include <new>
+
+#include "k10/camera.hpp"
 
 namespace k10 {
 
+namespace {
+capnp::word* zeroedWords(size_t n) {
+    auto* p = static_cast<capnp::word*>(std::calloc(n, sizeof(capnp::word)));
+    if (!p)
+        throw std::bad_alloc();
+    return p;
+}
+void freeBuffer(void* data, void*) {
+    std::free(data);
+}
+} // namespace
+
+ZmqMessageBuilder::ZmqMessageBuilder(unsigned firstSegmentWords)
+    : buffer_(zeroedWords(size_t(firstSegmentWords) + 1)), firstWords_(firstSegmentWords) {}
+
+ZmqMessageBuilder::~ZmqMessageBuilder() noexcept(false) {
+    // Segment memory is not touched by the base class's destructor: buffer_ may belong to
+    // ZeroMQ by now (nullptr then).
+    std::free(buffer_);
+    for (capnp::word* p : more_)
+        std::free(p);
+}
+
+kj::ArrayPtr<capnp::word> ZmqMessageBuilder::allocateSegment(unsigned minimumSize) {
+    if (!firstGiven_ && minimumSize <= firstWords_) {
+        firstGiven_ = true;
+        allocatedWords_ = firstWords_;
+        return kj::arrayPtr(buffer_ + 1, firstWords_);
+    }
+    firstGiven_ = true;
+    // Grow like capnp's GROW_HEURISTICALLY: each new segment as big as all before it.
+    size_t words = std::max<size_t>({minimumSize, allocatedWords_, 1024});
+    more_.push_back(zeroedWords(words));
+    allocatedWords_ += words;
+    return kj::arrayPtr(more_.back(), words);
+}
+
+zmq::message_t ZmqMessageBuilder::release() {
+    auto segments = getSegmentsForOutput();
+    if (segments.size() == 1 && segments[0].begin() == buffer_ + 1 && buffer_) {
+        // Segment table of a one-segment message: (segment count - 1) = 0, then its size.
+        uint32_t table[2] = {0, uint32_t(segments[0].size())};
+        static_assert(std::endian::native == std::endian::little, "Cap'n Proto's wire order");
+        std::memcpy(buffer_, table, sizeof(table));
+        size_t bytes = (1 + segments[0].size()) * sizeof(capnp::word);
+        zmq::message_t msg(buffer_, bytes, freeBuffer, nullptr);
+        buffer_ = nullptr; // ZeroMQ frees it once sent
+        return msg;
+    }
+    size_t bytes = capnp::computeSerializedSizeInWords(segments) * sizeof(capnp::word);
+    zmq::message_t msg(bytes);
+    kj::ArrayOutputStream out(kj::arrayPtr(static_cast<kj::byte*>(msg.data()), bytes));
+    capnp::writeMessage(out, segments);
+    return msg;
+}
+
 OutgoingMessage::OutgoingMessage(unsigned firstSegmentWords)
-    : builder_(firstSegmentWords, capnp::AllocationStrategy::GROW_HEURISTICALLY),
-      root_(builder_.initRoot<proto::Envelope>()) {
+    : builder_(firstSegmentWords), root_(builder_.initRoot<proto::Envelope>()) {
     root_.setVersion(proto::PROTOCOL_VERSION);
 }
 
 zmq::message_t OutgoingMessage::toZmq() {
-    // Serialise straight into the ZeroMQ buffer: one copy of the payload, not two.
-    size_t bytes = capnp::computeSerializedSizeInWords(builder_) * sizeof(capnp::word);
-    zmq::message_t msg(bytes);
-    kj::ArrayOutputStream out(kj::arrayPtr(static_cast<kj::byte*>(msg.data()), bytes));
-    capnp::writeMessage(out, builder_);
-    return msg;
+    return builder_.release();
 }
 
 size_t OutgoingMessage::sizeInBytes() {
@@ -29,11 +83,10 @@ size_t OutgoingMessage::sizeInBytes() {
 }
 
 IncomingMessage::IncomingMessage(const void* data, size_t size, const DecodeLimits& limits) {
-    init(data, size, limits, true);
+    init(data, size, limits);
 }
 
-void IncomingMessage::init(const void* data, size_t size, const DecodeLimits& limits,
-                           bool inPlace) {
+void IncomingMessage::init(const void* data, size_t size, const DecodeLimits& limits) {
     if (size == 0)
         throw DecodeError("empty message");
     if (size > limits.maxBytes)
@@ -44,7 +97,7 @@ void IncomingMessage::init(const void* data, size_t size, const DecodeLimits& li
                           " bytes is not a whole number of words");
     // ZeroMQ buffers are not guaranteed to be 8-byte aligned: copy only when they are not.
     kj::ArrayPtr<const capnp::word> view;
-    if (inPlace && reinterpret_cast<uintptr_t>(data) % alignof(capnp::word) == 0) {
+    if (reinterpret_cast<uintptr_t>(data) % alignof(capnp::word) == 0) {
         view = kj::arrayPtr(static_cast<const capnp::word*>(data), size / sizeof(capnp::word));
     } else {
         words_ = kj::heapArray<capnp::word>(size / sizeof(capnp::word));
@@ -69,8 +122,9 @@ void IncomingMessage::init(const void* data, size_t size, const DecodeLimits& li
         throw DecodeError("unknown message type " + std::to_string(unsigned(which)));
 }
 
-IncomingMessage::IncomingMessage(zmq::message_t&& msg, const DecodeLimits& limits) {
-    init(msg.data(), msg.size(), limits, false); // copied: independent of msg from now on
+IncomingMessage::IncomingMessage(zmq::message_t&& msg, const DecodeLimits& limits)
+    : owned_(std::move(msg)) {
+    init(owned_.data(), owned_.size(), limits);
 }
 
 void rethrowKjAsDecodeError() {
@@ -96,10 +150,10 @@ const char* bodyName(proto::Envelope::Body::Which which) {
         return "modelChunk";
     case B::CLIENT_READY:
         return "clientReady";
-    case B::TILE_JOB:
-        return "tileJob";
-    case B::TILE_RESULT:
-        return "tileResult";
+    case B::TILE_JOBS:
+        return "tileJobs";
+    case B::TILE_RESULTS:
+        return "tileResults";
     case B::HEARTBEAT:
         return "heartbeat";
     case B::BYE:

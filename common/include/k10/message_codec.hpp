@@ -9,6 +9,7 @@
 #include <kj/io.h>
 #include <stdexcept>
 #include <string>
+#include <vector>
 #include <zmq.hpp>
 
 #include "k10/proto/messages.capnp.h"
@@ -28,17 +29,36 @@ struct DecodeLimits {
     int nestingLimit = 16;             // our schema nests 4 deep; 16 leaves room for growth
 };
 
+// A Cap'n Proto builder whose first segment sits one word into a buffer ZeroMQ can own: when the
+// message fits that segment, release() writes the segment table into the word before it and
+// hands the buffer over, so the payload (tile pixels) is not copied a second time.
+class ZmqMessageBuilder final : public capnp::MessageBuilder {
+  public:
+    explicit ZmqMessageBuilder(unsigned firstSegmentWords);
+    ~ZmqMessageBuilder() noexcept(false) override;
+    kj::ArrayPtr<capnp::word> allocateSegment(unsigned minimumSize) override;
+    // The flat message (copied when it spilled into more segments). Call once, last.
+    zmq::message_t release();
+
+  private:
+    capnp::word* buffer_; // segment table word, then the first segment (zeroed, as capnp needs)
+    unsigned firstWords_;
+    bool firstGiven_ = false;
+    size_t allocatedWords_ = 0;
+    std::vector<capnp::word*> more_; // further segments, when the first was too small
+};
+
 // An Envelope builder with the version already set.
 class OutgoingMessage {
   public:
     // firstSegmentWords: most messages are tiny; a tile result passes its pixel count.
     explicit OutgoingMessage(unsigned firstSegmentWords = 128);
     proto::Envelope::Body::Builder body() { return root_.getBody(); }
-    zmq::message_t toZmq(); // flat array of the message's segments
+    zmq::message_t toZmq(); // the flat message; the builder is spent afterwards
     size_t sizeInBytes();
 
   private:
-    capnp::MallocMessageBuilder builder_;
+    ZmqMessageBuilder builder_;
     proto::Envelope::Builder root_;
 };
 
@@ -50,13 +70,16 @@ class IncomingMessage {
     IncomingMessage(const void* data, size_t size, const DecodeLimits& limits);
     explicit IncomingMessage(const zmq::message_t& msg, const DecodeLimits& limits = {})
         : IncomingMessage(msg.data(), msg.size(), limits) {}
-    // Takes the buffer over, so the message may outlive the caller's zmq::message_t.
+    // Takes the buffer over (read in place when aligned, else copied), so the message may
+    // outlive the caller's zmq::message_t. Not movable: the reader may point into owned_.
     explicit IncomingMessage(zmq::message_t&& msg, const DecodeLimits& limits = {});
+    IncomingMessage(IncomingMessage&&) = delete;
     proto::Envelope::Reader envelope() const { return root_; }
     proto::Envelope::Body::Which which() const { return root_.getBody().which(); }
 
   private:
-    void init(const void* data, size_t size, const DecodeLimits& limits, bool inPlace);
+    void init(const void* data, size_t size, const DecodeLimits& limits);
+    zmq::message_t owned_;
     kj::Array<capnp::word> words_;
     kj::Own<capnp::FlatArrayMessageReader> reader_;
     proto::Envelope::Reader root_;

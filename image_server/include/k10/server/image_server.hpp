@@ -17,6 +17,7 @@
 #include "k10/messaging.hpp"
 #include "k10/model.hpp"
 #include "k10/render_types.hpp"
+#include "k10/tile_results.hpp"
 
 namespace k10 {
 
@@ -31,6 +32,12 @@ struct ImageServerOptions {
     size_t modelChunkBytes = size_t(1) << 20;
     int maxImageSide = 8192;
     double throughputLogSeconds = 5.0;
+    // Validated tiles are forwarded to the display together: whenever the server's input is
+    // drained (0), or once the oldest has waited this long (always at once when the frame is
+    // complete). 1 ms cuts the display's messages fourfold in the routing bench, but under the
+    // load we could measure at the gain was lost in the noise (its timer wakes the server too),
+    // so the default adds no latency.
+    double displayHoldMs = 0.0;
 };
 
 // Totals since start, for tests, the benchmark and the log.
@@ -40,6 +47,9 @@ struct ImageServerCounters {
     uint64_t lateTilesDropped = 0; // results of superseded frames
     uint64_t rejected = 0;         // messages refused (undecodable, out of range, ...)
     uint64_t displaySendFailures = 0;
+    // Messages through the ports (what routing costs: wake-ups and system calls per message).
+    uint64_t clientMessagesIn = 0, clientMessagesOut = 0, displayMessagesIn = 0,
+             displayMessagesOut = 0;
 };
 
 class ImageServer {
@@ -78,7 +88,13 @@ class ImageServer {
     void onClientMessage(Received& msg);
     void onDisplayMessage(Received& msg);
     void handleHello(Client* existing, const std::string& peer, proto::ClientHello::Reader hello);
-    void handleTileResult(Client& client, const Received& msg, proto::TileResult::Reader result);
+    void handleTileResults(Client& client, proto::TileResults::Reader results);
+    // Validates one result; true when it is a new tile of the current frame (queued for the
+    // display). Throws DecodeError for a result the client should not have sent.
+    bool acceptTileResult(Client& client, proto::TileResult::Reader result);
+    // Sends the tiles validated so far to the display in one message (before the frame's stats or
+    // its successor's start, and once the oldest has waited options_.displayHoldMs).
+    void flushToDisplay();
     void handleModelRequest(const std::string& peer, proto::ModelRequest::Reader request);
     void handleFrameRequest(const std::string& peer, proto::FrameRequest::Reader request);
     void dispatch();
@@ -94,6 +110,8 @@ class ImageServer {
     bool post(zmq::socket_t& socket, const std::string& peer, zmq::message_t&& body);
 
     static constexpr size_t kClientPort = 0, kDisplayPort = 1; // indices in waiter_
+    // A flush to the display stays well under the display's 16 MiB message limit.
+    static constexpr size_t kDisplayBatchBytes = size_t(4) << 20;
 
     ImageServerOptions options_;
     zmq::socket_t clients_, display_;
@@ -110,6 +128,12 @@ class ImageServer {
     Clock::time_point nextHeartbeat_, nextThroughputLog_;
     DecodeLimits clientLimits_, displayLimits_;
     SocketWaiter waiter_;
+    // Client messages of the current drain: accepted tiles' pixels are read from them in place
+    // until they are flushed to the display.
+    std::deque<IncomingMessage> heldInputs_;
+    TileResultsBuilder toDisplay_;
+    Clock::time_point toDisplaySince_;         // when the oldest tile in toDisplay_ was validated
+    std::vector<std::vector<uint32_t>> dealt_; // dispatch(): tiles per client of roundRobin_
     ImageServerCounters counters_;
 };
 
