@@ -37,31 +37,30 @@ note "window standard deviation before the drag: $sd"
 "$PY" -c "import sys; sys.exit(0 if float(sys.argv[1]) > 0.02 else 1)" "$sd" \
     || fail "the window stayed blank"
 sleep 1 # let the full-quality frame settle
-shot "$WORK/before.png"
+
+# drag_changes_view NAME BUTTON X0 Y0 Y "X1 X2 ...": a scripted drag with that mouse button must
+# change more than 500 pixels of the window.
+drag_changes_view() {
+    local name=$1 button=$2 x0=$3 y0=$4 y=$5 xs=$6
+    shot "$WORK/before-$name.png"
+    xdotool mousemove --window "$wid" "$x0" "$y0" mousedown "$button"
+    for x in $xs; do xdotool mousemove --window "$wid" "$x" "$y"; sleep 0.03; done
+    xdotool mouseup "$button"
+    sleep 1.5
+    shot "$WORK/after-$name.png"
+    changed=$(compare -metric AE -fuzz 2% "$WORK/before-$name.png" "$WORK/after-$name.png" null: 2>&1)
+    note "pixels changed by the $name: $changed"
+    [ "${changed%%.*}" -gt 500 ] 2>/dev/null || fail "the $name did not change the view ($changed pixels)"
+}
 
 # A left drag across the window: the arcball turns the object.
-xdotool mousemove --window "$wid" 150 200 mousedown 1
-for x in 170 190 210 230 250 270 290; do xdotool mousemove --window "$wid" $x 210; sleep 0.03; done
-xdotool mouseup 1
-sleep 1.5
-shot "$WORK/after.png"
-changed=$(compare -metric AE -fuzz 2% "$WORK/before.png" "$WORK/after.png" null: 2>&1)
-note "pixels changed by the drag: $changed"
-[ "${changed%%.*}" -gt 500 ] 2>/dev/null || fail "the drag did not change the view ($changed pixels)"
+drag_changes_view drag 1 150 200 210 "170 190 210 230 250 270 290"
 
 wait_for_log display "refined to full quality" 10
 note "$(grep -o "refined to full quality.*" "$LOGS/display.log" | tail -1)"
 
 # A right drag pans: the orbit centre slides (the view's pan leaves 0) and the view changes.
-shot "$WORK/before-pan.png"
-xdotool mousemove --window "$wid" 200 200 mousedown 3
-for x in 190 180 170 160 150 140; do xdotool mousemove --window "$wid" $x 200; sleep 0.03; done
-xdotool mouseup 3
-sleep 1.5
-shot "$WORK/after-pan.png"
-changed=$(compare -metric AE -fuzz 2% "$WORK/before-pan.png" "$WORK/after-pan.png" null: 2>&1)
-note "pixels changed by the pan: $changed"
-[ "${changed%%.*}" -gt 500 ] 2>/dev/null || fail "the pan did not change the view ($changed pixels)"
+drag_changes_view pan 3 200 200 200 "190 180 170 160 150 140"
 for ((i = 0; i < 50; i++)); do
     panx=$(grep -o "refined to full quality.*view [^)]*" "$LOGS/display.log" | tail -1 |
         sed 's/.*view //' | cut -d, -f4)
