@@ -10,6 +10,7 @@
 
 #include "k10/messaging.hpp"
 #include "k10/server/image_server.hpp"
+#include "k10/tile_results.hpp"
 
 using namespace k10;
 using Body = proto::Envelope::Body;
@@ -127,19 +128,14 @@ Job takeJob(Peer& c, int timeoutMs = 2000) {
 
 // Results for the jobs in one TileResults message; bytes != 0 gives every tile that many bytes.
 void answerAll(Peer& c, const std::vector<Job>& jobs, size_t bytes = 0) {
-    OutgoingMessage m;
-    auto list = m.body().initTileResults().initResults(unsigned(jobs.size()));
-    for (unsigned i = 0; i < jobs.size(); ++i) {
-        const Job& j = jobs[i];
-        auto r = list[i];
-        r.setFrameId(j.frame);
-        r.setTileId(j.tile);
-        writeRect(r.initRect(), j.rect);
-        std::vector<uint8_t> px(bytes ? bytes : size_t(3) * j.rect.width * j.rect.height,
-                                uint8_t(j.tile));
-        r.setPixels(kj::arrayPtr(px.data(), px.size()));
+    std::vector<std::vector<uint8_t>> pixels; // alive until the message is built
+    TileResultsBuilder results;
+    for (const Job& j : jobs) {
+        pixels.emplace_back(bytes ? bytes : size_t(3) * j.rect.width * j.rect.height,
+                            uint8_t(j.tile));
+        results.add(j.frame, j.tile, j.rect, pixels.back().data(), pixels.back().size(), 0.0);
     }
-    c.send(m);
+    REQUIRE(sendMessage(c.s, results.take()));
 }
 
 void answer(Peer& c, const Job& j, size_t bytes = 0) {
