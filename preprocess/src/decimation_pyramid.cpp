@@ -197,8 +197,7 @@ DecimationPyramid::Step DecimationPyramid::decimate(PotentialGrid& grid, size_t 
         }
         ++step.tries;
         int64_t delta = 0;
-        const PotentialGrid::Outcome outcome =
-            grid.flipSurface(&kb, nullptr, true, h.flips, &delta);
+        const PotentialGrid::Outcome outcome = grid.flipSurface(true, h.flips, &delta);
         if (outcome == PotentialGrid::Outcome::notSimple) {
             ++step.refused;
             state[v] = 2; // removing it would change the topology of the surface

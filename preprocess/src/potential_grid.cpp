@@ -434,17 +434,14 @@ PotentialGrid::Outcome PotentialGrid::tryApply(const KernelBall* from, const Ker
 PotentialGrid::Outcome PotentialGrid::applyFlips(const KernelBall* from, const KernelBall* to,
                                                  bool guard, const std::vector<uint32_t>& flips,
                                                  int64_t* errorDelta) {
-    const Outcome outcome = flipSurface(from, to, guard, flips, errorDelta);
+    const Outcome outcome = flipSurface(guard, flips, errorDelta);
     if (outcome == Outcome::applied)
         updateField(from, to, true);
     return outcome;
 }
 
-PotentialGrid::Outcome PotentialGrid::flipSurface(const KernelBall* from, const KernelBall* to,
-                                                  bool guard, const std::vector<uint32_t>& flips,
+PotentialGrid::Outcome PotentialGrid::flipSurface(bool guard, const std::vector<uint32_t>& flips,
                                                   int64_t* errorDelta) {
-    (void)from;
-    (void)to;
     if (errorDelta)
         *errorDelta = 0;
     const GridGeometry& g = object_.grid;

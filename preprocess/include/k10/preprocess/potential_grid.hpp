@@ -52,8 +52,8 @@ class PotentialGrid {
     // errors) and then the field and its block ranges over the support. Between them the field
     // is stale inside the support's box; changes whose boxes share no block may update their
     // fields concurrently (updateField with threaded = false).
-    Outcome flipSurface(const KernelBall* from, const KernelBall* to, bool guardTopology,
-                        const std::vector<uint32_t>& flips, int64_t* errorDelta);
+    Outcome flipSurface(bool guardTopology, const std::vector<uint32_t>& flips,
+                        int64_t* errorDelta);
     void updateField(const KernelBall* from, const KernelBall* to, bool threaded);
     static constexpr int64_t blockSize() { return kBlock; }
 
