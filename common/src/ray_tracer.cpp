@@ -41,12 +41,23 @@ struct Scratch {
     // hit are rare). nextExit indexes the first of them to exit.
     std::vector<Event> active;
     size_t nextExit = 0;
+    // Beam rays: supports crossed that surely start beyond the depth hint, kept aside unsorted
+    // with no interval computed. Most lie beyond the hit and are never needed; the sweep takes
+    // them in (deferUntil = +inf) only if it has to go past the hint.
+    struct Deferred {
+        double tc, h2;
+        uint32_t slot;
+    };
+    std::vector<Deferred> deferred;
+    double deferUntil = kInf;
     void reset() {
         ivals.clear();
         pending.clear();
         pendingHead = 0;
         active.clear();
         nextExit = 0;
+        deferred.clear();
+        deferUntil = kInf;
     }
 };
 thread_local Scratch tlsScratch;
@@ -113,31 +124,46 @@ Vec3 blendNormal(const PreparedLevel& L, const Scratch& S, const Vec3& p, const 
     return len > 0 ? g * (-1.0 / len) : -dir;
 }
 
-// Adds sign * (kernel of interval a) to the quartic P(tau), tau = t - ref.
-inline void addKernel(double P[5], const Interval& a, double ref, double sign) {
+// The running sum of the active kernels' quartics in tau = t - ref, kept in named scalars so
+// it stays in registers (as an array, the compiler mixed scalar stores with packed loads of it,
+// and every span stalled on store forwarding).
+struct Quartic {
+    double c0 = 0, c1 = 0, c2 = 0, c3 = 0, c4 = 0;
+};
+
+// Adds sign * (kernel of interval a) to P.
+inline void addKernel(Quartic& P, const Interval& a, double ref, double sign) {
     const double e = ref - a.tc;
     const double al = 1.0 - (e * e + a.h2) * a.invR2;
     const double be = -2.0 * e * a.invR2;
     const double ga = -a.invR2;
     const double s = sign * a.s;
-    P[0] += s * al * al;
-    P[1] += s * 2.0 * al * be;
-    P[2] += s * (be * be + 2.0 * al * ga);
-    P[3] += s * 2.0 * be * ga;
-    P[4] += s * ga * ga;
+    P.c0 += s * al * al;
+    P.c1 += s * 2.0 * al * be;
+    P.c2 += s * (be * be + 2.0 * al * ga);
+    P.c3 += s * 2.0 * be * ga;
+    P.c4 += s * ga * ga;
 }
 
-// Re-expands P around a point delta further along the ray (Taylor shift of a quartic).
-inline void shiftQuartic(double P[5], double delta) {
-    for (int k = 0; k < 4; ++k)
-        for (int j = 3; j >= k; --j)
-            P[j] += delta * P[j + 1];
+// Re-expands P around a point delta further along the ray (Taylor shift of a quartic: four
+// rounds of synthetic division).
+inline void shiftQuartic(Quartic& P, double delta) {
+    P.c3 += delta * P.c4;
+    P.c2 += delta * P.c3;
+    P.c1 += delta * P.c2;
+    P.c0 += delta * P.c1;
+    P.c3 += delta * P.c4;
+    P.c2 += delta * P.c3;
+    P.c1 += delta * P.c2;
+    P.c3 += delta * P.c4;
+    P.c2 += delta * P.c3;
+    P.c3 += delta * P.c4;
 }
 
 // Largest Bernstein coefficient of P - eps on [0, w]: an upper bound of P - eps there.
-inline double bernsteinMax(const double P[5], double eps, double w) {
-    const double a0 = P[0] - eps, a1 = P[1] * w, a2 = P[2] * w * w, a3 = P[3] * w * w * w,
-                 a4 = P[4] * w * w * w * w;
+inline double bernsteinMax(const Quartic& P, double eps, double w) {
+    const double a0 = P.c0 - eps, a1 = P.c1 * w, a2 = P.c2 * w * w, a3 = P.c3 * w * w * w,
+                 a4 = P.c4 * w * w * w * w;
     // (Products by reciprocals, not divisions: this only rejects, with a margin far above them.)
     const double b1 = a0 + a1 * 0.25, b2 = a0 + a1 * 0.5 + a2 * (1.0 / 6.0),
                  b3 = a0 + 0.75 * a1 + 0.5 * a2 + 0.25 * a3, b4 = a0 + a1 + a2 + a3 + a4;
@@ -242,7 +268,7 @@ RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3&
     // Running sum of the active kernels' quartics, expanded around `ref`: entries and exits
     // update it in O(1), so most spans are rejected without touching every active kernel. It
     // only rejects (with a margin for its rounding); candidate spans are recomputed exactly.
-    double P[5] = {0, 0, 0, 0, 0};
+    Quartic P;
     double ref = 0, tcur = 0;
     const double margin = 1e-9 * (1.0 + eps);
     for (;;) {
@@ -256,6 +282,11 @@ RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3&
         }
         const double tEvent = std::min(nextEntry, nextExit);
         const double spanEnd = std::min(tEvent, bound);
+        if (S.deferUntil < kInf && spanEnd >= S.deferUntil) {
+            // Past the hint: the deferred supports may start before the next event.
+            src.takeDeferred(S, bound);
+            continue;
+        }
         if (!S.active.empty() && spanEnd > tcur) {
             if (ref != tcur) {
                 shiftQuartic(P, tcur - ref);
@@ -299,7 +330,7 @@ RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3&
             addKernel(P, S.ivals[S.active[S.nextExit].index], ref, -1.0);
             removeNextExit(S);
             if (S.active.empty()) { // drop the accumulated rounding
-                P[0] = P[1] = P[2] = P[3] = P[4] = 0;
+                P = Quartic{};
             }
         } else {
             const Event e = S.pending[S.pendingHead++];
@@ -315,6 +346,7 @@ struct NoSource {
     bool more() const { return false; }
     double key() const { return kInf; }
     void take(Scratch&, double&) {}
+    void takeDeferred(Scratch&, double&) {}
 };
 
 // Feeds a beam's candidates in key order, testing each against the ray.
@@ -344,16 +376,35 @@ struct BeamSource {
             tc[k] = t;
             h2[k] = px * px + py * py + pz * pz;
         }
-        const size_t n = std::min(kBlock, B.size() - j);
-        for (size_t k = 0; k < n; ++k) {
-            if (!(h2[k] < B.r2[j + k]))
+        // Which lanes the ray crosses, as a bit mask: only those are visited, so a block costs
+        // one hard-to-predict branch (the end of the visit) instead of one per lane.
+        unsigned crossed = 0;
+        for (size_t k = 0; k < kBlock; ++k)
+            crossed |= unsigned(h2[k] < B.r2[j + k]) << k;
+        while (crossed != 0) {
+            const unsigned k = unsigned(__builtin_ctz(crossed));
+            crossed &= crossed - 1;
+            const uint32_t slot = B.slot[j + k];
+            // The entry, computed as acceptSupport does.
+            if (tc[k] - std::sqrt(L.support2[slot] - h2[k]) >= S.deferUntil) {
+                S.deferred.push_back({tc[k], h2[k], slot});
                 continue;
-            if (acceptSupport(L, B.slot[j + k], tc[k], h2[k], S, bound)) {
-                const Interval& a = S.ivals.back();
-                insertPending(S, {a.t0, uint32_t(S.ivals.size() - 1), a.slot});
             }
+            accept(S, slot, tc[k], h2[k], bound);
         }
-        j += n;
+        j += std::min(kBlock, B.size() - j);
+    }
+    void accept(Scratch& S, uint32_t slot, double tc, double h2, double& bound) {
+        if (acceptSupport(L, slot, tc, h2, S, bound)) {
+            const Interval& a = S.ivals.back();
+            insertPending(S, {a.t0, uint32_t(S.ivals.size() - 1), a.slot});
+        }
+    }
+    void takeDeferred(Scratch& S, double& bound) {
+        S.deferUntil = kInf;
+        for (const Scratch::Deferred& e : S.deferred)
+            accept(S, e.slot, e.tc, e.h2, bound);
+        S.deferred.clear();
     }
 };
 
@@ -373,9 +424,11 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
     return solveBlend(L, S, o, d, none, bound);
 }
 
-RayHit traceBlendBeam(const PreparedLevel& L, const BeamCandidates& B, const Vec3& d) {
+RayHit traceBlendBeam(const PreparedLevel& L, const BeamCandidates& B, const Vec3& d,
+                      double depthHint) {
     Scratch& S = tlsScratch;
     S.reset();
+    S.deferUntil = depthHint;
     BeamSource src{L, B, d};
     return solveBlend(L, S, B.eye, d, src, kInf);
 }
@@ -550,9 +603,9 @@ RayHit traceRay(const PreparedLevel& level, RenderMode mode, const Vec3& origin,
 }
 
 RayHit traceBeamRay(const PreparedLevel& level, RenderMode mode, const BeamCandidates& beam,
-                    const Vec3& dir) {
+                    const Vec3& dir, double depthHint) {
     return mode == RenderMode::Union ? traceUnionBeam(level, beam, dir)
-                                     : traceBlendBeam(level, beam, dir);
+                                     : traceBlendBeam(level, beam, dir, depthHint);
 }
 
 } // namespace k10

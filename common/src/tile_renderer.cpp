@@ -1,6 +1,7 @@
 #include "k10/tile_renderer.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <string>
 
 #include "k10/camera.hpp"
@@ -14,6 +15,7 @@ namespace {
 
 // Pixels per side of a beam: its rays share one candidate list (ray_beam.hpp).
 constexpr int kBeamSize = 16;
+constexpr double kNoHint = std::numeric_limits<double>::infinity();
 
 } // namespace
 
@@ -34,6 +36,9 @@ void renderTile(const PreparedLevel& level, const FrameSettings& settings, const
     out.resize(size_t(rect.width) * size_t(rect.height) * 3);
     const size_t stride = size_t(rect.width) * 3;
     thread_local BeamCandidates beam;
+    // How far past the neighbour's depth a pixel's hit is looked for first (a fraction of the
+    // scene radius, about two voxels at 256; 0.005-0.01 measured best on the bunny).
+    const double hintSlack = 0.01 * level.sceneRadius;
     // Direction through the pixel-grid point (x, y) (pixel corners, not centres): the cone of a
     // block's outer corners holds every pixel-centre ray of the block, even a one-pixel block.
     auto cornerDir = [&](int x, int y) {
@@ -48,11 +53,18 @@ void renderTile(const PreparedLevel& level, const FrameSettings& settings, const
             const Vec3 corners[4] = {cornerDir(bx, by), cornerDir(ex, by), cornerDir(ex, ey),
                                      cornerDir(bx, ey)};
             gatherBeam(level, settings.mode, cam.eye, corners, beam);
+            double rowHint = kNoHint;
             for (int y = by; y < ey; ++y) {
                 uint8_t* px = out.data() + size_t(y - rect.y0) * stride + size_t(bx - rect.x0) * 3;
+                double hint = rowHint;
                 for (int x = bx; x < ex; ++x, px += 3) {
                     const Vec3 dir = cam.rayDirection(x, y);
-                    const RayHit hit = traceBeamRay(level, settings.mode, beam, dir);
+                    const RayHit hit = traceBeamRay(level, settings.mode, beam, dir, hint);
+                    // The neighbour's depth, a little further: most supports beyond it start
+                    // behind this pixel's hit too (the hint only steers work, ray_tracer.hpp).
+                    hint = hit.hit ? hit.t + hintSlack : kNoHint;
+                    if (x == bx)
+                        rowHint = hint;
                     if (settings.mask) {
                         const uint8_t v = hit.hit ? 255 : 0;
                         px[0] = px[1] = px[2] = v;

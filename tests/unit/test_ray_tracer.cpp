@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "k10/blob_kernel.hpp"
@@ -435,15 +436,26 @@ TEST_CASE("beam tracing gives the same hits as single rays from outside and insi
                                 ++keyChecks;
                             }
                             const RayHit a = traceRay(*L, mode, cam.eye, d);
-                            const RayHit c = traceBeamRay(*L, mode, beam, d);
                             ++rays;
                             hits += a.hit;
-                            REQUIRE(a.hit == c.hit);
-                            if (a.hit) {
-                                CHECK(a.t == c.t);
-                                CHECK(a.normal.x == c.normal.x);
-                                CHECK(a.normal.y == c.normal.y);
-                                CHECK(a.normal.z == c.normal.z);
+                            // Depth hints only steer the work: none, far too near (everything
+                            // set aside), around the hit, and far beyond it.
+                            const double noHint = std::numeric_limits<double>::infinity();
+                            const double hints[] = {noHint,
+                                                    0.0,
+                                                    a.hit ? a.t * 0.97 : 1.0,
+                                                    a.hit ? a.t : 2.0,
+                                                    a.hit ? a.t * 1.02 : 3.0,
+                                                    1e6};
+                            for (double hint : hints) {
+                                const RayHit c = traceBeamRay(*L, mode, beam, d, hint);
+                                REQUIRE(a.hit == c.hit);
+                                if (a.hit) {
+                                    CHECK(a.t == c.t);
+                                    CHECK(a.normal.x == c.normal.x);
+                                    CHECK(a.normal.y == c.normal.y);
+                                    CHECK(a.normal.z == c.normal.z);
+                                }
                             }
                         }
                 }

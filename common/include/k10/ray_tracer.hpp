@@ -15,6 +15,7 @@
 //    scanned until its entry bound passes the best hit).
 // Normals come from the analytic gradient.
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -58,9 +59,11 @@ struct RayHit {
 RayHit traceRay(const PreparedLevel& level, RenderMode mode, const Vec3& origin, const Vec3& dir);
 
 // The same answer as traceRay from beam.eye, for a unit `dir` inside the cone the beam was
-// gathered for (ray_beam.hpp), scanning only the beam's candidates.
+// gathered for (ray_beam.hpp), scanning only the beam's candidates. `depthHint` (say, the hit
+// distance of the neighbouring pixel) only steers the work: supports that surely start beyond
+// it are set aside until the sweep gets there. Any hint gives the same answer.
 struct BeamCandidates;
 RayHit traceBeamRay(const PreparedLevel& level, RenderMode mode, const BeamCandidates& beam,
-                    const Vec3& dir);
+                    const Vec3& dir, double depthHint = std::numeric_limits<double>::infinity());
 
 } // namespace k10
