@@ -15,7 +15,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // A kernel's support crossed by the ray: [t0, t1], closest approach tc at squared distance h2.
 struct Interval {
-    double t0, t1, tc, h2, invR2, s;
+    double t0, t1, tc, h2; // (the kernel's 1/R^2 and strength are read from the level by slot)
     uint32_t slot;
 };
 struct NodeEntry {
@@ -30,16 +30,50 @@ struct Event {
     uint32_t index, slot;
 };
 
-// Per-thread scratch reused across rays, so tracing does not allocate.
+// A list whose capacity the caller reserves up front, so appending in the hot loops checks
+// nothing (std::vector::push_back's capacity test was 8 % of a frame).
+template <class T> class RayList {
+  public:
+    void reserve(size_t n) {
+        if (store_.size() < n)
+            store_.resize(std::max(n, 2 * store_.size()));
+    }
+    void push(const T& v) { store_[size_++] = v; } // within the reserved capacity
+    void pushGrow(const T& v) {
+        reserve(size_ + 1);
+        push(v);
+    }
+    void clear() { size_ = 0; }
+    size_t size() const { return size_; }
+    bool empty() const { return size_ == 0; }
+    T& operator[](size_t i) { return store_[i]; }
+    const T& operator[](size_t i) const { return store_[i]; }
+    T& back() { return store_[size_ - 1]; }
+    T* begin() { return store_.data(); }
+    T* end() { return store_.data() + size_; }
+    const T* begin() const { return store_.data(); }
+    const T* end() const { return store_.data() + size_; }
+    void erase(size_t i) {
+        std::copy(begin() + i + 1, end(), begin() + i);
+        --size_;
+    }
+
+  private:
+    std::vector<T> store_;
+    size_t size_ = 0;
+};
+
+// Per-thread scratch reused across rays, so tracing does not allocate. Every list holds at most
+// one entry per support met, so one reserve per ray (or per support on the BVH path) covers all.
 struct Scratch {
     std::vector<NodeEntry> stack;
-    std::vector<Interval> ivals; // every support met by this ray before the hit bound
-    std::vector<Event> pending;  // entries not reached yet, ascending from pendingHead
+    RayList<Interval> ivals; // every support met by this ray before the hit bound
+    RayList<Event> pending;  // entries not reached yet, ascending from pendingHead
     size_t pendingHead = 0;
     // Kernels active at the sweep point, in entry order (later supports mostly exit later, so
     // keeping them sorted by exit would shift most of the list on every entry; exits before the
     // hit are rare). nextExit indexes the first of them to exit.
-    std::vector<Event> active;
+    RayList<Event> active;
     size_t nextExit = 0;
     // Beam rays: supports crossed that surely start beyond the depth hint, kept aside unsorted
     // with no interval computed. Most lie beyond the hit and are never needed; the sweep takes
@@ -48,7 +82,7 @@ struct Scratch {
         double tc, h2;
         uint32_t slot;
     };
-    std::vector<Deferred> deferred;
+    RayList<Deferred> deferred;
     double deferUntil = kInf;
     void reset() {
         ivals.clear();
@@ -58,6 +92,12 @@ struct Scratch {
         nextExit = 0;
         deferred.clear();
         deferUntil = kInf;
+    }
+    void reserve(size_t n) {
+        ivals.reserve(n);
+        pending.reserve(n);
+        active.reserve(n);
+        deferred.reserve(n);
     }
 };
 thread_local Scratch tlsScratch;
@@ -84,7 +124,7 @@ inline bool eventBefore(const Event& a, const Event& b) {
 // Supports arrive nearly in entry order (beam candidates are sorted by an entry lower bound),
 // so insertion from the back is short.
 inline void insertPending(Scratch& S, const Event& e) {
-    S.pending.push_back(e);
+    S.pending.push(e);
     size_t j = S.pending.size() - 1;
     while (j > S.pendingHead && eventBefore(e, S.pending[j - 1])) {
         S.pending[j] = S.pending[j - 1];
@@ -94,14 +134,14 @@ inline void insertPending(Scratch& S, const Event& e) {
 }
 
 inline void insertActive(Scratch& S, const Event& e) {
-    S.active.push_back(e);
+    S.active.push(e);
     if (S.active.size() == 1 || eventBefore(e, S.active[S.nextExit]))
         S.nextExit = S.active.size() - 1;
 }
 
 // Removes the kernel that exits first, keeping the entry order of the others.
 inline void removeNextExit(Scratch& S) {
-    S.active.erase(S.active.begin() + std::ptrdiff_t(S.nextExit));
+    S.active.erase(S.nextExit);
     S.nextExit = 0;
     for (size_t j = 1; j < S.active.size(); ++j)
         if (eventBefore(S.active[j], S.active[S.nextExit]))
@@ -115,10 +155,11 @@ Vec3 blendNormal(const PreparedLevel& L, const Scratch& S, const Vec3& p, const 
         const Interval& a = S.ivals[ev.index];
         const uint32_t i = a.slot;
         const Vec3 q{p.x - L.cx[i], p.y - L.cy[i], p.z - L.cz[i]};
-        const double u = 1.0 - dot(q, q) * a.invR2;
+        const double invR2 = L.invSupport2[i];
+        const double u = 1.0 - dot(q, q) * invR2;
         if (u <= 0)
             continue;
-        g += q * (-4.0 * a.s * u * a.invR2);
+        g += q * (-4.0 * double(L.strength[i]) * u * invR2);
     }
     const double len = length(g);
     return len > 0 ? g * (-1.0 / len) : -dir;
@@ -132,12 +173,14 @@ struct Quartic {
 };
 
 // Adds sign * (kernel of interval a) to P.
-inline void addKernel(Quartic& P, const Interval& a, double ref, double sign) {
+inline void addKernel(Quartic& P, const PreparedLevel& L, const Interval& a, double ref,
+                      double sign) {
+    const double invR2 = L.invSupport2[a.slot];
     const double e = ref - a.tc;
-    const double al = 1.0 - (e * e + a.h2) * a.invR2;
-    const double be = -2.0 * e * a.invR2;
-    const double ga = -a.invR2;
-    const double s = sign * a.s;
+    const double al = 1.0 - (e * e + a.h2) * invR2;
+    const double be = -2.0 * e * invR2;
+    const double ga = -invR2;
+    const double s = sign * double(L.strength[a.slot]);
     P.c0 += s * al * al;
     P.c1 += s * 2.0 * al * be;
     P.c2 += s * (be * be + 2.0 * al * ga);
@@ -192,7 +235,7 @@ inline bool acceptSupport(const PreparedLevel& L, uint32_t i, double tc, double 
     const double t0 = std::max(tc - half, 0.0);
     if (t0 >= bound)
         return false; // cannot shape the first hit
-    S.ivals.push_back({t0, t1, tc, h2, L.invSupport2[i], double(L.strength[i]), i});
+    S.ivals.push({t0, t1, tc, h2, i});
     const double c2 = L.core2[i];
     if (h2 < c2) {
         const double tCore = std::max(tc - std::sqrt(c2 - h2), 0.0);
@@ -227,8 +270,10 @@ void gatherSupports(const PreparedLevel& L, const RaySetup& rs, const Vec3& o, c
                 double tc, h2;
                 closestApproach(double(L.cx[i]) - o.x, double(L.cy[i]) - o.y, double(L.cz[i]) - o.z,
                                 d, tc, h2);
-                if (h2 < L.support2[i])
+                if (h2 < L.support2[i]) {
+                    S.reserve(S.ivals.size() + 1);
                     acceptSupport(L, i, tc, h2, S, bound);
+                }
             }
         } else {
             const uint32_t a = n.first, b = n.first + 1;
@@ -298,14 +343,16 @@ RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3&
                 for (const Event& ev : S.active) {
                     const Interval& a = S.ivals[ev.index];
                     const double e = tcur - a.tc;
-                    const double al = 1.0 - (e * e + a.h2) * a.invR2;
-                    const double be = -2.0 * e * a.invR2;
-                    const double ga = -a.invR2;
-                    c[0] += a.s * al * al;
-                    c[1] += a.s * 2.0 * al * be;
-                    c[2] += a.s * (be * be + 2.0 * al * ga);
-                    c[3] += a.s * 2.0 * be * ga;
-                    c[4] += a.s * ga * ga;
+                    const double invR2 = L.invSupport2[a.slot];
+                    const double s = double(L.strength[a.slot]);
+                    const double al = 1.0 - (e * e + a.h2) * invR2;
+                    const double be = -2.0 * e * invR2;
+                    const double ga = -invR2;
+                    c[0] += s * al * al;
+                    c[1] += s * 2.0 * al * be;
+                    c[2] += s * (be * be + 2.0 * al * ga);
+                    c[3] += s * 2.0 * be * ga;
+                    c[4] += s * ga * ga;
                 }
                 double tau;
                 if (firstQuarticRoot(c, spanEnd - tcur, tol, tau)) {
@@ -327,7 +374,7 @@ RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3&
         }
         tcur = tEvent;
         if (nextExit <= nextEntry) {
-            addKernel(P, S.ivals[S.active[S.nextExit].index], ref, -1.0);
+            addKernel(P, L, S.ivals[S.active[S.nextExit].index], ref, -1.0);
             removeNextExit(S);
             if (S.active.empty()) { // drop the accumulated rounding
                 P = Quartic{};
@@ -335,7 +382,7 @@ RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3&
         } else {
             const Event e = S.pending[S.pendingHead++];
             const Interval& a = S.ivals[e.index];
-            addKernel(P, a, ref, 1.0);
+            addKernel(P, L, a, ref, 1.0);
             insertActive(S, {a.t1, e.index, e.slot});
         }
     }
@@ -387,7 +434,7 @@ struct BeamSource {
             const uint32_t slot = B.slot[j + k];
             // The entry, computed as acceptSupport does.
             if (tc[k] - std::sqrt(L.support2[slot] - h2[k]) >= S.deferUntil) {
-                S.deferred.push_back({tc[k], h2[k], slot});
+                S.deferred.push({tc[k], h2[k], slot});
                 continue;
             }
             accept(S, slot, tc[k], h2[k], bound);
@@ -418,7 +465,7 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
     gatherSupports(L, rs, o, d, S, bound);
     for (uint32_t k = 0; k < uint32_t(S.ivals.size()); ++k)
         if (S.ivals[k].t0 < bound)
-            S.pending.push_back({S.ivals[k].t0, k, S.ivals[k].slot});
+            S.pending.push({S.ivals[k].t0, k, S.ivals[k].slot});
     std::sort(S.pending.begin(), S.pending.end(), eventBefore);
     NoSource none;
     return solveBlend(L, S, o, d, none, bound);
@@ -428,6 +475,7 @@ RayHit traceBlendBeam(const PreparedLevel& L, const BeamCandidates& B, const Vec
                       double depthHint) {
     Scratch& S = tlsScratch;
     S.reset();
+    S.reserve(B.size());
     S.deferUntil = depthHint;
     BeamSource src{L, B, d};
     return solveBlend(L, S, B.eye, d, src, kInf);
