@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "k10/blob_kernel.hpp"
 #include "k10/quartic_root.hpp"
@@ -396,6 +399,42 @@ struct NoSource {
     void takeDeferred(Scratch&, double&) {}
 };
 
+// closestApproach for the kBeamPad candidates from j, with the same operations in the same
+// order (hence the same bits) two lanes at a time; returns the mask of the lanes the ray
+// crosses (h2 < r2). Visiting only those costs a block one hard-to-predict branch (the end of
+// the visit) instead of one per lane.
+inline unsigned closestApproachBlock(const BeamCandidates& B, size_t j, const Vec3& d, double* tc,
+                                     double* h2) {
+    static_assert(kBeamPad == 4);
+#if defined(__SSE2__)
+    const __m128d dx = _mm_set1_pd(d.x), dy = _mm_set1_pd(d.y), dz = _mm_set1_pd(d.z);
+    unsigned mask = 0;
+    for (size_t k = 0; k < kBeamPad; k += 2) {
+        const __m128d ox = _mm_loadu_pd(B.ox.data() + j + k);
+        const __m128d oy = _mm_loadu_pd(B.oy.data() + j + k);
+        const __m128d oz = _mm_loadu_pd(B.oz.data() + j + k);
+        const __m128d t =
+            _mm_add_pd(_mm_add_pd(_mm_mul_pd(ox, dx), _mm_mul_pd(oy, dy)), _mm_mul_pd(oz, dz));
+        const __m128d px = _mm_sub_pd(ox, _mm_mul_pd(t, dx));
+        const __m128d py = _mm_sub_pd(oy, _mm_mul_pd(t, dy));
+        const __m128d pz = _mm_sub_pd(oz, _mm_mul_pd(t, dz));
+        const __m128d q =
+            _mm_add_pd(_mm_add_pd(_mm_mul_pd(px, px), _mm_mul_pd(py, py)), _mm_mul_pd(pz, pz));
+        _mm_storeu_pd(tc + k, t);
+        _mm_storeu_pd(h2 + k, q);
+        mask |= unsigned(_mm_movemask_pd(_mm_cmplt_pd(q, _mm_loadu_pd(B.r2.data() + j + k)))) << k;
+    }
+    return mask;
+#else
+    unsigned mask = 0;
+    for (size_t k = 0; k < kBeamPad; ++k) {
+        closestApproach(B.ox[j + k], B.oy[j + k], B.oz[j + k], d, tc[k], h2[k]);
+        mask |= unsigned(h2[k] < B.r2[j + k]) << k;
+    }
+    return mask;
+#endif
+}
+
 // Feeds a beam's candidates in key order, testing each against the ray.
 struct BeamSource {
     const PreparedLevel& L;
@@ -411,23 +450,7 @@ struct BeamSource {
         // The arrays are padded to whole blocks with entries no ray crosses.
         constexpr size_t kBlock = kBeamPad;
         double tc[kBlock], h2[kBlock];
-        const double* __restrict ox = B.ox.data() + j;
-        const double* __restrict oy = B.oy.data() + j;
-        const double* __restrict oz = B.oz.data() + j;
-        const double dx = d.x, dy = d.y, dz = d.z;
-        // closestApproach lane by lane, spelled out over the block so it compiles to packed
-        // arithmetic (the same operations in the same order, hence the same bits).
-        for (size_t k = 0; k < kBlock; ++k) {
-            const double t = ox[k] * dx + oy[k] * dy + oz[k] * dz;
-            const double px = ox[k] - t * dx, py = oy[k] - t * dy, pz = oz[k] - t * dz;
-            tc[k] = t;
-            h2[k] = px * px + py * py + pz * pz;
-        }
-        // Which lanes the ray crosses, as a bit mask: only those are visited, so a block costs
-        // one hard-to-predict branch (the end of the visit) instead of one per lane.
-        unsigned crossed = 0;
-        for (size_t k = 0; k < kBlock; ++k)
-            crossed |= unsigned(h2[k] < B.r2[j + k]) << k;
+        unsigned crossed = closestApproachBlock(B, j, d, tc, h2);
         while (crossed != 0) {
             const unsigned k = unsigned(__builtin_ctz(crossed));
             crossed &= crossed - 1;
