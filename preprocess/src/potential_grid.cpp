@@ -221,9 +221,9 @@ bool PotentialGrid::supportBox(const KernelBall* from, const KernelBall* to, int
 }
 
 template <class Fn>
-void PotentialGrid::forEachChangedVoxel(const KernelBall* from, const KernelBall* to,
-                                        bool activeOnly, int64_t bkFirst, int64_t bkLast,
-                                        Fn&& fn) const {
+void PotentialGrid::forEachChangedSpan(const KernelBall* from, const KernelBall* to,
+                                       bool activeOnly, int64_t bkFirst, int64_t bkLast,
+                                       Fn&& fn) const {
     const GridGeometry& g = object_.grid;
     BallChange cf, ct;
     cf.set(from, g, k_);
@@ -238,9 +238,53 @@ void PotentialGrid::forEachChangedVoxel(const KernelBall* from, const KernelBall
     // rounding. Most of a large ball's support lies where the other balls keep the field high.
     const double eps = eps_, margin = 1e-4;
     const double sx = g.spacing[0], sy = g.spacing[1], sz = g.spacing[2];
+    const float cxF = float(cf.gx), cxT = float(ct.gx), fsx = float(sx);
+    const float invF = float(cf.inv), invT = float(ct.inv);
+    // The x-span of a row inside either support does not depend on the block: it is computed
+    // once per row of a band of blocks (same j, k block), when the band's first block needs it.
+    struct RowSpan {
+        int64_t a, e; // unclipped union of the supports' spans (a > e: no support)
+        float yzF, yzT, sF, sT;
+        bool rowF, rowT;
+    };
+    RowSpan spans[kBlock * kBlock];
     for (int64_t bk = std::max(bkFirst, lo[2] / kBlock); bk <= std::min(bkLast, hi[2] / kBlock);
-         ++bk)
-        for (int64_t bj = lo[1] / kBlock; bj <= hi[1] / kBlock; ++bj)
+         ++bk) {
+        const int64_t k0 = std::max(lo[2], bk * kBlock),
+                      k1 = std::min(hi[2], bk * kBlock + kBlock - 1);
+        for (int64_t bj = lo[1] / kBlock; bj <= hi[1] / kBlock; ++bj) {
+            const int64_t j0 = std::max(lo[1], bj * kBlock),
+                          j1 = std::min(hi[1], bj * kBlock + kBlock - 1);
+            bool spansReady = false;
+            auto computeSpans = [&] {
+                for (int64_t k = k0; k <= k1; ++k) {
+                    const double dzf = (double(k) - cf.gz) * sz, dzt = (double(k) - ct.gz) * sz;
+                    for (int64_t j = j0; j <= j1; ++j) {
+                        RowSpan& r = spans[(k - k0) * kBlock + (j - j0)];
+                        const double dyf = (double(j) - cf.gy) * sy, dyt = (double(j) - ct.gy) * sy;
+                        const double yzf = dyf * dyf + dzf * dzf, yzt = dyt * dyt + dzt * dzt;
+                        r.rowF = cf.present && yzf < cf.R2;
+                        r.rowT = ct.present && yzt < ct.R2;
+                        r.a = std::numeric_limits<int64_t>::max();
+                        r.e = std::numeric_limits<int64_t>::min();
+                        if (r.rowF) {
+                            const double rx = std::sqrt(cf.R2 - yzf) / sx;
+                            r.a = std::min(r.a, int64_t(std::ceil(cf.gx - rx)));
+                            r.e = std::max(r.e, int64_t(std::floor(cf.gx + rx)));
+                        }
+                        if (r.rowT) {
+                            const double rx = std::sqrt(ct.R2 - yzt) / sx;
+                            r.a = std::min(r.a, int64_t(std::ceil(ct.gx - rx)));
+                            r.e = std::max(r.e, int64_t(std::floor(ct.gx + rx)));
+                        }
+                        r.yzF = float(yzf);
+                        r.yzT = float(yzt);
+                        r.sF = r.rowF ? float(cf.strength) : 0.0f;
+                        r.sT = r.rowT ? float(ct.strength) : 0.0f;
+                    }
+                }
+                spansReady = true;
+            };
             for (int64_t bi = lo[0] / kBlock; bi <= hi[0] / kBlock; ++bi) {
                 const size_t block = size_t(bi + blockDims_[0] * (bj + blockDims_[1] * bk));
                 if (activeOnly) {
@@ -258,80 +302,68 @@ void PotentialGrid::forEachChangedVoxel(const KernelBall* from, const KernelBall
                     if (!canLeave && !canEnter)
                         continue;
                 }
-                const int64_t k0 = std::max(lo[2], bk * kBlock),
-                              k1 = std::min(hi[2], bk * kBlock + kBlock - 1);
-                const int64_t j0 = std::max(lo[1], bj * kBlock),
-                              j1 = std::min(hi[1], bj * kBlock + kBlock - 1);
+                if (!spansReady)
+                    computeSpans();
                 const int64_t i0 = std::max(lo[0], bi * kBlock),
                               i1 = std::min(hi[0], bi * kBlock + kBlock - 1);
-                for (int64_t k = k0; k <= k1; ++k) {
-                    const double dzf = (double(k) - cf.gz) * sz, dzt = (double(k) - ct.gz) * sz;
+                for (int64_t k = k0; k <= k1; ++k)
                     for (int64_t j = j0; j <= j1; ++j) {
-                        const double dyf = (double(j) - cf.gy) * sy, dyt = (double(j) - ct.gy) * sy;
-                        const double yzf = dyf * dyf + dzf * dzf, yzt = dyt * dyt + dzt * dzt;
-                        const bool rowF = cf.present && yzf < cf.R2,
-                                   rowT = ct.present && yzt < ct.R2;
-                        if (!rowF && !rowT)
+                        const RowSpan& r = spans[(k - k0) * kBlock + (j - j0)];
+                        if (!r.rowF && !r.rowT)
                             continue;
-                        // x-span of the row inside either support.
-                        int64_t a = i1 + 1, e = i0 - 1;
-                        if (rowF) {
-                            const double rx = std::sqrt(cf.R2 - yzf) / sx;
-                            a = std::min(a, int64_t(std::ceil(cf.gx - rx)));
-                            e = std::max(e, int64_t(std::floor(cf.gx + rx)));
-                        }
-                        if (rowT) {
-                            const double rx = std::sqrt(ct.R2 - yzt) / sx;
-                            a = std::min(a, int64_t(std::ceil(ct.gx - rx)));
-                            e = std::max(e, int64_t(std::floor(ct.gx + rx)));
-                        }
-                        a = std::max(a, i0);
-                        e = std::min(e, i1);
+                        const int64_t a = std::max(r.a, i0), e = std::min(r.e, i1);
+                        if (a > e)
+                            continue;
                         const size_t row = g.index(0, j, k);
                         // Float, branch-free inside the span (the kernel clamps to 0 outside
                         // its support), the same expression for prediction and update.
-                        const float cxF = float(cf.gx), cxT = float(ct.gx), fsx = float(sx);
-                        const float yzF = float(yzf), yzT = float(yzt);
-                        const float invF = float(cf.inv), invT = float(ct.inv);
-                        const float sF = rowF ? float(cf.strength) : 0.0f,
-                                    sT = rowT ? float(ct.strength) : 0.0f;
+                        const float yzF = r.yzF, yzT = r.yzT, sF = r.sF, sT = r.sT;
                         // A removal (or an addition) skips the absent kernel: 0 * u * u - x
-                        // is exactly -x, so the change is bit-identical to the general loop's.
-                        if (!rowT) {
-                            for (int32_t i = int32_t(a); i <= int32_t(e); ++i) {
+                        // is exactly -x, so the change is bit-identical to the general one.
+                        if (!r.rowT)
+                            fn(row, int32_t(a), int32_t(e), [=](int32_t i) {
                                 const float dxF = (float(i) - cxF) * fsx;
                                 const float uF = std::max(0.0f, 1.0f - (dxF * dxF + yzF) * invF);
-                                fn(row + size_t(i), -(sF * uF * uF));
-                            }
-                        } else if (!rowF) {
-                            for (int32_t i = int32_t(a); i <= int32_t(e); ++i) {
+                                return -(sF * uF * uF);
+                            });
+                        else if (!r.rowF)
+                            fn(row, int32_t(a), int32_t(e), [=](int32_t i) {
                                 const float dxT = (float(i) - cxT) * fsx;
                                 const float uT = std::max(0.0f, 1.0f - (dxT * dxT + yzT) * invT);
-                                fn(row + size_t(i), sT * uT * uT);
-                            }
-                        } else {
-                            for (int32_t i = int32_t(a); i <= int32_t(e); ++i) {
+                                return sT * uT * uT;
+                            });
+                        else
+                            fn(row, int32_t(a), int32_t(e), [=](int32_t i) {
                                 const float dxF = (float(i) - cxF) * fsx,
                                             dxT = (float(i) - cxT) * fsx;
                                 const float uF = std::max(0.0f, 1.0f - (dxF * dxF + yzF) * invF);
                                 const float uT = std::max(0.0f, 1.0f - (dxT * dxT + yzT) * invT);
-                                fn(row + size_t(i), sT * uT * uT - sF * uF * uF);
-                            }
-                        }
+                                return sT * uT * uT - sF * uF * uF;
+                            });
                     }
-                }
             }
+        }
+    }
 }
 
 int64_t PotentialGrid::evaluate(const KernelBall* from, const KernelBall* to) const {
     const float eps = float(eps_);
     int64_t delta = 0;
-    forEachChangedVoxel(from, to, true, 0, blockDims_[2], [&](size_t v, float change) {
-        // Branch-free: side = +1 entering the surface, -1 leaving, 0 staying. Entering makes
-        // a background voxel an error and an object voxel right; leaving the reverse.
-        const int side = int(field_[v] + change >= eps) - int(field_[v] >= eps);
-        delta += side * (1 - 2 * int(object_.inside[v]));
-    });
+    forEachChangedSpan(from, to, true, 0, blockDims_[2],
+                       [&](size_t row, int32_t a, int32_t e, auto&& change) {
+                           const float* f = field_.data() + row;
+                           const uint8_t* in = object_.inside.data() + row;
+                           // Branch-free: side = +1 entering the surface, -1 leaving, 0 staying.
+                           // Entering makes a background voxel an error and an object voxel
+                           // right; leaving the reverse. Summed locally: the byte loads could
+                           // alias a captured counter and force a store per voxel.
+                           int32_t d = 0;
+                           for (int32_t i = a; i <= e; ++i) {
+                               const int side = int(f[i] + change(i) >= eps) - int(f[i] >= eps);
+                               d += side * (1 - 2 * int(in[i]));
+                           }
+                           delta += d;
+                       });
     return delta;
 }
 
@@ -396,13 +428,20 @@ int64_t PotentialGrid::collectFlips(const KernelBall* from, const KernelBall* to
         threaded && threadCount() > 1 &&
         (hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1) >= kParallelVoxels;
     auto detect = [&](int64_t first, int64_t last, std::vector<uint32_t>& out, int64_t& delta) {
-        forEachChangedVoxel(from, to, true, first, last, [&](size_t v, float change) {
-            const bool a = field_[v] >= eps, b = field_[v] + change >= eps;
-            if (a != b) {
-                out.push_back(uint32_t(v));
-                delta += (b != bool(object_.inside[v])) ? 1 : -1;
-            }
-        });
+        int64_t d = 0;
+        forEachChangedSpan(from, to, true, first, last,
+                           [&](size_t row, int32_t a, int32_t e, auto&& change) {
+                               const float* f = field_.data() + row;
+                               for (int32_t i = a; i <= e; ++i) {
+                                   const bool before = f[i] >= eps, after = f[i] + change(i) >= eps;
+                                   if (before != after) {
+                                       const size_t v = row + size_t(i);
+                                       out.push_back(uint32_t(v));
+                                       d += (after != bool(object_.inside[v])) ? 1 : -1;
+                                   }
+                               }
+                           });
+        delta += d;
     };
     if (split) {
         const size_t slabs = size_t(bk1 - bk0 + 1);
@@ -513,8 +552,12 @@ void PotentialGrid::updateField(const KernelBall* from, const KernelBall* to, bo
         (hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1) >= kParallelVoxels;
     // The field changes over the whole support, then the field range of its blocks.
     auto update = [&](int64_t first, int64_t last) {
-        forEachChangedVoxel(from, to, false, first, last,
-                            [&](size_t v, float change) { field_[v] += change; });
+        forEachChangedSpan(from, to, false, first, last,
+                           [&](size_t row, int32_t a, int32_t e, auto&& change) {
+                               float* f = field_.data() + row;
+                               for (int32_t i = a; i <= e; ++i)
+                                   f[i] += change(i);
+                           });
         int64_t blo[3] = {lo[0], lo[1], std::max(lo[2], first * kBlock)};
         int64_t bhi[3] = {hi[0], hi[1], std::min(hi[2], last * kBlock + kBlock - 1)};
         refreshBlocks(blo, bhi);

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <numeric>
 #include <string>
+#include <sys/resource.h>
 
 #include "k10/input_error.hpp"
 #include "k10/logging.hpp"
@@ -58,6 +59,15 @@ BallSet naiveCover(const GridGeometry& grid, const BallSet& balls, size_t count)
             out.push(balls.x[b], balls.y[b], balls.z[b], balls.radius[b]);
     }
     return out;
+}
+
+// CPU time (user + system, all threads) of this process so far, in ms: the machine is shared,
+// so wall time alone is noisy.
+double processCpuMs() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return 1e3 * double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+           1e-3 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 } // namespace
@@ -117,14 +127,16 @@ int run(std::string input, int resolution, bool relax, double relaxWork) {
     po.relaxWork = relaxWork;
     po.quiet = false;
     Timer total;
+    const double cpu0 = processCpuMs();
     const PyramidTimings t = buildPyramid(model, object, topo, po);
-    const double totalMs = total.elapsedMs();
+    const double totalMs = total.elapsedMs(), cpuMs = processCpuMs() - cpu0;
     const Level& l0 = model.levels[0];
     std::printf("graph: nodes %zu edges %zu cycle_rank %lld\n", model.balls.size(), l0.edgeA.size(),
                 (long long)(int64_t(l0.edgeA.size()) - int64_t(model.balls.size()) + topo.b0));
     std::printf("kernel: k %.4f eps %.4f\n", model.kernel.radiusFactor, model.kernel.threshold);
-    std::printf("time: graph %.0f ms, pyramid+errors %.0f ms, relax %.0f ms, total %.0f ms\n",
-                t.graph, t.pyramid, t.relax, totalMs);
+    std::printf("time: graph %.0f ms, pyramid+errors %.0f ms, relax %.0f ms, total %.0f ms, "
+                "cpu %.0f ms\n",
+                t.graph, t.pyramid, t.relax, totalMs, cpuMs);
 
     // File sizes: all levels vs level 0 alone.
     const auto dir = std::filesystem::temp_directory_path();

@@ -81,11 +81,13 @@ class PotentialGrid {
     uint32_t neighbourhood(int64_t i, int64_t j, int64_t k) const;
     void recount();
     void splatBall(const KernelBall& b, int64_t kLo, int64_t kHi);
-    // fn(voxel, change of the field) over the supports of `from` (negative) and `to`; with
-    // activeOnly, only in blocks where the change can move a voxel across the threshold.
+    // fn(row, a, e, change) for the x-spans [a, e] of rows (row = index of voxel (0, j, k))
+    // inside the supports of `from` (negative) and `to`, change(i) being the change of the field
+    // at voxel i of the row; with activeOnly, only in blocks where the change can move a voxel
+    // across the threshold. Spans never cross a block, and come in block order.
     template <class Fn>
-    void forEachChangedVoxel(const KernelBall* from, const KernelBall* to, bool activeOnly,
-                             int64_t bkFirst, int64_t bkLast, Fn&& fn) const;
+    void forEachChangedSpan(const KernelBall* from, const KernelBall* to, bool activeOnly,
+                            int64_t bkFirst, int64_t bkLast, Fn&& fn) const;
 
   public:
     // Grid-index box (inclusive) holding both supports; false if neither meets the grid.
