@@ -15,8 +15,12 @@ PotentialGrid::PotentialGrid(const BinaryVolume& object, double radiusFactor, do
       surface_(object.grid.voxelCount(), 0) {
     for (int a = 0; a < 3; ++a)
         blockDims_[a] = (object.grid.dims[a] + kBlock - 1) / kBlock;
-    blockMin_.assign(size_t(blockDims_[0] * blockDims_[1] * blockDims_[2]), 0.0f);
-    blockMax_.assign(blockMin_.size(), 0.0f);
+    // The field is 0 everywhere until build().
+    const float inf = std::numeric_limits<float>::infinity();
+    const bool zeroIn = 0.0f >= float(eps_);
+    blockLowestIn_.assign(size_t(blockDims_[0] * blockDims_[1] * blockDims_[2]),
+                          zeroIn ? 0.0f : inf);
+    blockHighestOut_.assign(blockLowestIn_.size(), zeroIn ? -inf : 0.0f);
     recount();
 }
 
@@ -43,7 +47,7 @@ void PotentialGrid::recount() {
     fn_ = fn;
     // Misclassified voxels per block, for errorsNear().
     const GridGeometry& g = object_.grid;
-    blockErrors_.assign(blockMin_.size(), 0);
+    blockErrors_.assign(blockLowestIn_.size(), 0);
     parallelFor(size_t(blockDims_[2]), [&](size_t b0, size_t b1) {
         for (int64_t k = int64_t(b0) * kBlock; k < std::min(g.dims[2], int64_t(b1) * kBlock); ++k)
             for (int64_t j = 0; j < g.dims[1]; ++j) {
@@ -231,11 +235,13 @@ void PotentialGrid::forEachChangedSpan(const KernelBall* from, const KernelBall*
     int64_t lo[3], hi[3];
     if (!supportBox(from, to, lo, hi))
         return;
-    // Blocks where no voxel can change side are skipped: with the block's field range
-    // [min, max] and the range [cLo, cHi] of the change over the block (from each kernel's
-    // value at the block's nearest and farthest points), a voxel can leave the surface only if
-    // min + cLo < eps <= max, and enter it only if min < eps <= max + cHi. A small margin covers
-    // rounding. Most of a large ball's support lies where the other balls keep the field high.
+    // Blocks where no voxel can change side are skipped: with the lowest field value `in` of the
+    // block's voxels on the surface (field >= eps) and the highest `out` of the others, and the
+    // range [cLo, cHi] of the change over the block (from each kernel's value at the block's
+    // nearest and farthest points), a voxel can leave the surface only if in + cLo < eps, and
+    // enter it only if out + cHi >= eps. A small margin covers rounding. Most of a large ball's
+    // support lies where the other balls keep the field high, or where its own kernel is too
+    // weak to move the voxels near the surface across it.
     const double eps = eps_, margin = 1e-4;
     const double sx = g.spacing[0], sy = g.spacing[1], sz = g.spacing[2];
     const float cxF = float(cf.gx), cxT = float(ct.gx), fsx = float(sx);
@@ -295,10 +301,10 @@ void PotentialGrid::forEachChangedSpan(const KernelBall* from, const KernelBall*
                     double fMinF = 0, fMaxF = 0, fMinT = 0, fMaxT = 0;
                     cf.range(g, blo, bhi, fMinF, fMaxF);
                     ct.range(g, blo, bhi, fMinT, fMaxT);
-                    const double bMin = blockMin_[block], bMax = blockMax_[block];
+                    const double in = blockLowestIn_[block], out = blockHighestOut_[block];
                     const double cLo = fMinT - fMaxF, cHi = fMaxT - fMinF;
-                    const bool canLeave = bMin + cLo - margin < eps && bMax + margin >= eps;
-                    const bool canEnter = bMax + cHi + margin >= eps && bMin - margin < eps;
+                    const bool canLeave = in + cLo - margin < eps;
+                    const bool canEnter = out + cHi + margin >= eps;
                     if (!canLeave && !canEnter)
                         continue;
                 }
@@ -321,19 +327,19 @@ void PotentialGrid::forEachChangedSpan(const KernelBall* from, const KernelBall*
                         // A removal (or an addition) skips the absent kernel: 0 * u * u - x
                         // is exactly -x, so the change is bit-identical to the general one.
                         if (!r.rowT)
-                            fn(row, int32_t(a), int32_t(e), [=](int32_t i) {
+                            fn(block, row, int32_t(a), int32_t(e), [=](int32_t i) {
                                 const float dxF = (float(i) - cxF) * fsx;
                                 const float uF = std::max(0.0f, 1.0f - (dxF * dxF + yzF) * invF);
                                 return -(sF * uF * uF);
                             });
                         else if (!r.rowF)
-                            fn(row, int32_t(a), int32_t(e), [=](int32_t i) {
+                            fn(block, row, int32_t(a), int32_t(e), [=](int32_t i) {
                                 const float dxT = (float(i) - cxT) * fsx;
                                 const float uT = std::max(0.0f, 1.0f - (dxT * dxT + yzT) * invT);
                                 return sT * uT * uT;
                             });
                         else
-                            fn(row, int32_t(a), int32_t(e), [=](int32_t i) {
+                            fn(block, row, int32_t(a), int32_t(e), [=](int32_t i) {
                                 const float dxF = (float(i) - cxF) * fsx,
                                             dxT = (float(i) - cxT) * fsx;
                                 const float uF = std::max(0.0f, 1.0f - (dxF * dxF + yzF) * invF);
@@ -350,7 +356,7 @@ int64_t PotentialGrid::evaluate(const KernelBall* from, const KernelBall* to) co
     const float eps = float(eps_);
     int64_t delta = 0;
     forEachChangedSpan(from, to, true, 0, blockDims_[2],
-                       [&](size_t row, int32_t a, int32_t e, auto&& change) {
+                       [&](size_t, size_t row, int32_t a, int32_t e, auto&& change) {
                            const float* f = field_.data() + row;
                            const uint8_t* in = object_.inside.data() + row;
                            // Branch-free: side = +1 entering the surface, -1 leaving, 0 staying.
@@ -367,27 +373,34 @@ int64_t PotentialGrid::evaluate(const KernelBall* from, const KernelBall* to) co
     return delta;
 }
 
-void PotentialGrid::refreshBlocks(const int64_t lo[3], const int64_t hi[3]) {
+void PotentialGrid::refreshBlock(size_t block) {
     const GridGeometry& g = object_.grid;
+    const int64_t bi = int64_t(block) % blockDims_[0],
+                  bj = (int64_t(block) / blockDims_[0]) % blockDims_[1],
+                  bk = int64_t(block) / (blockDims_[0] * blockDims_[1]);
+    const float eps = float(eps_), inf = std::numeric_limits<float>::infinity();
+    float lowestIn = inf, highestOut = -inf;
+    const int64_t k1 = std::min(g.dims[2], bk * kBlock + kBlock),
+                  j1 = std::min(g.dims[1], bj * kBlock + kBlock),
+                  i1 = std::min(g.dims[0], bi * kBlock + kBlock);
+    for (int64_t k = bk * kBlock; k < k1; ++k)
+        for (int64_t j = bj * kBlock; j < j1; ++j) {
+            const float* f = field_.data() + g.index(0, j, k);
+            for (int64_t i = bi * kBlock; i < i1; ++i) {
+                const bool in = f[i] >= eps; // the surface's own test
+                lowestIn = std::min(lowestIn, in ? f[i] : inf);
+                highestOut = std::max(highestOut, in ? -inf : f[i]);
+            }
+        }
+    blockLowestIn_[block] = lowestIn;
+    blockHighestOut_[block] = highestOut;
+}
+
+void PotentialGrid::refreshBlocks(const int64_t lo[3], const int64_t hi[3]) {
     for (int64_t bk = lo[2] / kBlock; bk <= hi[2] / kBlock; ++bk)
         for (int64_t bj = lo[1] / kBlock; bj <= hi[1] / kBlock; ++bj)
-            for (int64_t bi = lo[0] / kBlock; bi <= hi[0] / kBlock; ++bi) {
-                float mn = 3.4e38f, mx = -3.4e38f;
-                const int64_t k1 = std::min(g.dims[2], bk * kBlock + kBlock),
-                              j1 = std::min(g.dims[1], bj * kBlock + kBlock),
-                              i1 = std::min(g.dims[0], bi * kBlock + kBlock);
-                for (int64_t k = bk * kBlock; k < k1; ++k)
-                    for (int64_t j = bj * kBlock; j < j1; ++j) {
-                        const float* f = field_.data() + g.index(0, j, k);
-                        for (int64_t i = bi * kBlock; i < i1; ++i) {
-                            mn = std::min(mn, f[i]);
-                            mx = std::max(mx, f[i]);
-                        }
-                    }
-                const size_t block = size_t(bi + blockDims_[0] * (bj + blockDims_[1] * bk));
-                blockMin_[block] = mn;
-                blockMax_[block] = mx;
-            }
+            for (int64_t bi = lo[0] / kBlock; bi <= hi[0] / kBlock; ++bi)
+                refreshBlock(size_t(bi + blockDims_[0] * (bj + blockDims_[1] * bk)));
 }
 
 uint32_t PotentialGrid::neighbourhood(int64_t i, int64_t j, int64_t k) const {
@@ -413,7 +426,7 @@ bool PotentialGrid::apply(const KernelBall* from, const KernelBall* to, bool gua
 
 int64_t PotentialGrid::collectFlips(const KernelBall* from, const KernelBall* to,
                                     std::vector<uint32_t>& flips, bool threaded) const {
-    // The voxels that change side (only in blocks whose field range allows it), and the error
+    // The voxels that change side (only in blocks whose field bounds allows it), and the error
     // change they make, as evaluate() counts it.
     const float eps = float(eps_);
     flips.clear();
@@ -430,7 +443,7 @@ int64_t PotentialGrid::collectFlips(const KernelBall* from, const KernelBall* to
     auto detect = [&](int64_t first, int64_t last, std::vector<uint32_t>& out, int64_t& delta) {
         int64_t d = 0;
         forEachChangedSpan(from, to, true, first, last,
-                           [&](size_t row, int32_t a, int32_t e, auto&& change) {
+                           [&](size_t, size_t row, int32_t a, int32_t e, auto&& change) {
                                const float* f = field_.data() + row;
                                for (int32_t i = a; i <= e; ++i) {
                                    const bool before = f[i] >= eps, after = f[i] + change(i) >= eps;
@@ -550,17 +563,21 @@ void PotentialGrid::updateField(const KernelBall* from, const KernelBall* to, bo
     const bool split =
         threaded && threadCount() > 1 &&
         (hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1) >= kParallelVoxels;
-    // The field changes over the whole support, then the field range of its blocks.
+    // The field changes over the whole support, then the field bounds of the blocks where it
+    // changed: only those the spans met, the others keep theirs.
     auto update = [&](int64_t first, int64_t last) {
+        std::vector<uint32_t> touched;
         forEachChangedSpan(from, to, false, first, last,
-                           [&](size_t row, int32_t a, int32_t e, auto&& change) {
+                           [&](size_t block, size_t row, int32_t a, int32_t e, auto&& change) {
+                               // A block's spans come one after the other.
+                               if (touched.empty() || touched.back() != block)
+                                   touched.push_back(uint32_t(block));
                                float* f = field_.data() + row;
                                for (int32_t i = a; i <= e; ++i)
                                    f[i] += change(i);
                            });
-        int64_t blo[3] = {lo[0], lo[1], std::max(lo[2], first * kBlock)};
-        int64_t bhi[3] = {hi[0], hi[1], std::min(hi[2], last * kBlock + kBlock - 1)};
-        refreshBlocks(blo, bhi);
+        for (uint32_t block : touched)
+            refreshBlock(block);
     };
     if (split)
         parallelFor(size_t(bk1 - bk0 + 1),

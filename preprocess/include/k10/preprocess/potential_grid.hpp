@@ -81,10 +81,11 @@ class PotentialGrid {
     uint32_t neighbourhood(int64_t i, int64_t j, int64_t k) const;
     void recount();
     void splatBall(const KernelBall& b, int64_t kLo, int64_t kHi);
-    // fn(row, a, e, change) for the x-spans [a, e] of rows (row = index of voxel (0, j, k))
-    // inside the supports of `from` (negative) and `to`, change(i) being the change of the field
-    // at voxel i of the row; with activeOnly, only in blocks where the change can move a voxel
-    // across the threshold. Spans never cross a block, and come in block order.
+    // fn(block, row, a, e, change) for the x-spans [a, e] of rows (row = index of voxel (0, j, k))
+    // of the block of that index inside the supports of `from` (negative) and `to`, change(i) being
+    // the change of the field at voxel i of the row; with activeOnly, only in blocks where the
+    // change can move a voxel across the threshold. Spans never cross a block, and come in block
+    // order.
     template <class Fn>
     void forEachChangedSpan(const KernelBall* from, const KernelBall* to, bool activeOnly,
                             int64_t bkFirst, int64_t bkLast, Fn&& fn) const;
@@ -98,18 +99,20 @@ class PotentialGrid {
     // Supports with at least this many voxels in their box are updated by several threads
     // (below this, waking the pool costs more than the split saves).
     static constexpr int64_t kParallelVoxels = int64_t(1) << 18;
-    // Recomputes the field range of the blocks of a box of grid indices (inclusive).
+    // Recomputes the field bounds of the blocks of a box of grid indices (inclusive), or of one.
     void refreshBlocks(const int64_t lo[3], const int64_t hi[3]);
+    void refreshBlock(size_t block);
 
     const BinaryVolume& object_;
     double k_, eps_;
     std::vector<float> field_;
     std::vector<uint8_t> surface_;
     int64_t tp_ = 0, fp_ = 0, fn_ = 0;
-    // Field range (min, max) per block of kBlock^3 voxels, to skip blocks a change cannot flip.
+    // Per block of kBlock^3 voxels, the lowest field value on the surface (field >= eps; +inf if
+    // none) and the highest off it (-inf if none), to skip blocks a change cannot flip.
     static constexpr int64_t kBlock = 8;
     std::array<int64_t, 3> blockDims_{};
-    std::vector<float> blockMin_, blockMax_;
+    std::vector<float> blockLowestIn_, blockHighestOut_;
     std::vector<int32_t> blockErrors_; // misclassified voxels per block
     size_t blockOf(int64_t i, int64_t j, int64_t k) const {
         return size_t(i / kBlock + blockDims_[0] * (j / kBlock + blockDims_[1] * (k / kBlock)));
