@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "k10/parallel_for.hpp"
+
 namespace k10 {
 
 NearestVoxelIndex::NearestVoxelIndex(const GridGeometry& grid, const std::vector<uint8_t>& mask)
@@ -23,24 +25,33 @@ NearestVoxelIndex::NearestVoxelIndex(const GridGeometry& grid, const std::vector
                (k > 0 && !mask[v - size_t(d[0] * d[1])]) ||
                (k + 1 < d[2] && !mask[v + size_t(d[0] * d[1])]);
     };
-    // Two passes (count, then fill) so the points of a cell are contiguous.
+    // The boundary voxels are found per z-slice over the worker threads and kept in scan order
+    // (slices in turn), then bucketed in two passes (count, then fill) so the points of a cell
+    // are contiguous: the same index as a serial scan.
+    std::vector<std::vector<std::array<int16_t, 3>>> foundBySlice(static_cast<size_t>(d[2]));
+    parallelFor(size_t(d[2]), [&](size_t k0, size_t k1) {
+        for (int64_t k = int64_t(k0); k < int64_t(k1); ++k) {
+            auto& found = foundBySlice[size_t(k)];
+            for (int64_t j = 0; j < d[1]; ++j)
+                for (int64_t i = 0; i < d[0]; ++i)
+                    if (boundary(i, j, k))
+                        found.push_back({int16_t(i), int16_t(j), int16_t(k)});
+        }
+    });
     cellStart_.assign(size_t(cells_[0] * cells_[1] * cells_[2]) + 1, 0);
-    std::vector<uint32_t> cellOfPoint;
-    std::vector<std::array<int16_t, 3>> found;
-    for (int64_t k = 0; k < d[2]; ++k)
-        for (int64_t j = 0; j < d[1]; ++j)
-            for (int64_t i = 0; i < d[0]; ++i)
-                if (boundary(i, j, k)) {
-                    found.push_back({int16_t(i), int16_t(j), int16_t(k)});
-                    cellOfPoint.push_back(uint32_t(cellOf(i, j, k)));
-                    ++cellStart_[cellOfPoint.back() + 1];
-                }
+    size_t total = 0;
+    for (const auto& found : foundBySlice) {
+        total += found.size();
+        for (const auto& p : found)
+            ++cellStart_[cellOf(p[0], p[1], p[2]) + 1];
+    }
     for (size_t c = 1; c < cellStart_.size(); ++c)
         cellStart_[c] += cellStart_[c - 1];
-    points_.resize(found.size());
+    points_.resize(total);
     std::vector<uint32_t> fill(cellStart_.begin(), cellStart_.end() - 1);
-    for (size_t p = 0; p < found.size(); ++p)
-        points_[fill[cellOfPoint[p]]++] = found[p];
+    for (const auto& found : foundBySlice)
+        for (const auto& p : found)
+            points_[fill[cellOf(p[0], p[1], p[2])]++] = p;
 }
 
 double NearestVoxelIndex::squaredDistance(int64_t i, int64_t j, int64_t k) const {

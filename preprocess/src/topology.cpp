@@ -191,8 +191,18 @@ Topology bettiNumbers(const BinaryVolume& object) {
 
 Topology bettiNumbers(const GridGeometry& grid, const std::vector<uint8_t>& inside) {
     Topology t;
-    t.b0 = countComponents(grid, inside.data(), true, true, false);
-    t.b2 = countComponents(grid, inside.data(), false, false, true) - 1;
+    // The two component counts are serial walks: they run side by side.
+    int counts[2] = {0, 0};
+    parallelFor(
+        2,
+        [&](size_t b, size_t e) {
+            for (size_t task = b; task < e; ++task)
+                counts[task] = task == 0 ? countComponents(grid, inside.data(), true, true, false)
+                                         : countComponents(grid, inside.data(), false, false, true);
+        },
+        1);
+    t.b0 = counts[0];
+    t.b2 = counts[1] - 1;
     const int64_t chi = eulerCharacteristic(grid, inside);
     t.b1 = int(int64_t(t.b0) + t.b2 - chi);
     return t;
