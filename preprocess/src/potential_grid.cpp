@@ -383,15 +383,38 @@ void PotentialGrid::refreshBlock(size_t block) {
     const int64_t k1 = std::min(g.dims[2], bk * kBlock + kBlock),
                   j1 = std::min(g.dims[1], bj * kBlock + kBlock),
                   i1 = std::min(g.dims[0], bi * kBlock + kBlock);
-    for (int64_t k = bk * kBlock; k < k1; ++k)
-        for (int64_t j = bj * kBlock; j < j1; ++j) {
-            const float* f = field_.data() + g.index(0, j, k);
-            for (int64_t i = bi * kBlock; i < i1; ++i) {
-                const bool in = f[i] >= eps; // the surface's own test
-                lowestIn = std::min(lowestIn, in ? f[i] : inf);
-                highestOut = std::max(highestOut, in ? -inf : f[i]);
-            }
+    const int64_t i0 = bi * kBlock;
+    if (i1 - i0 == kBlock) {
+        // Whole rows of the block: per-lane bounds, so the loop vectorises (min and max are
+        // exact, the lanes' order does not matter).
+        float lo[kBlock], hi[kBlock];
+        for (int64_t l = 0; l < kBlock; ++l) {
+            lo[l] = inf;
+            hi[l] = -inf;
         }
+        for (int64_t k = bk * kBlock; k < k1; ++k)
+            for (int64_t j = bj * kBlock; j < j1; ++j) {
+                const float* f = field_.data() + g.index(i0, j, k);
+                for (int64_t l = 0; l < kBlock; ++l) {
+                    const bool in = f[l] >= eps; // the surface's own test
+                    lo[l] = std::min(lo[l], in ? f[l] : inf);
+                    hi[l] = std::max(hi[l], in ? -inf : f[l]);
+                }
+            }
+        for (int64_t l = 0; l < kBlock; ++l) {
+            lowestIn = std::min(lowestIn, lo[l]);
+            highestOut = std::max(highestOut, hi[l]);
+        }
+    } else
+        for (int64_t k = bk * kBlock; k < k1; ++k)
+            for (int64_t j = bj * kBlock; j < j1; ++j) {
+                const float* f = field_.data() + g.index(0, j, k);
+                for (int64_t i = i0; i < i1; ++i) {
+                    const bool in = f[i] >= eps;
+                    lowestIn = std::min(lowestIn, in ? f[i] : inf);
+                    highestOut = std::max(highestOut, in ? -inf : f[i]);
+                }
+            }
     blockLowestIn_[block] = lowestIn;
     blockHighestOut_[block] = highestOut;
 }
