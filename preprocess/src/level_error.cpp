@@ -24,10 +24,22 @@ double directedHausdorff2(const GridGeometry& g, const std::vector<uint8_t>& a,
     constexpr double kInf = std::numeric_limits<double>::infinity();
     const double minSpacing = std::min({g.spacing[0], g.spacing[1], g.spacing[2]});
     std::vector<double> worstBySlab(size_t(g.dims[2]), 0.0);
+    // The largest distance found so far by any slice: pruning only needs a lower bound of the
+    // answer, and the answer is the exact maximum however much is pruned (a voxel is skipped
+    // only when its bound cannot beat a distance already found), so sharing it across the
+    // threads changes no figure.
+    std::atomic<double> sharedWorst{0.0};
+    auto publish = [&](double worst) {
+        double seen = sharedWorst.load(std::memory_order_relaxed);
+        while (worst > seen &&
+               !sharedWorst.compare_exchange_weak(seen, worst, std::memory_order_relaxed)) {
+        }
+    };
     parallelFor(size_t(g.dims[2]), [&](size_t k0, size_t k1) {
-        double worst = 0; // over this chunk: pruning only needs a lower bound of the answer
+        double worst = sharedWorst.load(std::memory_order_relaxed);
         for (int64_t k = int64_t(k0); k < int64_t(k1); ++k) {
             for (int64_t j = 0; j < g.dims[1]; ++j) {
+                worst = std::max(worst, sharedWorst.load(std::memory_order_relaxed));
                 const size_t row = g.index(0, j, k);
                 double bound = kInf; // upper bound of the previous voxel's distance
                 for (int64_t i = 0; i < g.dims[0]; ++i) {
@@ -64,6 +76,7 @@ double directedHausdorff2(const GridGeometry& g, const std::vector<uint8_t>& a,
                     bound = std::sqrt(best);
                     worst = std::max(worst, best);
                 }
+                publish(worst);
             }
             worstBySlab[size_t(k)] = worst;
         }
