@@ -14,9 +14,10 @@ struct PyramidOptions {
     // Work budget of the relaxation over all levels (RelaxOptions::workBudget units: voxels of
     // the scored moves' support boxes; <= 0: unlimited), shared out level by level over the
     // levels still expected, so the coarse levels get their share. Work, not time, so a build
-    // gives the same model on any machine; 3e8 took about 1.5 s for the bunny at 256 on the
-    // machine the benchmarks ran on (README).
-    double relaxWork = 3e8;
+    // gives the same model on any machine. 4e8 took about 1.5 s for the bunny at 256 on the
+    // machine the benchmarks ran on (README); 3e8 left the mushroom's 50-ball floor level
+    // behind the naive cover on the Hausdorff error.
+    double relaxWork = 4e8;
 };
 
 struct PyramidTimings {
