@@ -82,7 +82,7 @@ struct Scratch {
     // with no interval computed. Most lie beyond the hit and are never needed; the sweep takes
     // them in (deferUntil = +inf) only if it has to go past the hint.
     struct Deferred {
-        double tc, h2;
+        double tc, h2, half;
         uint32_t slot;
     };
     RayList<Deferred> deferred;
@@ -229,9 +229,9 @@ inline void closestApproach(double ox, double oy, double oz, const Vec3& d, doub
 // Records the support of ball `i` (crossed by the ray: h2 < R_i^2) unless it lies behind the
 // origin or starts behind a core already entered, and lowers the bound when the ray enters the
 // ball's core.
-inline bool acceptSupport(const PreparedLevel& L, uint32_t i, double tc, double h2, Scratch& S,
-                          double& bound) {
-    const double half = std::sqrt(L.support2[i] - h2);
+// `half` is the half chord sqrt(R_i^2 - h2).
+inline bool acceptSupport(const PreparedLevel& L, uint32_t i, double tc, double h2, double half,
+                          Scratch& S, double& bound) {
     const double t1 = tc + half;
     if (t1 <= 0)
         return false;
@@ -275,7 +275,7 @@ void gatherSupports(const PreparedLevel& L, const RaySetup& rs, const Vec3& o, c
                                 d, tc, h2);
                 if (h2 < L.support2[i]) {
                     S.reserve(S.ivals.size() + 1);
-                    acceptSupport(L, i, tc, h2, S, bound);
+                    acceptSupport(L, i, tc, h2, std::sqrt(L.support2[i] - h2), S, bound);
                 }
             }
         } else {
@@ -455,17 +455,17 @@ struct BeamSource {
             const unsigned k = unsigned(__builtin_ctz(crossed));
             crossed &= crossed - 1;
             const uint32_t slot = B.slot[j + k];
-            // The entry, computed as acceptSupport does.
-            if (tc[k] - std::sqrt(L.support2[slot] - h2[k]) >= S.deferUntil) {
-                S.deferred.push({tc[k], h2[k], slot});
+            const double half = std::sqrt(L.support2[slot] - h2[k]);
+            if (tc[k] - half >= S.deferUntil) { // the entry, as acceptSupport computes it
+                S.deferred.push({tc[k], h2[k], half, slot});
                 continue;
             }
-            accept(S, slot, tc[k], h2[k], bound);
+            accept(S, slot, tc[k], h2[k], half, bound);
         }
         j += std::min(kBlock, B.size() - j);
     }
-    void accept(Scratch& S, uint32_t slot, double tc, double h2, double& bound) {
-        if (acceptSupport(L, slot, tc, h2, S, bound)) {
+    void accept(Scratch& S, uint32_t slot, double tc, double h2, double half, double& bound) {
+        if (acceptSupport(L, slot, tc, h2, half, S, bound)) {
             const Interval& a = S.ivals.back();
             insertPending(S, {a.t0, uint32_t(S.ivals.size() - 1), a.slot});
         }
@@ -473,7 +473,7 @@ struct BeamSource {
     void takeDeferred(Scratch& S, double& bound) {
         S.deferUntil = kInf;
         for (const Scratch::Deferred& e : S.deferred)
-            accept(S, e.slot, e.tc, e.h2, bound);
+            accept(S, e.slot, e.tc, e.h2, e.half, bound);
         S.deferred.clear();
     }
 };
