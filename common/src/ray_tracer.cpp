@@ -42,10 +42,6 @@ template <class T> class RayList {
             store_.resize(std::max(n, 2 * store_.size()));
     }
     void push(const T& v) { store_[size_++] = v; } // within the reserved capacity
-    void pushGrow(const T& v) {
-        reserve(size_ + 1);
-        push(v);
-    }
     void clear() { size_ = 0; }
     size_t size() const { return size_; }
     bool empty() const { return size_ == 0; }
