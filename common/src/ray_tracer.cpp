@@ -1,20 +1,20 @@
 #include "k10/ray_tracer.hpp"
 
-#include <algorithm>
-#include <cmath>
-#include <limits>
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
-
+#include "double2.hpp"
 #include "k10/blob_kernel.hpp"
 #include "k10/quartic_root.hpp"
 #include "k10/ray_beam.hpp"
+#include <algorithm>
+#include <cmath>
+#include <limits>
 
 namespace k10 {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Around a neighbouring pixel's hit, in scene radii: supports starting beyond hit + kDeferSlack
+// are set aside, and the sweep tries to start at hit - kSkipSlack (traceBlendBeam).
+constexpr double kDeferSlack = 0.002, kSkipSlack = 0.001;
 
 // A kernel's support crossed by the ray: [t0, t1], closest approach tc at squared distance h2.
 struct Interval {
@@ -43,6 +43,7 @@ template <class T> class RayList {
     }
     void push(const T& v) { store_[size_++] = v; } // within the reserved capacity
     void clear() { size_ = 0; }
+    void resize(size_t n) { size_ = n; } // within the reserved capacity; new entries written
     size_t size() const { return size_; }
     bool empty() const { return size_ == 0; }
     T& operator[](size_t i) { return store_[i]; }
@@ -83,6 +84,8 @@ struct Scratch {
     };
     RayList<Deferred> deferred;
     double deferUntil = kInf;
+    RayList<Event> spill;        // skipAhead's fallback reorders pending through it
+    RayList<Deferred> spillLate; // skipAhead: supports starting beyond its start point
     void reset() {
         ivals.clear();
         pending.clear();
@@ -97,6 +100,8 @@ struct Scratch {
         pending.reserve(n);
         active.reserve(n);
         deferred.reserve(n);
+        spill.reserve(n);
+        spillLate.reserve(n);
     }
 };
 thread_local Scratch tlsScratch;
@@ -116,8 +121,10 @@ RaySetup setupRay(const Vec3& o, const Vec3& d) {
     return r;
 }
 
+// (Bitwise, not short-circuit: as branches, these comparisons were a sixth of a frame's
+// mispredictions.)
 inline bool eventBefore(const Event& a, const Event& b) {
-    return a.t < b.t || (a.t == b.t && a.slot < b.slot);
+    return (a.t < b.t) | ((a.t == b.t) & (a.slot < b.slot));
 }
 
 // Supports arrive nearly in entry order (beam candidates are sorted by an entry lower bound),
@@ -130,6 +137,12 @@ inline void insertPending(Scratch& S, const Event& e) {
         --j;
     }
     S.pending[j] = e;
+}
+
+// Entry order of two active kernels (their events hold exits): by entry, then slot.
+inline bool entryBefore(const Scratch& S, const Event& a, const Event& b) {
+    const double ta = S.ivals[a.index].t0, tb = S.ivals[b.index].t0;
+    return (ta < tb) | ((ta == tb) & (a.slot < b.slot));
 }
 
 inline void insertActive(Scratch& S, const Event& e) {
@@ -303,9 +316,11 @@ void gatherSupports(const PreparedLevel& L, const RaySetup& rs, const Vec3& o, c
 // solved once every support that can start inside it is known, so the scan stops soon after
 // the hit. Spans are cut at the core bound, where f >= eps is certain. The events up to the
 // hit, hence the result, depend only on the set of supports, not on how they were fed.
+// The sweep starts at tStart, an event (or 0) with S.active already holding the kernels active
+// just after it in entry order (skipAhead); from 0 with nothing active otherwise.
 template <class Source>
 RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3& d, Source& src,
-                  double bound) {
+                  double bound, double tStart = 0) {
     RayHit hit;
     const double eps = L.kernel.threshold;
     const double tol = 1e-7 * L.sceneRadius;
@@ -313,7 +328,9 @@ RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3&
     // update it in O(1), so most spans are rejected without touching every active kernel. It
     // only rejects (with a margin for its rounding); candidate spans are recomputed exactly.
     Quartic P;
-    double ref = 0, tcur = 0;
+    double ref = tStart, tcur = tStart;
+    for (const Event& ev : S.active)
+        addKernel(P, L, S.ivals[ev.index], ref, 1.0);
     const double margin = 1e-9 * (1.0 + eps);
     for (;;) {
         double nextEntry, nextExit;
@@ -402,33 +419,20 @@ struct NoSource {
 inline unsigned closestApproachBlock(const BeamCandidates& B, size_t j, const Vec3& d, double* tc,
                                      double* h2) {
     static_assert(kBeamPad == 4);
-#if defined(__SSE2__)
-    const __m128d dx = _mm_set1_pd(d.x), dy = _mm_set1_pd(d.y), dz = _mm_set1_pd(d.z);
+    const Double2 dx = Double2::splat(d.x), dy = Double2::splat(d.y), dz = Double2::splat(d.z);
     unsigned mask = 0;
     for (size_t k = 0; k < kBeamPad; k += 2) {
-        const __m128d ox = _mm_loadu_pd(B.ox.data() + j + k);
-        const __m128d oy = _mm_loadu_pd(B.oy.data() + j + k);
-        const __m128d oz = _mm_loadu_pd(B.oz.data() + j + k);
-        const __m128d t =
-            _mm_add_pd(_mm_add_pd(_mm_mul_pd(ox, dx), _mm_mul_pd(oy, dy)), _mm_mul_pd(oz, dz));
-        const __m128d px = _mm_sub_pd(ox, _mm_mul_pd(t, dx));
-        const __m128d py = _mm_sub_pd(oy, _mm_mul_pd(t, dy));
-        const __m128d pz = _mm_sub_pd(oz, _mm_mul_pd(t, dz));
-        const __m128d q =
-            _mm_add_pd(_mm_add_pd(_mm_mul_pd(px, px), _mm_mul_pd(py, py)), _mm_mul_pd(pz, pz));
-        _mm_storeu_pd(tc + k, t);
-        _mm_storeu_pd(h2 + k, q);
-        mask |= unsigned(_mm_movemask_pd(_mm_cmplt_pd(q, _mm_loadu_pd(B.r2.data() + j + k)))) << k;
+        const Double2 ox = Double2::load(B.ox.data() + j + k);
+        const Double2 oy = Double2::load(B.oy.data() + j + k);
+        const Double2 oz = Double2::load(B.oz.data() + j + k);
+        const Double2 t = ox * dx + oy * dy + oz * dz;
+        const Double2 px = ox - t * dx, py = oy - t * dy, pz = oz - t * dz;
+        const Double2 q = px * px + py * py + pz * pz;
+        t.store(tc + k);
+        q.store(h2 + k);
+        mask |= laneBits(q < Double2::load(B.r2.data() + j + k)) << k;
     }
     return mask;
-#else
-    unsigned mask = 0;
-    for (size_t k = 0; k < kBeamPad; ++k) {
-        closestApproach(B.ox[j + k], B.oy[j + k], B.oz[j + k], d, tc[k], h2[k]);
-        mask |= unsigned(h2[k] < B.r2[j + k]) << k;
-    }
-    return mask;
-#endif
 }
 
 // Feeds a beam's candidates in key order, testing each against the ray.
@@ -472,6 +476,121 @@ struct BeamSource {
             accept(S, e.slot, e.tc, e.h2, e.half, bound);
         S.deferred.clear();
     }
+
+    // For a ray whose hit is likely a little beyond `ts` (a neighbouring pixel's hit, a bit
+    // nearer): takes every candidate keyed before ts in one pass, without sorting them or
+    // sweeping, and sums each crossed support's largest kernel value on [0, ts]. If that sum
+    // stays below eps, no point before ts reaches it, so the sweep may start at the last event
+    // before ts with the kernels active there: the same state, hence the same spans and bits,
+    // as sweeping from 0. Returns false when this cannot be shown; the supports taken are then
+    // pending in order, ready for a sweep from 0.
+    bool skipAhead(Scratch& S, double ts, double& bound, double& tStart) {
+        const double eps = L.kernel.threshold;
+        const size_t firstEarly = S.ivals.size();
+        // Packed over the candidates, without a branch per lane: early supports (starting before
+        // ts) are written out compactly, later ones are kept for acceptSupport below.
+        const Double2 dx = Double2::splat(d.x), dy = Double2::splat(d.y), dz = Double2::splat(d.z);
+        const Double2 tsv = Double2::splat(ts), zero = Double2::splat(0.0);
+        const Double2 one = Double2::splat(1.0), inf = Double2::splat(kInf);
+        const Double2 coreMargin = Double2::splat(1e-9), radius = Double2::splat(L.sceneRadius);
+        Double2 reach = zero, last = zero, coreBound = inf;
+        size_t early = firstEarly, late = 0;
+        Interval* ivals = S.ivals.begin();
+        Scratch::Deferred* later = S.spillLate.begin();
+        for (; j < B.size() && B.key[j] < ts; j += kBeamPad) {
+            for (size_t k = 0; k < kBeamPad; k += 2) {
+                const size_t c = j + k;
+                const Double2 ox = Double2::load(B.ox.data() + c);
+                const Double2 oy = Double2::load(B.oy.data() + c);
+                const Double2 oz = Double2::load(B.oz.data() + c);
+                const Double2 r2 = Double2::load(B.r2.data() + c);
+                // closestApproach, then acceptSupport's entry and exit, operation for operation.
+                const Double2 tc = ox * dx + oy * dy + oz * dz;
+                const Double2 px = ox - tc * dx, py = oy - tc * dy, pz = oz - tc * dz;
+                const Double2 h2 = px * px + py * py + pz * pz;
+                const Mask2 crossed = h2 < r2;
+                const Double2 half = sqrt(max(r2 - h2, zero));
+                const Double2 t0raw = tc - half, t1 = tc + half;
+                const Mask2 isLate = crossed & (t0raw >= tsv);
+                const Mask2 isEarly = crossed & (t0raw < tsv) & (t1 > zero);
+                const Double2 t0 = max(t0raw, zero);
+                // The kernel is largest where the ray comes closest to the centre.
+                const Double2 e = min(max(tc, t0), min(t1, tsv)) - tc;
+                const Double2 u = max(one - (e * e + h2) * Double2::load(B.invR2.data() + c), zero);
+                reach = reach + select(isEarly, Double2::load(B.strength.data() + c) * u * u, zero);
+                last = max(last, select(isEarly, select(t1 <= tsv, t1, t0), zero));
+                // Entering a core bounds the hit, as in acceptSupport.
+                const Double2 c2 = Double2::load(B.core2.data() + c);
+                const Double2 tCore = max(tc - sqrt(max(c2 - h2, zero)), zero);
+                const Double2 padded = tCore + coreMargin * (tCore + radius);
+                coreBound = min(coreBound, select(isEarly & (h2 < c2), padded, inf));
+                double t0s[2], t1s[2], tcs[2], h2s[2], halves[2];
+                t0.store(t0s);
+                t1.store(t1s);
+                tc.store(tcs);
+                h2.store(h2s);
+                half.store(halves);
+                const unsigned earlyBits = laneBits(isEarly), lateBits = laneBits(isLate);
+                for (unsigned l = 0; l < 2; ++l) {
+                    const uint32_t slot = B.slot[c + l];
+                    ivals[early] = {t0s[l], t1s[l], tcs[l], h2s[l], slot};
+                    early += (earlyBits >> l) & 1;
+                    later[late] = {tcs[l], h2s[l], halves[l], slot};
+                    late += (lateBits >> l) & 1;
+                }
+            }
+        }
+        S.ivals.resize(early);
+        bound = std::min(bound, std::min(lane0(coreBound), lane1(coreBound)));
+        // Supports starting at or beyond ts: set aside, or pending in entry order.
+        for (size_t k = 0; k < late; ++k) {
+            const Scratch::Deferred& e = later[k];
+            if (e.tc - e.half >= S.deferUntil)
+                S.deferred.push(e);
+            else
+                accept(S, e.slot, e.tc, e.h2, e.half, bound);
+        }
+        const double reachSum = lane0(reach) + lane1(reach);
+        const double lastEvent = std::max(lane0(last), lane1(last));
+        const size_t endEarly = early;
+        if (bound > ts && reachSum < eps - 1e-9 * (1.0 + eps)) {
+            for (size_t k = firstEarly; k < endEarly; ++k) {
+                const Interval& a = S.ivals[k];
+                if (a.t1 > ts) {
+                    // Entry order, as the sweep would have entered them.
+                    S.active.push({a.t1, uint32_t(k), a.slot});
+                    size_t m = S.active.size() - 1;
+                    while (m > 0 && entryBefore(S, S.active.back(), S.active[m - 1]))
+                        --m;
+                    if (m + 1 != S.active.size()) {
+                        const Event e = S.active.back();
+                        std::copy_backward(S.active.begin() + m, S.active.end() - 1,
+                                           S.active.end());
+                        S.active[m] = e;
+                    }
+                }
+            }
+            S.nextExit = 0;
+            for (size_t m = 1; m < S.active.size(); ++m)
+                if (eventBefore(S.active[m], S.active[S.nextExit]))
+                    S.nextExit = m;
+            tStart = lastEvent;
+            return true;
+        }
+        // Not shown: queue the early supports before the later ones (all start beyond ts).
+        S.spill.clear();
+        for (size_t k = firstEarly; k < endEarly; ++k)
+            S.spill.push({S.ivals[k].t0, uint32_t(k), S.ivals[k].slot});
+        std::sort(S.spill.begin(), S.spill.end(), eventBefore);
+        for (size_t k = S.pendingHead; k < S.pending.size(); ++k)
+            S.spill.push(S.pending[k]);
+        S.pending.clear();
+        S.pendingHead = 0;
+        for (const Event& e : S.spill)
+            S.pending.push(e);
+        tStart = 0;
+        return false;
+    }
 };
 
 RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
@@ -491,13 +610,22 @@ RayHit traceBlend(const PreparedLevel& L, const Vec3& o, const Vec3& d) {
 }
 
 RayHit traceBlendBeam(const PreparedLevel& L, const BeamCandidates& B, const Vec3& d,
-                      double depthHint) {
+                      double nearbyDepth) {
     Scratch& S = tlsScratch;
     S.reset();
-    S.reserve(B.size());
-    S.deferUntil = depthHint;
+    S.reserve(B.ox.size()); // padded: skipAhead writes every lane before counting it
     BeamSource src{L, B, d};
-    return solveBlend(L, S, B.eye, d, src, kInf);
+    double bound = kInf, tStart = 0;
+    if (nearbyDepth < kInf) {
+        // Supports that surely start a little beyond the neighbour's hit are set aside, and the
+        // sweep tries to start a little before it (0.005-0.01 of the scene radius, about two
+        // voxels at 256, measured best on the bunny).
+        S.deferUntil = nearbyDepth + kDeferSlack * L.sceneRadius;
+        const double ts = nearbyDepth - kSkipSlack * L.sceneRadius;
+        if (ts > 0)
+            src.skipAhead(S, ts, bound, tStart);
+    }
+    return solveBlend(L, S, B.eye, d, src, bound, tStart);
 }
 
 // Closest ball entry met so far along a union ray. Equal distances go to the lower slot, so the

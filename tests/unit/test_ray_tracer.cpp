@@ -439,12 +439,16 @@ TEST_CASE("beam tracing gives the same hits as single rays from outside and insi
                             ++rays;
                             hits += a.hit;
                             // Depth hints only steer the work: none, far too near (everything
-                            // set aside), around the hit, and far beyond it.
+                            // set aside), around the hit (where the sweep starts just before
+                            // it, or has to fall back when the hint is a little too far), and
+                            // far beyond it.
                             const double noHint = std::numeric_limits<double>::infinity();
                             const double hints[] = {noHint,
                                                     0.0,
                                                     a.hit ? a.t * 0.97 : 1.0,
+                                                    a.hit ? a.t * 0.9995 : 1.5,
                                                     a.hit ? a.t : 2.0,
+                                                    a.hit ? a.t * 1.0005 : 2.5,
                                                     a.hit ? a.t * 1.02 : 3.0,
                                                     1e6};
                             for (double hint : hints) {
