@@ -1,6 +1,7 @@
 #include "k10/ray_tracer.hpp"
 
 #include "double2.hpp"
+#include "fixed_sum.hpp"
 #include "k10/blob_kernel.hpp"
 #include "k10/quartic_root.hpp"
 #include "k10/ray_beam.hpp"
@@ -26,8 +27,8 @@ struct NodeEntry {
     uint32_t node;
 };
 // An event of the sweep: time and the interval it belongs to. Ties are broken by the ball's
-// slot, so the sweep (and the order the normal sums in) is a pure function of the gathered set,
-// whatever order the supports were met in (single ray or beam).
+// slot, so the sweep is a pure function of the gathered set, whatever order the supports were
+// met in (single ray, beam or skip-ahead).
 struct Event {
     double t;
     uint32_t index, slot;
@@ -53,10 +54,6 @@ template <class T> class RayList {
     T* end() { return store_.data() + size_; }
     const T* begin() const { return store_.data(); }
     const T* end() const { return store_.data() + size_; }
-    void erase(size_t i) {
-        std::copy(begin() + i + 1, end(), begin() + i);
-        --size_;
-    }
 
   private:
     std::vector<T> store_;
@@ -70,9 +67,8 @@ struct Scratch {
     RayList<Interval> ivals; // every support met by this ray before the hit bound
     RayList<Event> pending;  // entries not reached yet, ascending from pendingHead
     size_t pendingHead = 0;
-    // Kernels active at the sweep point, in entry order (later supports mostly exit later, so
-    // keeping them sorted by exit would shift most of the list on every entry; exits before the
-    // hit are rare). nextExit indexes the first of them to exit.
+    // Kernels active at the sweep point, in no particular order: every sum over them is
+    // order-independent (fixed_sum.hpp). nextExit indexes the first of them to exit.
     RayList<Event> active;
     size_t nextExit = 0;
     // Beam rays: supports crossed that surely start beyond the depth hint, kept aside unsorted
@@ -139,21 +135,16 @@ inline void insertPending(Scratch& S, const Event& e) {
     S.pending[j] = e;
 }
 
-// Entry order of two active kernels (their events hold exits): by entry, then slot.
-inline bool entryBefore(const Scratch& S, const Event& a, const Event& b) {
-    const double ta = S.ivals[a.index].t0, tb = S.ivals[b.index].t0;
-    return (ta < tb) | ((ta == tb) & (a.slot < b.slot));
-}
-
 inline void insertActive(Scratch& S, const Event& e) {
     S.active.push(e);
     if (S.active.size() == 1 || eventBefore(e, S.active[S.nextExit]))
         S.nextExit = S.active.size() - 1;
 }
 
-// Removes the kernel that exits first, keeping the entry order of the others.
+// Removes the kernel that exits first.
 inline void removeNextExit(Scratch& S) {
-    S.active.erase(S.nextExit);
+    S.active[S.nextExit] = S.active.back();
+    S.active.resize(S.active.size() - 1);
     S.nextExit = 0;
     for (size_t j = 1; j < S.active.size(); ++j)
         if (eventBefore(S.active[j], S.active[S.nextExit]))
@@ -162,7 +153,8 @@ inline void removeNextExit(Scratch& S) {
 
 Vec3 blendNormal(const PreparedLevel& L, const Scratch& S, const Vec3& p, const Vec3& dir) {
     // Every kernel that is non-zero at p is active on the span that holds p.
-    Vec3 g{0, 0, 0};
+    const double scale = fixedPointScale(L.gradientBound, S.active.size());
+    FixedSum gx(scale), gy(scale), gz(scale);
     for (const Event& ev : S.active) {
         const Interval& a = S.ivals[ev.index];
         const uint32_t i = a.slot;
@@ -171,8 +163,12 @@ Vec3 blendNormal(const PreparedLevel& L, const Scratch& S, const Vec3& p, const 
         const double u = 1.0 - dot(q, q) * invR2;
         if (u <= 0)
             continue;
-        g += q * (-4.0 * double(L.strength[i]) * u * invR2);
+        const double w = -4.0 * double(L.strength[i]) * u * invR2;
+        gx.add(q.x * w);
+        gy.add(q.y * w);
+        gz.add(q.z * w);
     }
+    const Vec3 g{gx.value(), gy.value(), gz.value()};
     const double len = length(g);
     return len > 0 ? g * (-1.0 / len) : -dir;
 }
@@ -317,7 +313,7 @@ void gatherSupports(const PreparedLevel& L, const RaySetup& rs, const Vec3& o, c
 // the hit. Spans are cut at the core bound, where f >= eps is certain. The events up to the
 // hit, hence the result, depend only on the set of supports, not on how they were fed.
 // The sweep starts at tStart, an event (or 0) with S.active already holding the kernels active
-// just after it in entry order (skipAhead); from 0 with nothing active otherwise.
+// just after it (skipAhead); from 0 with nothing active otherwise.
 template <class Source>
 RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3& d, Source& src,
                   double bound, double tStart = 0) {
@@ -355,7 +351,11 @@ RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3&
             }
             if (bernsteinMax(P, eps, spanEnd - tcur) >= -margin) {
                 // Exact coefficients from the kernels active on [tcur, spanEnd].
-                double c[5] = {-eps, 0, 0, 0, 0};
+                const size_t n = S.active.size();
+                const double* bound = L.coefficientBound;
+                FixedSum s0(fixedPointScale(bound[0], n)), s1(fixedPointScale(bound[1], n)),
+                    s2(fixedPointScale(bound[2], n)), s3(fixedPointScale(bound[3], n)),
+                    s4(fixedPointScale(bound[4], n));
                 for (const Event& ev : S.active) {
                     const Interval& a = S.ivals[ev.index];
                     const double e = tcur - a.tc;
@@ -364,12 +364,13 @@ RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3&
                     const double al = 1.0 - (e * e + a.h2) * invR2;
                     const double be = -2.0 * e * invR2;
                     const double ga = -invR2;
-                    c[0] += s * al * al;
-                    c[1] += s * 2.0 * al * be;
-                    c[2] += s * (be * be + 2.0 * al * ga);
-                    c[3] += s * 2.0 * be * ga;
-                    c[4] += s * ga * ga;
+                    s0.add(s * al * al);
+                    s1.add(s * 2.0 * al * be);
+                    s2.add(s * (be * be + 2.0 * al * ga));
+                    s3.add(s * 2.0 * be * ga);
+                    s4.add(s * ga * ga);
                 }
+                double c[5] = {s0.value() - eps, s1.value(), s2.value(), s3.value(), s4.value()};
                 double tau;
                 if (firstQuarticRoot(c, spanEnd - tcur, tol, tau)) {
                     hit.hit = true;
@@ -477,8 +478,8 @@ struct BeamSource {
         S.deferred.clear();
     }
 
-    // For a ray whose hit is likely a little beyond `ts` (a neighbouring pixel's hit, a bit
-    // nearer): takes every candidate keyed before ts in one pass, without sorting them or
+    // For a ray whose hit is likely a little beyond `ts` (the predicted depth, a bit nearer):
+    // takes every candidate keyed before ts in one pass, without sorting them or
     // sweeping, and sums each crossed support's largest kernel value on [0, ts]. If that sum
     // stays below eps, no point before ts reaches it, so the sweep may start at the last event
     // before ts with the kernels active there: the same state, hence the same spans and bits,
@@ -556,19 +557,8 @@ struct BeamSource {
         if (bound > ts && reachSum < eps - 1e-9 * (1.0 + eps)) {
             for (size_t k = firstEarly; k < endEarly; ++k) {
                 const Interval& a = S.ivals[k];
-                if (a.t1 > ts) {
-                    // Entry order, as the sweep would have entered them.
+                if (a.t1 > ts)
                     S.active.push({a.t1, uint32_t(k), a.slot});
-                    size_t m = S.active.size() - 1;
-                    while (m > 0 && entryBefore(S, S.active.back(), S.active[m - 1]))
-                        --m;
-                    if (m + 1 != S.active.size()) {
-                        const Event e = S.active.back();
-                        std::copy_backward(S.active.begin() + m, S.active.end() - 1,
-                                           S.active.end());
-                        S.active[m] = e;
-                    }
-                }
             }
             S.nextExit = 0;
             for (size_t m = 1; m < S.active.size(); ++m)
@@ -789,6 +779,18 @@ std::shared_ptr<const PreparedLevel> prepareBalls(const BallSet& balls, const Bl
         const double iso = isolatedBlobRadius(R, L->strength[slot], kernel.threshold);
         L->core2[slot] = iso * iso;
     }
+    // Bounds of one kernel's terms where it is active (|t - tc|, sqrt(h2) <= R): s/R^k times
+    // at most 6 for the coefficient of t^k, 4 s/R for a gradient component.
+    double coefficientBound[5] = {0, 0, 0, 0, 0}, gradientBound = 0;
+    for (size_t slot = 0; slot < m; ++slot) {
+        const double s = std::fabs(double(L->strength[slot])), invR = 1.0 / L->supportRadius[slot];
+        double p = 6.0 * s;
+        for (int k = 0; k < 5; ++k, p *= invR)
+            coefficientBound[k] = std::max(coefficientBound[k], p);
+        gradientBound = std::max(gradientBound, 4.0 * s * invR);
+    }
+    std::copy(coefficientBound, coefficientBound + 5, L->coefficientBound);
+    L->gradientBound = gradientBound;
     return L;
 }
 

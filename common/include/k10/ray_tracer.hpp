@@ -9,8 +9,10 @@
 //    alone reaches eps) bounds the hit from above.
 //    traceRay gathers the supports with an ordered BVH walk pruned by that core bound;
 //    traceBeamRay (primary rays) scans a candidate list gathered once per block of pixels
-//    (ray_beam.hpp). Both give bit-identical hits: ties in the sweep go to the lower ball slot,
-//    so the result depends only on the set of supports, not on the order they were met in.
+//    (ray_beam.hpp), and skips ahead to just before a predicted depth when a bound shows no
+//    root lies before it. All give bit-identical hits: ties in the sweep go to the lower ball
+//    slot and sums over the active kernels are order-independent (fixed point), so the result
+//    depends only on the set of supports, not on the order they were met in.
 //  - union: closest hit among the balls of radius r_i (ordered stack walk, or the beam's list
 //    scanned until its entry bound passes the best hit).
 // Normals come from the analytic gradient.
@@ -42,6 +44,10 @@ class PreparedLevel {
     std::vector<double> supportRadius, ballRadius; // R_i and r_i (beam culling)
     BallBvh bvh;                                   // over spheres of radius max(R_i, r_i)
     double sceneRadius = 1;                        // root-finding tolerances scale with it
+    // Bounds of one active kernel's terms in the order-independent sums (fixed_sum.hpp): the
+    // quartic's coefficients in powers of t, and the gradient's components.
+    double coefficientBound[5] = {1, 1, 1, 1, 1};
+    double gradientBound = 1;
     size_t size() const { return cx.size(); }
 };
 
