@@ -3,6 +3,8 @@ file(GLOB K10_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cp
 add_executable(k10-unit-tests ${K10_UNIT_TESTS})
 target_link_libraries(k10-unit-tests PRIVATE k10_preprocess k10_image_server k10_common doctest::doctest
                       nlohmann_json::nlohmann_json)
+# (Some tests check private parts of the renderer core, e.g. both builds of the beam scan.)
+target_include_directories(k10-unit-tests PRIVATE ${CMAKE_SOURCE_DIR}/common/src)
 target_compile_definitions(k10-unit-tests PRIVATE K10_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
                            K10_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 include(${doctest_DIR}/doctest.cmake)

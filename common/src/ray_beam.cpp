@@ -58,9 +58,6 @@ void gatherBeam(const PreparedLevel& L, RenderMode mode, const Vec3& eye, const 
     out.r2.clear();
     out.key.clear();
     out.slot.clear();
-    out.invR2.clear();
-    out.strength.clear();
-    out.core2.clear();
     if (L.bvh.nodes.empty())
         return;
     const Vec3 centre = corners[0] + corners[1] + corners[2] + corners[3];
@@ -128,9 +125,6 @@ void gatherBeam(const PreparedLevel& L, RenderMode mode, const Vec3& eye, const 
     out.r2.assign(padded, -1.0);
     out.key.assign(padded, std::numeric_limits<double>::infinity());
     out.slot.assign(padded, 0);
-    out.invR2.assign(padded, 0.0);
-    out.strength.assign(padded, 0.0);
-    out.core2.assign(padded, 0.0);
     for (size_t j = 0; j < m; ++j) {
         const uint32_t i = keyed[j].slot;
         out.ox[j] = double(L.cx[i]) - eye.x;
@@ -139,9 +133,6 @@ void gatherBeam(const PreparedLevel& L, RenderMode mode, const Vec3& eye, const 
         out.r2[j] = blend ? L.support2[i] : L.radius2[i];
         out.key[j] = keyed[j].key;
         out.slot[j] = i;
-        out.invR2[j] = L.invSupport2[i];
-        out.strength[j] = double(L.strength[i]);
-        out.core2[j] = L.core2[i];
     }
 }
 

@@ -1,5 +1,6 @@
 #include "k10/ray_tracer.hpp"
 
+#include "beam_scan.hpp"
 #include "double2.hpp"
 #include "fixed_sum.hpp"
 #include "k10/blob_kernel.hpp"
@@ -17,11 +18,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // are set aside, and the sweep tries to start at hit - kSkipSlack (traceBlendBeam).
 constexpr double kDeferSlack = 0.002, kSkipSlack = 0.001;
 
-// A kernel's support crossed by the ray: [t0, t1], closest approach tc at squared distance h2.
-struct Interval {
-    double t0, t1, tc, h2; // (the kernel's 1/R^2 and strength are read from the level by slot)
-    uint32_t slot;
-};
+// A kernel's support crossed by the ray: [t0, t1], closest approach tc at squared distance h2
+// (the kernel's 1/R^2 and strength are read from the level by slot).
+using Interval = EarlySupport;
 struct NodeEntry {
     float t;
     uint32_t node;
@@ -74,10 +73,7 @@ struct Scratch {
     // Beam rays: supports crossed that surely start beyond the depth hint, kept aside unsorted
     // with no interval computed. Most lie beyond the hit and are never needed; the sweep takes
     // them in (deferUntil = +inf) only if it has to go past the hint.
-    struct Deferred {
-        double tc, h2, half;
-        uint32_t slot;
-    };
+    using Deferred = LateSupport;
     RayList<Deferred> deferred;
     double deferUntil = kInf;
     RayList<Event> spill;        // skipAhead's fallback reorders pending through it
@@ -101,6 +97,7 @@ struct Scratch {
     }
 };
 thread_local Scratch tlsScratch;
+thread_local SkipAheadStats tlsSkipStats;
 
 struct RaySetup {
     float org[3], invDir[3];
@@ -488,71 +485,37 @@ struct BeamSource {
     bool skipAhead(Scratch& S, double ts, double& bound, double& tStart) {
         const double eps = L.kernel.threshold;
         const size_t firstEarly = S.ivals.size();
-        // Packed over the candidates, without a branch per lane: early supports (starting before
-        // ts) are written out compactly, later ones are kept for acceptSupport below.
-        const Double2 dx = Double2::splat(d.x), dy = Double2::splat(d.y), dz = Double2::splat(d.z);
-        const Double2 tsv = Double2::splat(ts), zero = Double2::splat(0.0);
-        const Double2 one = Double2::splat(1.0), inf = Double2::splat(kInf);
-        const Double2 coreMargin = Double2::splat(1e-9), radius = Double2::splat(L.sceneRadius);
-        Double2 reach = zero, last = zero, coreBound = inf;
-        size_t early = firstEarly, late = 0;
-        Interval* ivals = S.ivals.begin();
-        Scratch::Deferred* later = S.spillLate.begin();
-        for (; j < B.size() && B.key[j] < ts; j += kBeamPad) {
-            for (size_t k = 0; k < kBeamPad; k += 2) {
-                const size_t c = j + k;
-                const Double2 ox = Double2::load(B.ox.data() + c);
-                const Double2 oy = Double2::load(B.oy.data() + c);
-                const Double2 oz = Double2::load(B.oz.data() + c);
-                const Double2 r2 = Double2::load(B.r2.data() + c);
-                // closestApproach, then acceptSupport's entry and exit, operation for operation.
-                const Double2 tc = ox * dx + oy * dy + oz * dz;
-                const Double2 px = ox - tc * dx, py = oy - tc * dy, pz = oz - tc * dz;
-                const Double2 h2 = px * px + py * py + pz * pz;
-                const Mask2 crossed = h2 < r2;
-                const Double2 half = sqrt(max(r2 - h2, zero));
-                const Double2 t0raw = tc - half, t1 = tc + half;
-                const Mask2 isLate = crossed & (t0raw >= tsv);
-                const Mask2 isEarly = crossed & (t0raw < tsv) & (t1 > zero);
-                const Double2 t0 = max(t0raw, zero);
-                // The kernel is largest where the ray comes closest to the centre.
-                const Double2 e = min(max(tc, t0), min(t1, tsv)) - tc;
-                const Double2 u = max(one - (e * e + h2) * Double2::load(B.invR2.data() + c), zero);
-                reach = reach + select(isEarly, Double2::load(B.strength.data() + c) * u * u, zero);
-                last = max(last, select(isEarly, select(t1 <= tsv, t1, t0), zero));
-                // Entering a core bounds the hit, as in acceptSupport.
-                const Double2 c2 = Double2::load(B.core2.data() + c);
-                const Double2 tCore = max(tc - sqrt(max(c2 - h2, zero)), zero);
-                const Double2 padded = tCore + coreMargin * (tCore + radius);
-                coreBound = min(coreBound, select(isEarly & (h2 < c2), padded, inf));
-                double t0s[2], t1s[2], tcs[2], h2s[2], halves[2];
-                t0.store(t0s);
-                t1.store(t1s);
-                tc.store(tcs);
-                h2.store(h2s);
-                half.store(halves);
-                const unsigned earlyBits = laneBits(isEarly), lateBits = laneBits(isLate);
-                for (unsigned l = 0; l < 2; ++l) {
-                    const uint32_t slot = B.slot[c + l];
-                    ivals[early] = {t0s[l], t1s[l], tcs[l], h2s[l], slot};
-                    early += (earlyBits >> l) & 1;
-                    later[late] = {tcs[l], h2s[l], halves[l], slot};
-                    late += (lateBits >> l) & 1;
-                }
-            }
-        }
+        const BeamLanes lanes{B.ox.data(),  B.oy.data(),   B.oz.data(), B.r2.data(),
+                              B.key.data(), B.slot.data(), B.size()};
+        const double dir[3] = {d.x, d.y, d.z};
+        const ScanCounts n =
+            scanBeforeDepth(lanes, j, dir, ts, S.ivals.begin() + firstEarly, S.spillLate.begin());
+        j = n.next;
+        const size_t early = firstEarly + n.early;
         S.ivals.resize(early);
-        bound = std::min(bound, std::min(lane0(coreBound), lane1(coreBound)));
+        // Over the early supports: the largest value each kernel takes on [0, ts] (where the ray
+        // comes closest to its centre), the last event before ts, and the cores entered
+        // (bounding the hit, as in acceptSupport).
+        double reachSum = 0, lastEvent = 0;
+        for (size_t k = firstEarly; k < early; ++k) {
+            const Interval& a = S.ivals[k];
+            const double e = std::min(std::max(a.tc, a.t0), std::min(a.t1, ts)) - a.tc;
+            const double u = std::max(1.0 - (e * e + a.h2) * L.invSupport2[a.slot], 0.0);
+            reachSum += double(L.strength[a.slot]) * u * u;
+            lastEvent = std::max(lastEvent, a.t1 <= ts ? a.t1 : a.t0);
+            const double c2 = L.core2[a.slot];
+            const double tCore = std::max(a.tc - std::sqrt(std::max(c2 - a.h2, 0.0)), 0.0);
+            const double padded = tCore + 1e-9 * (tCore + L.sceneRadius);
+            bound = a.h2 < c2 ? std::min(bound, padded) : bound;
+        }
         // Supports starting at or beyond ts: set aside, or pending in entry order.
-        for (size_t k = 0; k < late; ++k) {
-            const Scratch::Deferred& e = later[k];
+        for (size_t k = 0; k < n.late; ++k) {
+            const Scratch::Deferred& e = S.spillLate[k];
             if (e.tc - e.half >= S.deferUntil)
                 S.deferred.push(e);
             else
                 accept(S, e.slot, e.tc, e.h2, e.half, bound);
         }
-        const double reachSum = lane0(reach) + lane1(reach);
-        const double lastEvent = std::max(lane0(last), lane1(last));
         const size_t endEarly = early;
         if (bound > ts && reachSum < eps - 1e-9 * (1.0 + eps)) {
             for (size_t k = firstEarly; k < endEarly; ++k) {
@@ -612,8 +575,10 @@ RayHit traceBlendBeam(const PreparedLevel& L, const BeamCandidates& B, const Vec
         // voxels at 256, measured best on the bunny).
         S.deferUntil = nearbyDepth + kDeferSlack * L.sceneRadius;
         const double ts = nearbyDepth - kSkipSlack * L.sceneRadius;
-        if (ts > 0)
-            src.skipAhead(S, ts, bound, tStart);
+        if (ts > 0) {
+            ++tlsSkipStats.tried;
+            tlsSkipStats.shown += src.skipAhead(S, ts, bound, tStart);
+        }
     }
     return solveBlend(L, S, B.eye, d, src, bound, tStart);
 }
@@ -792,6 +757,10 @@ std::shared_ptr<const PreparedLevel> prepareBalls(const BallSet& balls, const Bl
     std::copy(coefficientBound, coefficientBound + 5, L->coefficientBound);
     L->gradientBound = gradientBound;
     return L;
+}
+
+SkipAheadStats skipAheadStats() {
+    return tlsSkipStats;
 }
 
 RayHit traceRay(const PreparedLevel& level, RenderMode mode, const Vec3& origin, const Vec3& dir) {

@@ -398,6 +398,7 @@ TEST_CASE("beam tracing gives the same hits as single rays from outside and insi
     const ViewSpec views[] = {{30, 20, 2.2}, {200, -40, 1.3}, {75, 10, 0.2}, {310, 60, 0.05}};
     BeamCandidates beam;
     size_t rays = 0, hits = 0, candidates = 0, beams = 0, keyChecks = 0, keyViolations = 0;
+    uint64_t skipTried = 0, skipShown = 0; // with the hit itself as the hint
     for (const ViewSpec& v : views) {
         const Camera cam = makeCamera(g, v, 61, 47);
         auto corner = [&](double x, double y) {
@@ -452,7 +453,12 @@ TEST_CASE("beam tracing gives the same hits as single rays from outside and insi
                                                     a.hit ? a.t * 1.02 : 3.0,
                                                     1e6};
                             for (double hint : hints) {
+                                const SkipAheadStats before = skipAheadStats();
                                 const RayHit c = traceBeamRay(*L, mode, beam, d, hint);
+                                if (a.hit && hint == a.t) {
+                                    skipTried += skipAheadStats().tried - before.tried;
+                                    skipShown += skipAheadStats().shown - before.shown;
+                                }
                                 REQUIRE(a.hit == c.hit);
                                 if (a.hit) {
                                     CHECK(a.t == c.t);
@@ -472,6 +478,11 @@ TEST_CASE("beam tracing gives the same hits as single rays from outside and insi
     CHECK(hits < rays);
     CHECK(keyChecks > rays);
     CHECK(keyViolations == 0);
+    // Given the true depth, both ways are exercised: skipping ahead (the bound shows no root
+    // before it) and falling back to a sweep from 0 (it cannot show that in this dense cloud).
+    MESSAGE("skip-ahead: " << skipShown << " of " << skipTried);
+    CHECK(skipShown > 500);
+    CHECK(skipTried - skipShown > 500);
     // The cull must actually cull: far fewer candidates per beam than balls.
     CHECK(double(candidates) / double(beams) < 0.5 * double(b.size()));
 }

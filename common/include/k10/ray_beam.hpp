@@ -23,11 +23,8 @@ struct BeamCandidates {
     std::vector<double> r2;         // squared radius of the ball in this mode (R_i^2 or r_i^2)
     std::vector<double> key;        // no ray of the beam enters the ball before this distance
     std::vector<uint32_t> slot;     // ball slot in the prepared level
-    // Blend mode: the kernel's 1/R^2, strength and squared core radius, copied from the level
-    // so the rays' packed loops read them in candidate order.
-    std::vector<double> invR2, strength, core2;
-    size_t count = 0; // candidates; the arrays are padded to a multiple of
-                      // kBeamPad with entries no ray crosses (r2 < 0, key = inf)
+    size_t count = 0;               // candidates; the arrays are padded to a multiple of
+                                    // kBeamPad with entries no ray crosses (r2 < 0, key = inf)
     size_t size() const { return count; }
 };
 

@@ -72,4 +72,11 @@ struct BeamCandidates;
 RayHit traceBeamRay(const PreparedLevel& level, RenderMode mode, const BeamCandidates& beam,
                     const Vec3& dir, double depthHint = std::numeric_limits<double>::infinity());
 
+// How often this thread's blend beam rays tried to skip ahead to their depth hint, and how often
+// the bound allowed it (for benchmarks and tests).
+struct SkipAheadStats {
+    uint64_t tried = 0, shown = 0;
+};
+SkipAheadStats skipAheadStats();
+
 } // namespace k10
