@@ -15,13 +15,19 @@
 
 namespace k10 {
 
-// A power of two s such that `count` terms of |term| <= 2 * bound sum to less than 2^62 once
-// multiplied by s.
-inline double fixedPointScale(double bound, size_t count = 1) {
+// The exponent e such that a term |t| <= 2 * bound gives |t * 2^e| < 2^62 (fixed once per
+// quantity, e.g. per level).
+inline int fixedPointExponent(double bound) {
     if (!(bound > 0) || !std::isfinite(bound))
-        return 1.0;
-    const int headroom = int(std::bit_width(count));
-    return std::ldexp(1.0, std::clamp(60 - std::ilogb(bound) - headroom, -900, 900));
+        return 0;
+    return std::clamp(60 - std::ilogb(bound), -900, 900);
+}
+
+// The scale for `count` such terms, whose sum then stays below 2^62: 2^(e - bits of count),
+// built directly (std::ldexp is a library call, and this runs for every hit).
+inline double fixedPointScale(int exponent, size_t count) {
+    const int e = std::clamp(exponent - int(std::bit_width(count)), -1000, 1000);
+    return std::bit_cast<double>(uint64_t(1023 + e) << 52);
 }
 
 class FixedSum {

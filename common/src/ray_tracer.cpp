@@ -150,7 +150,7 @@ inline void removeNextExit(Scratch& S) {
 
 Vec3 blendNormal(const PreparedLevel& L, const Scratch& S, const Vec3& p, const Vec3& dir) {
     // Every kernel that is non-zero at p is active on the span that holds p.
-    const double scale = fixedPointScale(L.gradientBound, S.active.size());
+    const double scale = fixedPointScale(L.gradientExponent, S.active.size());
     FixedSum gx(scale), gy(scale), gz(scale);
     for (const Event& ev : S.active) {
         const Interval& a = S.ivals[ev.index];
@@ -349,10 +349,10 @@ RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3&
             if (bernsteinMax(P, eps, spanEnd - tcur) >= -margin) {
                 // Exact coefficients from the kernels active on [tcur, spanEnd].
                 const size_t n = S.active.size();
-                const double* bound = L.coefficientBound;
-                FixedSum s0(fixedPointScale(bound[0], n)), s1(fixedPointScale(bound[1], n)),
-                    s2(fixedPointScale(bound[2], n)), s3(fixedPointScale(bound[3], n)),
-                    s4(fixedPointScale(bound[4], n));
+                const int* exponent = L.coefficientExponent;
+                FixedSum s0(fixedPointScale(exponent[0], n)), s1(fixedPointScale(exponent[1], n)),
+                    s2(fixedPointScale(exponent[2], n)), s3(fixedPointScale(exponent[3], n)),
+                    s4(fixedPointScale(exponent[4], n));
                 for (const Event& ev : S.active) {
                     const Interval& a = S.ivals[ev.index];
                     const double e = tcur - a.tc;
@@ -754,8 +754,9 @@ std::shared_ptr<const PreparedLevel> prepareBalls(const BallSet& balls, const Bl
             coefficientBound[k] = std::max(coefficientBound[k], p);
         gradientBound = std::max(gradientBound, 4.0 * s * invR);
     }
-    std::copy(coefficientBound, coefficientBound + 5, L->coefficientBound);
-    L->gradientBound = gradientBound;
+    for (int k = 0; k < 5; ++k)
+        L->coefficientExponent[k] = fixedPointExponent(coefficientBound[k]);
+    L->gradientExponent = fixedPointExponent(gradientBound);
     return L;
 }
 

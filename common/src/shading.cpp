@@ -5,6 +5,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 namespace k10 {
 namespace {
@@ -23,9 +24,23 @@ uint8_t encodeByPow(double linear) {
 
 // first[n - 1] is the smallest linear value that encodes to n or more, found once by bisection
 // over the bit patterns of doubles in [0, 1] (ordered like the values) on encodeByPow itself,
-// so the table gives exactly its bytes for three pow calls' worth of comparisons less per pixel.
+// so encoding by the table gives exactly its bytes without the pow calls. start[] indexes the
+// table by a value's top bits (exponent and kStartBits of mantissa): it holds the code of the
+// bucket's smallest value, and the few thresholds inside a bucket are stepped over.
 struct GammaTable {
-    std::array<double, 255> first;
+    static constexpr int kStartBits = 6;
+    static constexpr int kMinExponent = -40; // below 2^-40 everything encodes to 0
+    static constexpr size_t kBuckets = size_t(-kMinExponent) << kStartBits;
+    std::array<double, 256> first; // first[255] = +inf: a sentinel for the steps
+    std::array<uint8_t, kBuckets> start;
+    static size_t bucket(double v) { // v in [2^kMinExponent, 1)
+        const uint64_t bits = std::bit_cast<uint64_t>(v);
+        const uint64_t lowest = std::bit_cast<uint64_t>(std::ldexp(1.0, kMinExponent));
+        return size_t((bits - lowest) >> (52 - kStartBits));
+    }
+    uint8_t codeOf(double v) const { // by the thresholds alone
+        return uint8_t(std::upper_bound(first.begin(), first.begin() + 255, v) - first.begin());
+    }
     GammaTable() {
         for (int n = 1; n <= 255; ++n) {
             uint64_t lo = 0, hi = std::bit_cast<uint64_t>(1.0); // encode(hi) = 255 >= n
@@ -38,26 +53,37 @@ struct GammaTable {
             }
             first[size_t(n - 1)] = std::bit_cast<double>(lo);
         }
+        first[255] = std::numeric_limits<double>::infinity();
+        const uint64_t lowest = std::bit_cast<uint64_t>(std::ldexp(1.0, kMinExponent));
+        for (size_t b = 0; b < kBuckets; ++b) {
+            const uint64_t base = lowest + (uint64_t(b) << (52 - kStartBits));
+            start[b] = codeOf(std::bit_cast<double>(base));
+        }
     }
 };
 
 uint8_t encode(double linear) {
     static const GammaTable table;
-    if (!(linear > 0))
-        return 0; // also NaN, as clamp-then-pow would give
-    // std::upper_bound without branches: the halving steps are selects, not coin-toss jumps
-    // (three binary searches per pixel were a tenth of the frame's branch misses).
-    const double* b = table.first.data();
-    size_t len = table.first.size();
-    while (len > 1) {
-        const size_t half = len / 2;
-        b = b[half] <= linear ? b + half : b;
-        len -= half;
-    }
-    return uint8_t(size_t(b - table.first.data()) + size_t(*b <= linear));
+    if (!(linear > 0x1p-40))
+        return table.codeOf(linear > 0 ? linear : 0.0); // also NaN -> 0, as clamp-then-pow gives
+    if (linear >= 1.0)
+        return 255;
+    size_t code = table.start[GammaTable::bucket(linear)];
+    // At most two thresholds fall inside a bucket (the unit test checks every threshold).
+    code += size_t(table.first[code] <= linear);
+    code += size_t(table.first[code] <= linear);
+    return uint8_t(code);
 }
 
 } // namespace
+
+uint8_t encodeGamma(double linear) {
+    return encode(linear);
+}
+
+uint8_t encodeGammaByPow(double linear) {
+    return encodeByPow(linear);
+}
 
 Rgb8 shadeHit(const Camera& cam, const Vec3& dir, const RayHit& hit) {
     Vec3 n = hit.normal;

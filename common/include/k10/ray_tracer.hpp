@@ -44,10 +44,11 @@ class PreparedLevel {
     std::vector<double> supportRadius, ballRadius; // R_i and r_i (beam culling)
     BallBvh bvh;                                   // over spheres of radius max(R_i, r_i)
     double sceneRadius = 1;                        // root-finding tolerances scale with it
-    // Bounds of one active kernel's terms in the order-independent sums (fixed_sum.hpp): the
-    // quartic's coefficients in powers of t, and the gradient's components.
-    double coefficientBound[5] = {1, 1, 1, 1, 1};
-    double gradientBound = 1;
+    // Fixed-point exponents of the order-independent sums over active kernels (fixed_sum.hpp),
+    // from bounds of one kernel's terms: the quartic's coefficients in powers of t, and the
+    // gradient's components.
+    int coefficientExponent[5] = {0, 0, 0, 0, 0};
+    int gradientExponent = 0;
     size_t size() const { return cx.size(); }
 };
 

@@ -17,4 +17,9 @@ inline constexpr Rgb8 kBackground{41, 44, 52};
 // Colour of a hit seen along unit direction `dir` from camera `cam`.
 Rgb8 shadeHit(const Camera& cam, const Vec3& dir, const RayHit& hit);
 
+// A linear intensity as a byte, gamma 2.2: round(255 * clamp(v, 0, 1)^(1/2.2)). encodeGamma
+// gives exactly encodeGammaByPow's bytes from a table.
+uint8_t encodeGamma(double linear);
+uint8_t encodeGammaByPow(double linear);
+
 } // namespace k10
