@@ -11,12 +11,13 @@ namespace {
 
 // The ray tracer's closestApproach and acceptSupport's entry and exit, operation for operation
 // (same bits), two lanes at a time.
-ScanCounts scanPairs(const BeamLanes& B, size_t j, const double dir[3], double ts,
-                     EarlySupport* early, LateSupport* late) {
+ScanCounts scanPairs(const BeamLanes& B, size_t j, const double dir[3], double ts, double farFrom,
+                     const ScanOutput& out) {
     const Double2 dx = Double2::splat(dir[0]), dy = Double2::splat(dir[1]),
                   dz = Double2::splat(dir[2]);
-    const Double2 tsv = Double2::splat(ts), zero = Double2::splat(0.0);
-    size_t nEarly = 0, nLate = 0;
+    const Double2 tsv = Double2::splat(ts), farv = Double2::splat(farFrom),
+                  zero = Double2::splat(0.0);
+    size_t nEarly = 0, nLate = 0, nFar = 0;
     for (; j < B.count && B.key[j] < ts; j += 4) {
         for (size_t k = 0; k < 4; k += 2) {
             const size_t c = j + k;
@@ -28,7 +29,8 @@ ScanCounts scanPairs(const BeamLanes& B, size_t j, const double dir[3], double t
             const Mask2 crossed = h2 < r2;
             const Double2 half = sqrt(max(r2 - h2, zero));
             const Double2 t0raw = tc - half, t1 = tc + half;
-            const unsigned lateBits = laneBits(crossed & (t0raw >= tsv));
+            const unsigned lateBits = laneBits(crossed & (t0raw >= tsv) & (t0raw < farv));
+            const unsigned farBits = laneBits(crossed & (t0raw >= tsv) & (t0raw >= farv));
             const unsigned earlyBits = laneBits(crossed & (t0raw < tsv) & (t1 > zero));
             const Double2 t0 = max(t0raw, zero);
             double t0s[2], t1s[2], tcs[2], h2s[2], halves[2];
@@ -38,26 +40,30 @@ ScanCounts scanPairs(const BeamLanes& B, size_t j, const double dir[3], double t
             h2.store(h2s);
             half.store(halves);
             for (unsigned l = 0; l < 2; ++l) {
-                early[nEarly] = {t0s[l], t1s[l], tcs[l], h2s[l], B.slot[c + l]};
+                const uint32_t slot = B.slot[c + l];
+                out.early[nEarly] = {t0s[l], t1s[l], tcs[l], h2s[l], slot};
                 nEarly += (earlyBits >> l) & 1;
-                late[nLate] = {tcs[l], h2s[l], halves[l], B.slot[c + l]};
+                out.late[nLate] = {tcs[l], h2s[l], halves[l], slot};
                 nLate += (lateBits >> l) & 1;
+                out.far[nFar] = {tcs[l], h2s[l], halves[l], slot};
+                nFar += (farBits >> l) & 1;
             }
         }
     }
-    return {j, nEarly, nLate};
+    return {j, nEarly, nLate, nFar};
 }
 
 #if K10_SCAN_AVX2
 // scanPairs four lanes at a time. Only intrinsics inside: nothing compiled for AVX2 here is
 // shared with the rest of the program. max(zero, x) mirrors Double2's max(x, zero).
 __attribute__((target("avx2"))) ScanCounts scanQuads(const BeamLanes& B, size_t j,
-                                                     const double dir[3], double ts,
-                                                     EarlySupport* early, LateSupport* late) {
+                                                     const double dir[3], double ts, double farFrom,
+                                                     const ScanOutput& out) {
     const __m256d dx = _mm256_set1_pd(dir[0]), dy = _mm256_set1_pd(dir[1]),
                   dz = _mm256_set1_pd(dir[2]);
-    const __m256d tsv = _mm256_set1_pd(ts), zero = _mm256_setzero_pd();
-    size_t nEarly = 0, nLate = 0;
+    const __m256d tsv = _mm256_set1_pd(ts), farv = _mm256_set1_pd(farFrom),
+                  zero = _mm256_setzero_pd();
+    size_t nEarly = 0, nLate = 0, nFar = 0;
     for (; j < B.count && B.key[j] < ts; j += 4) {
         const __m256d ox = _mm256_loadu_pd(B.ox + j), oy = _mm256_loadu_pd(B.oy + j),
                       oz = _mm256_loadu_pd(B.oz + j), r2 = _mm256_loadu_pd(B.r2 + j);
@@ -71,8 +77,11 @@ __attribute__((target("avx2"))) ScanCounts scanQuads(const BeamLanes& B, size_t 
         const __m256d crossed = _mm256_cmp_pd(h2, r2, _CMP_LT_OQ);
         const __m256d half = _mm256_sqrt_pd(_mm256_max_pd(zero, _mm256_sub_pd(r2, h2)));
         const __m256d t0raw = _mm256_sub_pd(tc, half), t1 = _mm256_add_pd(tc, half);
+        const __m256d beyond = _mm256_and_pd(crossed, _mm256_cmp_pd(t0raw, tsv, _CMP_GE_OQ));
         const unsigned lateBits = unsigned(
-            _mm256_movemask_pd(_mm256_and_pd(crossed, _mm256_cmp_pd(t0raw, tsv, _CMP_GE_OQ))));
+            _mm256_movemask_pd(_mm256_and_pd(beyond, _mm256_cmp_pd(t0raw, farv, _CMP_LT_OQ))));
+        const unsigned farBits = unsigned(
+            _mm256_movemask_pd(_mm256_and_pd(beyond, _mm256_cmp_pd(t0raw, farv, _CMP_GE_OQ))));
         const unsigned earlyBits = unsigned(_mm256_movemask_pd(
             _mm256_and_pd(_mm256_and_pd(crossed, _mm256_cmp_pd(t0raw, tsv, _CMP_LT_OQ)),
                           _mm256_cmp_pd(t1, zero, _CMP_GT_OQ))));
@@ -84,13 +93,16 @@ __attribute__((target("avx2"))) ScanCounts scanQuads(const BeamLanes& B, size_t 
         _mm256_storeu_pd(h2s, h2);
         _mm256_storeu_pd(halves, half);
         for (unsigned l = 0; l < 4; ++l) {
-            early[nEarly] = {t0s[l], t1s[l], tcs[l], h2s[l], B.slot[j + l]};
+            const uint32_t slot = B.slot[j + l];
+            out.early[nEarly] = {t0s[l], t1s[l], tcs[l], h2s[l], slot};
             nEarly += (earlyBits >> l) & 1;
-            late[nLate] = {tcs[l], h2s[l], halves[l], B.slot[j + l]};
+            out.late[nLate] = {tcs[l], h2s[l], halves[l], slot};
             nLate += (lateBits >> l) & 1;
+            out.far[nFar] = {tcs[l], h2s[l], halves[l], slot};
+            nFar += (farBits >> l) & 1;
         }
     }
-    return {j, nEarly, nLate};
+    return {j, nEarly, nLate, nFar};
 }
 
 bool cpuHasAvx2() {
@@ -102,30 +114,30 @@ bool cpuHasAvx2() {
 } // namespace
 
 ScanCounts scanBeforeDepthPairs(const BeamLanes& beam, size_t first, const double dir[3], double ts,
-                                EarlySupport* early, LateSupport* late) {
-    return scanPairs(beam, first, dir, ts, early, late);
+                                double farFrom, const ScanOutput& out) {
+    return scanPairs(beam, first, dir, ts, farFrom, out);
 }
 
 bool scanBeforeDepthQuads(const BeamLanes& beam, size_t first, const double dir[3], double ts,
-                          EarlySupport* early, LateSupport* late, ScanCounts& counts) {
+                          double farFrom, const ScanOutput& out, ScanCounts& counts) {
 #if K10_SCAN_AVX2
     if (cpuHasAvx2()) {
-        counts = scanQuads(beam, first, dir, ts, early, late);
+        counts = scanQuads(beam, first, dir, ts, farFrom, out);
         return true;
     }
 #endif
-    (void)beam, (void)first, (void)dir, (void)ts, (void)early, (void)late, (void)counts;
+    (void)beam, (void)first, (void)dir, (void)ts, (void)farFrom, (void)out, (void)counts;
     return false;
 }
 
 ScanCounts scanBeforeDepth(const BeamLanes& beam, size_t first, const double dir[3], double ts,
-                           EarlySupport* early, LateSupport* late) {
+                           double farFrom, const ScanOutput& out) {
 #if K10_SCAN_AVX2
     static const bool avx2 = cpuHasAvx2();
     if (avx2)
-        return scanQuads(beam, first, dir, ts, early, late);
+        return scanQuads(beam, first, dir, ts, farFrom, out);
 #endif
-    return scanPairs(beam, first, dir, ts, early, late);
+    return scanPairs(beam, first, dir, ts, farFrom, out);
 }
 
 } // namespace k10

@@ -1,7 +1,8 @@
 #pragma once
 // The packed first pass of a beam ray's skip-ahead (ray_tracer.cpp): scans the beam's
 // candidates in key order while the key is below ts, and splits the supports the ray crosses
-// into those starting before ts (early) and the others (late). No branch per candidate.
+// into those starting before ts (early), from ts (late) and from farFrom >= ts (far, which
+// the tracer sets aside). No branch per candidate.
 // Two builds of the same operations, hence the same output: two lanes at a time on any x86-64
 // (SSE2, or plain scalars elsewhere), four at a time where the CPU has AVX2 (picked at run
 // time, so the default build still runs on any x86-64).
@@ -29,23 +30,27 @@ struct BeamLanes {
     size_t count;
 };
 
+// Where the scan writes. Each array must have room for every candidate scanned (the padded
+// count will do): every lane is written, then counted only if it qualifies.
+struct ScanOutput {
+    EarlySupport* early;
+    LateSupport* late;
+    LateSupport* far;
+};
 struct ScanCounts {
-    size_t next;  // first candidate not scanned
-    size_t early; // entries written to the early array
-    size_t late;  // entries written to the late array
+    size_t next;             // first candidate not scanned
+    size_t early, late, far; // entries written to each array
 };
 
-// Scans blocks of 4 from `first` (a multiple of 4). `early` and `late` must each have room for
-// every candidate scanned (the padded count will do): every lane is written, then counted
-// only if it qualifies.
+// Scans blocks of 4 from `first` (a multiple of 4).
 ScanCounts scanBeforeDepth(const BeamLanes& beam, size_t first, const double dir[3], double ts,
-                           EarlySupport* early, LateSupport* late);
+                           double farFrom, const ScanOutput& out);
 
 // The two builds, for tests: two lanes at a time (any CPU), and four (false when this CPU or
 // build has no AVX2; nothing is written then).
 ScanCounts scanBeforeDepthPairs(const BeamLanes& beam, size_t first, const double dir[3], double ts,
-                                EarlySupport* early, LateSupport* late);
+                                double farFrom, const ScanOutput& out);
 bool scanBeforeDepthQuads(const BeamLanes& beam, size_t first, const double dir[3], double ts,
-                          EarlySupport* early, LateSupport* late, ScanCounts& counts);
+                          double farFrom, const ScanOutput& out, ScanCounts& counts);
 
 } // namespace k10

@@ -488,8 +488,12 @@ struct BeamSource {
         const BeamLanes lanes{B.ox.data(),  B.oy.data(),   B.oz.data(), B.r2.data(),
                               B.key.data(), B.slot.data(), B.size()};
         const double dir[3] = {d.x, d.y, d.z};
-        const ScanCounts n =
-            scanBeforeDepth(lanes, j, dir, ts, S.ivals.begin() + firstEarly, S.spillLate.begin());
+        // Supports surely starting beyond deferUntil are set aside by the scan itself.
+        const size_t firstFar = S.deferred.size();
+        const ScanCounts n = scanBeforeDepth(
+            lanes, j, dir, ts, std::max(S.deferUntil, ts),
+            {S.ivals.begin() + firstEarly, S.spillLate.begin(), S.deferred.begin() + firstFar});
+        S.deferred.resize(firstFar + n.far);
         j = n.next;
         const size_t early = firstEarly + n.early;
         S.ivals.resize(early);
@@ -508,13 +512,10 @@ struct BeamSource {
             const double padded = tCore + 1e-9 * (tCore + L.sceneRadius);
             bound = a.h2 < c2 ? std::min(bound, padded) : bound;
         }
-        // Supports starting at or beyond ts: set aside, or pending in entry order.
+        // The other supports starting at or beyond ts: pending in entry order.
         for (size_t k = 0; k < n.late; ++k) {
             const Scratch::Deferred& e = S.spillLate[k];
-            if (e.tc - e.half >= S.deferUntil)
-                S.deferred.push(e);
-            else
-                accept(S, e.slot, e.tc, e.h2, e.half, bound);
+            accept(S, e.slot, e.tc, e.h2, e.half, bound);
         }
         const size_t endEarly = early;
         if (bound > ts && reachSum < eps - 1e-9 * (1.0 + eps)) {

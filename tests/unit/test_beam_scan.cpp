@@ -37,7 +37,7 @@ TEST_CASE("beam scan: both builds split the crossed supports exactly as the scal
     kernel.threshold = 0.5;
     const auto L = prepareBalls(b, kernel, g);
     BeamCandidates beam;
-    size_t early = 0, late = 0, compared = 0;
+    size_t early = 0, late = 0, far = 0, compared = 0;
     bool quadsRan = false;
     for (int trial = 0; trial < 200; ++trial) {
         // Eyes outside and inside the cloud, a beam of a few degrees around a random direction.
@@ -52,14 +52,16 @@ TEST_CASE("beam scan: both builds split the crossed supports exactly as the scal
             normalize(axis + u * (w * (2 * unit(rng) - 1)) + v * (w * (2 * unit(rng) - 1)));
         const double dir[3] = {d.x, d.y, d.z};
         const double ts = length(eye) * (0.5 + unit(rng));
+        const double farFrom = ts + 0.1 * unit(rng);
         const BeamLanes lanes{beam.ox.data(),  beam.oy.data(),   beam.oz.data(), beam.r2.data(),
                               beam.key.data(), beam.slot.data(), beam.size()};
         const size_t room = beam.ox.size() + 4;
         std::vector<EarlySupport> e2(room), e4(room);
-        std::vector<LateSupport> l2(room), l4(room);
-        const ScanCounts n2 = scanBeforeDepthPairs(lanes, 0, dir, ts, e2.data(), l2.data());
+        std::vector<LateSupport> l2(room), l4(room), f2(room), f4(room);
+        const ScanCounts n2 =
+            scanBeforeDepthPairs(lanes, 0, dir, ts, farFrom, {e2.data(), l2.data(), f2.data()});
         // The scalar reference: closest approach, then entry and exit, candidate by candidate.
-        size_t re = 0, rl = 0;
+        size_t re = 0, rl = 0, rf = 0;
         for (size_t j = 0; j < n2.next; ++j) {
             const double ox = beam.ox[j], oy = beam.oy[j], oz = beam.oz[j];
             const double tc = ox * d.x + oy * d.y + oz * d.z;
@@ -68,7 +70,14 @@ TEST_CASE("beam scan: both builds split the crossed supports exactly as the scal
             if (!(h2 < beam.r2[j]))
                 continue;
             const double half = std::sqrt(beam.r2[j] - h2);
-            if (tc - half >= ts) {
+            if (tc - half >= farFrom) {
+                REQUIRE(rf < n2.far);
+                CHECK(f2[rf].slot == beam.slot[j]);
+                CHECK(sameBits(f2[rf].tc, tc));
+                CHECK(sameBits(f2[rf].h2, h2));
+                CHECK(sameBits(f2[rf].half, half));
+                ++rf;
+            } else if (tc - half >= ts) {
                 REQUIRE(rl < n2.late);
                 CHECK(l2[rl].slot == beam.slot[j]);
                 CHECK(sameBits(l2[rl].tc, tc));
@@ -87,6 +96,7 @@ TEST_CASE("beam scan: both builds split the crossed supports exactly as the scal
         }
         CHECK(re == n2.early);
         CHECK(rl == n2.late);
+        CHECK(rf == n2.far);
         // The scan stops at the first block keyed at or beyond ts.
         CHECK(n2.next % 4 == 0);
         if (n2.next < beam.size())
@@ -95,12 +105,15 @@ TEST_CASE("beam scan: both builds split the crossed supports exactly as the scal
             CHECK(beam.key[n2.next - 4] < ts);
         early += n2.early;
         late += n2.late;
+        far += n2.far;
         ScanCounts n4;
-        if (scanBeforeDepthQuads(lanes, 0, dir, ts, e4.data(), l4.data(), n4)) {
+        if (scanBeforeDepthQuads(lanes, 0, dir, ts, farFrom, {e4.data(), l4.data(), f4.data()},
+                                 n4)) {
             quadsRan = true;
             REQUIRE(n4.next == n2.next);
             REQUIRE(n4.early == n2.early);
             REQUIRE(n4.late == n2.late);
+            REQUIRE(n4.far == n2.far);
             for (size_t k = 0; k < n2.early; ++k) {
                 CHECK(e4[k].slot == e2[k].slot);
                 CHECK((sameBits(e4[k].t0, e2[k].t0) && sameBits(e4[k].t1, e2[k].t1) &&
@@ -111,12 +124,18 @@ TEST_CASE("beam scan: both builds split the crossed supports exactly as the scal
                 CHECK((sameBits(l4[k].tc, l2[k].tc) && sameBits(l4[k].h2, l2[k].h2) &&
                        sameBits(l4[k].half, l2[k].half)));
             }
+            for (size_t k = 0; k < n2.far; ++k) {
+                CHECK(f4[k].slot == f2[k].slot);
+                CHECK((sameBits(f4[k].tc, f2[k].tc) && sameBits(f4[k].h2, f2[k].h2) &&
+                       sameBits(f4[k].half, f2[k].half)));
+            }
             ++compared;
         }
     }
     // Both kinds of support occur, so the checks above mean something.
     CHECK(early > 200);
-    CHECK(late > 150);
+    CHECK(late > 50);
+    CHECK(far > 50);
     if (!quadsRan)
         MESSAGE("this CPU has no AVX2: only the two-lane build was checked");
     else
