@@ -14,9 +14,11 @@ namespace k10 {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// Around a neighbouring pixel's hit, in scene radii: supports starting beyond hit + kDeferSlack
-// are set aside, and the sweep tries to start at hit - kSkipSlack (traceBlendBeam).
-constexpr double kDeferSlack = 0.002, kSkipSlack = 0.001;
+// Around a beam ray's predicted depth, in scene radii: supports starting beyond depth +
+// kDeferSlack are set aside, and the sweep tries to start at depth - kSkipSlack
+// (traceBlendBeam). Flat optimum on the bunny at 512x512 (instruction and misprediction
+// counts): 0.003-0.005 and 0.0003-0.0007; the predicted depth is within 1e-4 for 4 pixels in 5.
+constexpr double kDeferSlack = 0.003, kSkipSlack = 0.0005;
 
 // A kernel's support crossed by the ray: [t0, t1], closest approach tc at squared distance h2
 // (the kernel's 1/R^2 and strength are read from the level by slot).
@@ -571,9 +573,8 @@ RayHit traceBlendBeam(const PreparedLevel& L, const BeamCandidates& B, const Vec
     BeamSource src{L, B, d};
     double bound = kInf, tStart = 0;
     if (nearbyDepth < kInf) {
-        // Supports that surely start a little beyond the neighbour's hit are set aside, and the
-        // sweep tries to start a little before it (0.005-0.01 of the scene radius, about two
-        // voxels at 256, measured best on the bunny).
+        // Supports that surely start a little beyond the predicted depth are set aside, and the
+        // sweep tries to start a little before it (kDeferSlack, kSkipSlack).
         S.deferUntil = nearbyDepth + kDeferSlack * L.sceneRadius;
         const double ts = nearbyDepth - kSkipSlack * L.sceneRadius;
         if (ts > 0) {
