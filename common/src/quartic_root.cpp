@@ -28,9 +28,19 @@ int signChanges(const double b[5]) {
 }
 
 // Root bracketed in [lo, hi] with p(lo) < 0 <= p(hi): Newton steps kept inside the bracket,
-// bisection when a step leaves it or stalls.
-double polishRoot(const double c[5], double lo, double hi, double tolerance) {
-    double t = 0.5 * (lo + hi);
+// bisection when a step leaves it or stalls. The first guess is where the Bernstein control
+// polygon b (on [lo, hi]) first crosses zero: close to the root, so Newton needs fewer steps
+// than from the middle.
+double polishRoot(const double c[5], const double b[5], double lo, double hi, double tolerance) {
+    double u = 0.5;
+    for (int k = 0; k < 4; ++k)
+        if (b[k] < 0 && b[k + 1] >= 0) {
+            u = (k + b[k] / (b[k] - b[k + 1])) * 0.25;
+            break;
+        }
+    double t = lo + u * (hi - lo);
+    if (!(t > lo && t < hi))
+        t = 0.5 * (lo + hi);
     for (int it = 0; it < 64 && hi - lo > tolerance; ++it) {
         const double v = evalPoly(c, t);
         if (v < 0)
@@ -83,7 +93,7 @@ bool firstQuarticRoot(const double c[5], double width, double tolerance, double&
             return true;
         }
         if (p.b[4] >= 0 && signChanges(p.b) == 1) {
-            root = polishRoot(c, p.lo, p.hi, tolerance);
+            root = polishRoot(c, p.b, p.lo, p.hi, tolerance);
             return true;
         }
         if (p.hi - p.lo <= tolerance || top >= 62) {
