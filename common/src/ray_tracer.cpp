@@ -311,21 +311,26 @@ void gatherSupports(const PreparedLevel& L, const RaySetup& rs, const Vec3& o, c
 // solved once every support that can start inside it is known, so the scan stops soon after
 // the hit. Spans are cut at the core bound, where f >= eps is certain. The events up to the
 // hit, hence the result, depend only on the set of supports, not on how they were fed.
-// The sweep starts at tStart, an event (or 0) with S.active already holding the kernels active
-// just after it (skipAhead); from 0 with nothing active otherwise.
+// Where the sweep starts: an event t (or 0) with S.active already holding the kernels active
+// just after it, and the running sum P of their quartics expanded around `ref` (skipAhead);
+// from 0 with nothing active otherwise.
+struct SweepStart {
+    double t = 0;
+    Quartic P;
+    double ref = 0;
+};
+
 template <class Source>
 RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3& d, Source& src,
-                  double bound, double tStart = 0) {
+                  double bound, const SweepStart& start = {}) {
     RayHit hit;
     const double eps = L.kernel.threshold;
     const double tol = 1e-7 * L.sceneRadius;
     // Running sum of the active kernels' quartics, expanded around `ref`: entries and exits
     // update it in O(1), so most spans are rejected without touching every active kernel. It
     // only rejects (with a margin for its rounding); candidate spans are recomputed exactly.
-    Quartic P;
-    double ref = tStart, tcur = tStart;
-    for (const Event& ev : S.active)
-        addKernel(P, L, S.ivals[ev.index], ref, 1.0);
+    Quartic P = start.P;
+    double ref = start.ref, tcur = start.t;
     const double margin = 1e-9 * (1.0 + eps);
     for (;;) {
         double nextEntry, nextExit;
@@ -484,7 +489,7 @@ struct BeamSource {
     // before ts with the kernels active there: the same state, hence the same spans and bits,
     // as sweeping from 0. Returns false when this cannot be shown; the supports taken are then
     // pending in order, ready for a sweep from 0.
-    bool skipAhead(Scratch& S, double ts, double& bound, double& tStart) {
+    bool skipAhead(Scratch& S, double ts, double& bound, SweepStart& start) {
         const double eps = L.kernel.threshold;
         const size_t firstEarly = S.ivals.size();
         const BeamLanes lanes{B.ox.data(),  B.oy.data(),   B.oz.data(), B.r2.data(),
@@ -502,12 +507,24 @@ struct BeamSource {
         // Over the early supports: the largest value each kernel takes on [0, ts] (where the ray
         // comes closest to its centre), the last event before ts, and the cores entered
         // (bounding the hit, as in acceptSupport).
+        // The running quartic of the kernels active at ts is summed here too, around ts, as
+        // addKernel would.
         double reachSum = 0, lastEvent = 0;
+        Quartic P;
         for (size_t k = firstEarly; k < early; ++k) {
             const Interval& a = S.ivals[k];
+            const double invR2 = L.invSupport2[a.slot], strength = double(L.strength[a.slot]);
             const double e = std::min(std::max(a.tc, a.t0), std::min(a.t1, ts)) - a.tc;
-            const double u = std::max(1.0 - (e * e + a.h2) * L.invSupport2[a.slot], 0.0);
-            reachSum += double(L.strength[a.slot]) * u * u;
+            const double u = std::max(1.0 - (e * e + a.h2) * invR2, 0.0);
+            reachSum += strength * u * u;
+            const double f = ts - a.tc;
+            const double al = 1.0 - (f * f + a.h2) * invR2, be = -2.0 * f * invR2, ga = -invR2;
+            const double sa = a.t1 > ts ? strength : 0.0;
+            P.c0 += sa * al * al;
+            P.c1 += sa * 2.0 * al * be;
+            P.c2 += sa * (be * be + 2.0 * al * ga);
+            P.c3 += sa * 2.0 * be * ga;
+            P.c4 += sa * ga * ga;
             lastEvent = std::max(lastEvent, a.t1 <= ts ? a.t1 : a.t0);
             const double c2 = L.core2[a.slot];
             const double tCore = std::max(a.tc - std::sqrt(std::max(c2 - a.h2, 0.0)), 0.0);
@@ -530,7 +547,7 @@ struct BeamSource {
             for (size_t m = 1; m < S.active.size(); ++m)
                 if (eventBefore(S.active[m], S.active[S.nextExit]))
                     S.nextExit = m;
-            tStart = lastEvent;
+            start = {lastEvent, P, ts};
             return true;
         }
         // Not shown: queue the early supports before the later ones (all start beyond ts).
@@ -544,7 +561,7 @@ struct BeamSource {
         S.pendingHead = 0;
         for (const Event& e : S.spill)
             S.pending.push(e);
-        tStart = 0;
+        start = SweepStart{};
         return false;
     }
 };
@@ -571,7 +588,8 @@ RayHit traceBlendBeam(const PreparedLevel& L, const BeamCandidates& B, const Vec
     S.reset();
     S.reserve(B.ox.size()); // padded: skipAhead writes every lane before counting it
     BeamSource src{L, B, d};
-    double bound = kInf, tStart = 0;
+    double bound = kInf;
+    SweepStart start;
     if (nearbyDepth < kInf) {
         // Supports that surely start a little beyond the predicted depth are set aside, and the
         // sweep tries to start a little before it (kDeferSlack, kSkipSlack).
@@ -579,10 +597,10 @@ RayHit traceBlendBeam(const PreparedLevel& L, const BeamCandidates& B, const Vec
         const double ts = nearbyDepth - kSkipSlack * L.sceneRadius;
         if (ts > 0) {
             ++tlsSkipStats.tried;
-            tlsSkipStats.shown += src.skipAhead(S, ts, bound, tStart);
+            tlsSkipStats.shown += src.skipAhead(S, ts, bound, start);
         }
     }
-    return solveBlend(L, S, B.eye, d, src, bound, tStart);
+    return solveBlend(L, S, B.eye, d, src, bound, start);
 }
 
 // Closest ball entry met so far along a union ray. Equal distances go to the lower slot, so the
