@@ -64,43 +64,53 @@ __attribute__((target("avx2"))) ScanCounts scanQuads(const BeamLanes& B, size_t 
     const __m256d tsv = _mm256_set1_pd(ts), farv = _mm256_set1_pd(farFrom),
                   zero = _mm256_setzero_pd();
     size_t nEarly = 0, nLate = 0, nFar = 0;
-    for (; j < B.count && B.key[j] < ts; j += 4) {
-        const __m256d ox = _mm256_loadu_pd(B.ox + j), oy = _mm256_loadu_pd(B.oy + j),
-                      oz = _mm256_loadu_pd(B.oz + j), r2 = _mm256_loadu_pd(B.r2 + j);
-        const __m256d tc = _mm256_add_pd(
-            _mm256_add_pd(_mm256_mul_pd(ox, dx), _mm256_mul_pd(oy, dy)), _mm256_mul_pd(oz, dz));
-        const __m256d px = _mm256_sub_pd(ox, _mm256_mul_pd(tc, dx));
-        const __m256d py = _mm256_sub_pd(oy, _mm256_mul_pd(tc, dy));
-        const __m256d pz = _mm256_sub_pd(oz, _mm256_mul_pd(tc, dz));
-        const __m256d h2 = _mm256_add_pd(
-            _mm256_add_pd(_mm256_mul_pd(px, px), _mm256_mul_pd(py, py)), _mm256_mul_pd(pz, pz));
-        const __m256d crossed = _mm256_cmp_pd(h2, r2, _CMP_LT_OQ);
-        const __m256d half = _mm256_sqrt_pd(_mm256_max_pd(zero, _mm256_sub_pd(r2, h2)));
-        const __m256d t0raw = _mm256_sub_pd(tc, half), t1 = _mm256_add_pd(tc, half);
-        const __m256d beyond = _mm256_and_pd(crossed, _mm256_cmp_pd(t0raw, tsv, _CMP_GE_OQ));
-        const unsigned lateBits = unsigned(
-            _mm256_movemask_pd(_mm256_and_pd(beyond, _mm256_cmp_pd(t0raw, farv, _CMP_LT_OQ))));
-        const unsigned farBits = unsigned(
-            _mm256_movemask_pd(_mm256_and_pd(beyond, _mm256_cmp_pd(t0raw, farv, _CMP_GE_OQ))));
-        const unsigned earlyBits = unsigned(_mm256_movemask_pd(
-            _mm256_and_pd(_mm256_and_pd(crossed, _mm256_cmp_pd(t0raw, tsv, _CMP_LT_OQ)),
-                          _mm256_cmp_pd(t1, zero, _CMP_GT_OQ))));
-        const __m256d t0 = _mm256_max_pd(zero, t0raw);
-        double t0s[4], t1s[4], tcs[4], h2s[4], halves[4];
-        _mm256_storeu_pd(t0s, t0);
-        _mm256_storeu_pd(t1s, t1);
-        _mm256_storeu_pd(tcs, tc);
-        _mm256_storeu_pd(h2s, h2);
-        _mm256_storeu_pd(halves, half);
-        for (unsigned l = 0; l < 4; ++l) {
-            const uint32_t slot = B.slot[j + l];
-            out.early[nEarly] = {t0s[l], t1s[l], tcs[l], h2s[l], slot};
-            nEarly += (earlyBits >> l) & 1;
-            out.late[nLate] = {tcs[l], h2s[l], halves[l], slot};
-            nLate += (lateBits >> l) & 1;
-            out.far[nFar] = {tcs[l], h2s[l], halves[l], slot};
-            nFar += (farBits >> l) & 1;
+    // In chunks: first the packed arithmetic of every block of the chunk (independent blocks,
+    // so the square roots' latencies overlap), then the compaction, whose stores depend on the
+    // running counts.
+    constexpr size_t kChunk = 8;
+    alignas(32) double t0s[kChunk][4], t1s[kChunk][4], tcs[kChunk][4], h2s[kChunk][4],
+        halves[kChunk][4];
+    unsigned earlyBits[kChunk], lateBits[kChunk], farBits[kChunk];
+    while (j < B.count && B.key[j] < ts) {
+        const size_t first = j;
+        size_t blocks = 0;
+        for (; blocks < kChunk && j < B.count && B.key[j] < ts; ++blocks, j += 4) {
+            const __m256d ox = _mm256_loadu_pd(B.ox + j), oy = _mm256_loadu_pd(B.oy + j),
+                          oz = _mm256_loadu_pd(B.oz + j), r2 = _mm256_loadu_pd(B.r2 + j);
+            const __m256d tc = _mm256_add_pd(
+                _mm256_add_pd(_mm256_mul_pd(ox, dx), _mm256_mul_pd(oy, dy)), _mm256_mul_pd(oz, dz));
+            const __m256d px = _mm256_sub_pd(ox, _mm256_mul_pd(tc, dx));
+            const __m256d py = _mm256_sub_pd(oy, _mm256_mul_pd(tc, dy));
+            const __m256d pz = _mm256_sub_pd(oz, _mm256_mul_pd(tc, dz));
+            const __m256d h2 = _mm256_add_pd(
+                _mm256_add_pd(_mm256_mul_pd(px, px), _mm256_mul_pd(py, py)), _mm256_mul_pd(pz, pz));
+            const __m256d crossed = _mm256_cmp_pd(h2, r2, _CMP_LT_OQ);
+            const __m256d half = _mm256_sqrt_pd(_mm256_max_pd(zero, _mm256_sub_pd(r2, h2)));
+            const __m256d t0raw = _mm256_sub_pd(tc, half), t1 = _mm256_add_pd(tc, half);
+            const __m256d beyond = _mm256_and_pd(crossed, _mm256_cmp_pd(t0raw, tsv, _CMP_GE_OQ));
+            lateBits[blocks] = unsigned(
+                _mm256_movemask_pd(_mm256_and_pd(beyond, _mm256_cmp_pd(t0raw, farv, _CMP_LT_OQ))));
+            farBits[blocks] = unsigned(
+                _mm256_movemask_pd(_mm256_and_pd(beyond, _mm256_cmp_pd(t0raw, farv, _CMP_GE_OQ))));
+            earlyBits[blocks] = unsigned(_mm256_movemask_pd(
+                _mm256_and_pd(_mm256_and_pd(crossed, _mm256_cmp_pd(t0raw, tsv, _CMP_LT_OQ)),
+                              _mm256_cmp_pd(t1, zero, _CMP_GT_OQ))));
+            _mm256_store_pd(t0s[blocks], _mm256_max_pd(zero, t0raw));
+            _mm256_store_pd(t1s[blocks], t1);
+            _mm256_store_pd(tcs[blocks], tc);
+            _mm256_store_pd(h2s[blocks], h2);
+            _mm256_store_pd(halves[blocks], half);
         }
+        for (size_t b = 0; b < blocks; ++b)
+            for (unsigned l = 0; l < 4; ++l) {
+                const uint32_t slot = B.slot[first + 4 * b + l];
+                out.early[nEarly] = {t0s[b][l], t1s[b][l], tcs[b][l], h2s[b][l], slot};
+                nEarly += (earlyBits[b] >> l) & 1;
+                out.late[nLate] = {tcs[b][l], h2s[b][l], halves[b][l], slot};
+                nLate += (lateBits[b] >> l) & 1;
+                out.far[nFar] = {tcs[b][l], h2s[b][l], halves[b][l], slot};
+                nFar += (farBits[b] >> l) & 1;
+            }
     }
     return {j, nEarly, nLate, nFar};
 }
