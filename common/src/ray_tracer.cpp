@@ -78,6 +78,7 @@ struct Scratch {
     using Deferred = LateSupport;
     RayList<Deferred> deferred;
     double deferUntil = kInf;
+    int deferredTakes = 0;       // deferred supports taken in one at a time on this ray
     RayList<Event> spill;        // skipAhead's fallback reorders pending through it
     RayList<Deferred> spillLate; // skipAhead: supports starting beyond its start point
     void reset() {
@@ -88,6 +89,7 @@ struct Scratch {
         nextExit = 0;
         deferred.clear();
         deferUntil = kInf;
+        deferredTakes = 0;
     }
     void reserve(size_t n) {
         ivals.reserve(n);
@@ -345,7 +347,7 @@ RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3&
         const double spanEnd = std::min(tEvent, bound);
         if (S.deferUntil < kInf && spanEnd >= S.deferUntil) {
             // Past the hint: the deferred supports may start before the next event.
-            src.takeDeferred(S, bound);
+            src.takeFirstDeferred(S, bound);
             continue;
         }
         if (!S.active.empty() && spanEnd > tcur) {
@@ -415,6 +417,7 @@ struct NoSource {
     double key() const { return kInf; }
     void take(Scratch&, double&) {}
     void takeDeferred(Scratch&, double&) {}
+    void takeFirstDeferred(Scratch&, double&) {}
 };
 
 // closestApproach for the kBeamPad candidates from j, with the same operations in the same
@@ -481,6 +484,29 @@ struct BeamSource {
             accept(S, e.slot, e.tc, e.h2, e.half, bound);
         S.deferred.clear();
     }
+    // The sweep got past the deferral limit, usually just past the hint: take in only the
+    // deferred support that starts first, and move the limit to the next one. (Taking them
+    // all in, about twenty, on one ray in eight was a twentieth of a frame.) After a few, the
+    // rest are taken in at once, so a bad hint costs no more than a sweep without one.
+    void takeFirstDeferred(Scratch& S, double& bound) {
+        constexpr int kOneByOne = 4;
+        if (S.deferred.empty() || ++S.deferredTakes > kOneByOne) {
+            takeDeferred(S, bound);
+            return;
+        }
+        size_t first = 0;
+        for (size_t k = 1; k < S.deferred.size(); ++k)
+            first = entryOf(S.deferred[k]) < entryOf(S.deferred[first]) ? k : first;
+        const Scratch::Deferred e = S.deferred[first];
+        S.deferred[first] = S.deferred.back();
+        S.deferred.resize(S.deferred.size() - 1);
+        double next = kInf;
+        for (const Scratch::Deferred& r : S.deferred)
+            next = std::min(next, entryOf(r));
+        S.deferUntil = next;
+        accept(S, e.slot, e.tc, e.h2, e.half, bound);
+    }
+    static double entryOf(const Scratch::Deferred& e) { return e.tc - e.half; }
 
     // For a ray whose hit is likely a little beyond `ts` (the predicted depth, a bit nearer):
     // takes every candidate keyed before ts in one pass, without sorting them or
