@@ -20,6 +20,11 @@ bool sameBits(double a, double b) {
     return std::memcmp(&a, &b, sizeof a) == 0;
 }
 
+bool sameLate(const LateSupport& a, const LateSupport& b) {
+    return a.slot == b.slot && sameBits(a.tc, b.tc) && sameBits(a.h2, b.h2) &&
+           sameBits(a.half, b.half);
+}
+
 } // namespace
 
 TEST_CASE("beam scan: both builds split the crossed supports exactly as the scalar tests do") {
@@ -70,20 +75,13 @@ TEST_CASE("beam scan: both builds split the crossed supports exactly as the scal
             if (!(h2 < beam.r2[j]))
                 continue;
             const double half = std::sqrt(beam.r2[j] - h2);
+            const LateSupport expected{tc, h2, half, beam.slot[j]};
             if (tc - half >= farFrom) {
                 REQUIRE(rf < n2.far);
-                CHECK(f2[rf].slot == beam.slot[j]);
-                CHECK(sameBits(f2[rf].tc, tc));
-                CHECK(sameBits(f2[rf].h2, h2));
-                CHECK(sameBits(f2[rf].half, half));
-                ++rf;
+                CHECK(sameLate(f2[rf++], expected));
             } else if (tc - half >= ts) {
                 REQUIRE(rl < n2.late);
-                CHECK(l2[rl].slot == beam.slot[j]);
-                CHECK(sameBits(l2[rl].tc, tc));
-                CHECK(sameBits(l2[rl].h2, h2));
-                CHECK(sameBits(l2[rl].half, half));
-                ++rl;
+                CHECK(sameLate(l2[rl++], expected));
             } else if (tc + half > 0) {
                 REQUIRE(re < n2.early);
                 CHECK(e2[re].slot == beam.slot[j]);
@@ -119,16 +117,10 @@ TEST_CASE("beam scan: both builds split the crossed supports exactly as the scal
                 CHECK((sameBits(e4[k].t0, e2[k].t0) && sameBits(e4[k].t1, e2[k].t1) &&
                        sameBits(e4[k].tc, e2[k].tc) && sameBits(e4[k].h2, e2[k].h2)));
             }
-            for (size_t k = 0; k < n2.late; ++k) {
-                CHECK(l4[k].slot == l2[k].slot);
-                CHECK((sameBits(l4[k].tc, l2[k].tc) && sameBits(l4[k].h2, l2[k].h2) &&
-                       sameBits(l4[k].half, l2[k].half)));
-            }
-            for (size_t k = 0; k < n2.far; ++k) {
-                CHECK(f4[k].slot == f2[k].slot);
-                CHECK((sameBits(f4[k].tc, f2[k].tc) && sameBits(f4[k].h2, f2[k].h2) &&
-                       sameBits(f4[k].half, f2[k].half)));
-            }
+            for (size_t k = 0; k < n2.late; ++k)
+                CHECK(sameLate(l4[k], l2[k]));
+            for (size_t k = 0; k < n2.far; ++k)
+                CHECK(sameLate(f4[k], f2[k]));
             ++compared;
         }
     }
