@@ -142,14 +142,19 @@ inline void insertActive(Scratch& S, const Event& e) {
         S.nextExit = S.active.size() - 1;
 }
 
-// Removes the kernel that exits first.
-inline void removeNextExit(Scratch& S) {
-    S.active[S.nextExit] = S.active.back();
-    S.active.resize(S.active.size() - 1);
+// Points nextExit at the active kernel that exits first.
+inline void findNextExit(Scratch& S) {
     S.nextExit = 0;
     for (size_t j = 1; j < S.active.size(); ++j)
         if (eventBefore(S.active[j], S.active[S.nextExit]))
             S.nextExit = j;
+}
+
+// Removes the kernel that exits first.
+inline void removeNextExit(Scratch& S) {
+    S.active[S.nextExit] = S.active.back();
+    S.active.resize(S.active.size() - 1);
+    findNextExit(S);
 }
 
 Vec3 blendNormal(const PreparedLevel& L, const Scratch& S, const Vec3& p, const Vec3& dir) {
@@ -531,10 +536,9 @@ struct BeamSource {
         const size_t early = firstEarly + n.early;
         S.ivals.resize(early);
         // Over the early supports: the largest value each kernel takes on [0, ts] (where the ray
-        // comes closest to its centre), the last event before ts, and the cores entered
-        // (bounding the hit, as in acceptSupport).
-        // The running quartic of the kernels active at ts is summed here too, around ts, as
-        // addKernel would.
+        // comes closest to its centre), the running quartic of the kernels active at ts (around
+        // ts, as addKernel would), the last event before ts, and the cores entered (bounding the
+        // hit, as in acceptSupport).
         double reachSum = 0, lastEvent = 0;
         Quartic P;
         for (size_t k = firstEarly; k < early; ++k) {
@@ -562,23 +566,19 @@ struct BeamSource {
             const Scratch::Deferred& e = S.spillLate[k];
             accept(S, e.slot, e.tc, e.h2, e.half, bound);
         }
-        const size_t endEarly = early;
         if (bound > ts && reachSum < eps - 1e-9 * (1.0 + eps)) {
-            for (size_t k = firstEarly; k < endEarly; ++k) {
+            for (size_t k = firstEarly; k < early; ++k) {
                 const Interval& a = S.ivals[k];
                 if (a.t1 > ts)
                     S.active.push({a.t1, uint32_t(k), a.slot});
             }
-            S.nextExit = 0;
-            for (size_t m = 1; m < S.active.size(); ++m)
-                if (eventBefore(S.active[m], S.active[S.nextExit]))
-                    S.nextExit = m;
+            findNextExit(S);
             start = {lastEvent, P, ts};
             return true;
         }
         // Not shown: queue the early supports before the later ones (all start beyond ts).
         S.spill.clear();
-        for (size_t k = firstEarly; k < endEarly; ++k)
+        for (size_t k = firstEarly; k < early; ++k)
             S.spill.push({S.ivals[k].t0, uint32_t(k), S.ivals[k].slot});
         std::sort(S.spill.begin(), S.spill.end(), eventBefore);
         for (size_t k = S.pendingHead; k < S.pending.size(); ++k)

@@ -66,9 +66,10 @@ struct RayHit {
 RayHit traceRay(const PreparedLevel& level, RenderMode mode, const Vec3& origin, const Vec3& dir);
 
 // The same answer as traceRay from beam.eye, for a unit `dir` inside the cone the beam was
-// gathered for (ray_beam.hpp), scanning only the beam's candidates. `depthHint` (say, the hit
-// distance of the neighbouring pixel) only steers the work: supports that surely start beyond
-// it are set aside until the sweep gets there. Any hint gives the same answer.
+// gathered for (ray_beam.hpp), scanning only the beam's candidates. `depthHint` (the pixel's
+// depth predicted from its neighbours' hits) only steers the work: the sweep tries to start just
+// before it, and supports that surely start beyond it are set aside until the sweep gets there.
+// Any hint gives the same answer.
 struct BeamCandidates;
 RayHit traceBeamRay(const PreparedLevel& level, RenderMode mode, const BeamCandidates& beam,
                     const Vec3& dir, double depthHint = std::numeric_limits<double>::infinity());
