@@ -110,12 +110,22 @@ void DisplayLink::handle(const Received& msg) {
                 break; // an older camera: superseded
             if (st.getFrameId() <= currentFrame_)
                 throw DecodeError("frame ids must increase");
-            supersededFrame_ = currentFrame_;
-            currentFrame_ = st.getFrameId();
+            // The frame must have the size this display asked for: a lying server could
+            // otherwise make the canvas allocate without bound (100000^2 pixels is 30 GB).
+            const FrameSettings* asked = nullptr;
             for (auto& [id, s] : requested_)
                 if (id == st.getRequestId())
-                    currentSettings_ = s;
-            canvas_.start(int(st.getWidth()), int(st.getHeight()), st.getTiles());
+                    asked = &s;
+            if (!asked || st.getWidth() != uint32_t(asked->width) ||
+                st.getHeight() != uint32_t(asked->height))
+                throw DecodeError("frame of " + std::to_string(st.getWidth()) + "x" +
+                                  std::to_string(st.getHeight()) +
+                                  " pixels is not the size requested");
+            supersededFrame_ = currentFrame_;
+            currentFrame_ = st.getFrameId();
+            currentSettings_ = *asked;
+            if (!canvas_.start(int(st.getWidth()), int(st.getHeight()), st.getTiles()))
+                throw DecodeError("frame size out of range");
             inProgress_ = FrameResult{};
             inProgress_.frameId = currentFrame_;
             inProgress_.requestId = st.getRequestId();

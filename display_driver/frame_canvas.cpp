@@ -4,7 +4,9 @@
 
 namespace k10 {
 
-void FrameCanvas::start(int width, int height, uint32_t tiles) {
+bool FrameCanvas::start(int width, int height, uint32_t tiles) {
+    if (width < 1 || height < 1 || width > kMaxSide || height > kMaxSide)
+        return false;
     if (width != width_ || height != height_) {
         std::vector<uint8_t> next(size_t(3) * width * height, 0);
         if (width_ > 0 && height_ > 0) {
@@ -23,11 +25,11 @@ void FrameCanvas::start(int width, int height, uint32_t tiles) {
     }
     expected_ = tiles;
     received_ = 0;
+    return true;
 }
 
 bool FrameCanvas::paste(const TileRect& r, const uint8_t* rgb, size_t bytes) {
-    if (r.width <= 0 || r.height <= 0 || r.x0 < 0 || r.y0 < 0 || r.x0 + r.width > width_ ||
-        r.y0 + r.height > height_ || bytes != size_t(3) * r.width * r.height)
+    if (!r.fitsIn(width_, height_) || bytes != size_t(3) * size_t(r.width) * size_t(r.height))
         return false;
     for (int y = 0; y < r.height; ++y)
         std::memcpy(&pixels_[(size_t(r.y0 + y) * width_ + r.x0) * 3], rgb + size_t(3) * r.width * y,

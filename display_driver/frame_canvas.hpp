@@ -11,9 +11,12 @@ namespace k10 {
 
 class FrameCanvas {
   public:
+    // Largest side of a frame (as --size allows).
+    static constexpr int kMaxSide = 32768;
     // Starts a new frame. When the size changes the old picture is resampled (nearest) so the
-    // window shows something sensible until the new tiles arrive.
-    void start(int width, int height, uint32_t tiles);
+    // window shows something sensible until the new tiles arrive. False (and nothing changed)
+    // when a side is outside [1, kMaxSide].
+    bool start(int width, int height, uint32_t tiles);
     // Pastes a tile; false when it does not fit the frame or has the wrong byte count.
     bool paste(const TileRect& rect, const uint8_t* rgb, size_t bytes);
     bool complete() const { return received_ >= expected_ && expected_ > 0; }

@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <deque>
 #include <filesystem>
 #include <fstream>
@@ -38,13 +39,29 @@ struct Options {
     int heartbeatMs = k10::kHeartbeatMs;
 };
 
-// The model fetched from the server, in a private temporary file removed at exit.
+// The model fetched from the server: a temporary file unlinked as soon as it is created, so
+// nothing is left behind however the client ends (kill -9 included); it is written and read
+// back through its descriptor (/proc/self/fd/N).
 struct FetchedModelFile {
-    std::string path;
-    ~FetchedModelFile() {
-        if (!path.empty())
-            std::filesystem::remove(path);
+    int fd = -1;
+    std::string path; // /proc/self/fd/N while open
+    void open() {
+        close();
+        const char* tmp = std::getenv("TMPDIR");
+        std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/k10-model-XXXXXX";
+        fd = ::mkstemp(pattern.data());
+        if (fd < 0)
+            throw std::runtime_error("cannot create a temporary model file in " + pattern);
+        ::unlink(pattern.c_str());
+        path = "/proc/self/fd/" + std::to_string(fd);
     }
+    void close() {
+        if (fd >= 0)
+            ::close(fd);
+        fd = -1;
+        path.clear();
+    }
+    ~FetchedModelFile() { close(); }
 };
 
 // Why a session with the server ended.
@@ -201,16 +218,7 @@ class RaytracerClient {
     }
 
     void startModelFetch(zmq::socket_t& sock) {
-        const char* tmp = std::getenv("TMPDIR");
-        std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/k10-model-XXXXXX";
-        std::vector<char> name(pattern.begin(), pattern.end());
-        name.push_back('\0');
-        int fd = mkstemp(name.data());
-        if (fd < 0)
-            throw std::runtime_error("cannot create a temporary model file");
-        ::close(fd);
-        fetched_.path = name.data();
-        fetchStream_ = std::ofstream(fetched_.path, std::ios::binary | std::ios::trunc);
+        fetched_.open();
         fetchedBytes_ = 0;
         fetchTimer_.reset();
         spdlog::info("fetching model {} ({} bytes) from the server", expectedHash_, expectedSize_);
@@ -233,16 +241,18 @@ class RaytracerClient {
             c.getTotalSize() != expectedSize_ || data.size() == 0 ||
             fetchedBytes_ + data.size() > expectedSize_)
             throw k10::DecodeError("model chunk does not continue the transfer");
-        fetchStream_.write(reinterpret_cast<const char*>(data.begin()),
-                           std::streamsize(data.size()));
+        for (size_t done = 0; done < data.size();) {
+            const ssize_t n = ::write(fetched_.fd, data.begin() + done, data.size() - done);
+            if (n <= 0)
+                throw std::runtime_error("cannot write the fetched model: " +
+                                         std::string(std::strerror(errno)));
+            done += size_t(n);
+        }
         fetchedBytes_ += data.size();
         if (fetchedBytes_ < expectedSize_) {
             requestChunk(sock);
             return std::nullopt;
         }
-        fetchStream_.close();
-        if (!fetchStream_)
-            throw std::runtime_error("cannot write the fetched model");
         try {
             model_ = k10::readModel(fetched_.path); // verifies the content hash itself
         } catch (const k10::InputError& e) {
@@ -308,8 +318,7 @@ class RaytracerClient {
         k10::TileRect r = k10::readRect(job.getRect());
         if (s.level >= model_.levelCount())
             throw k10::DecodeError("job level out of range");
-        if (r.width <= 0 || r.height <= 0 || r.x0 < 0 || r.y0 < 0 || r.x0 + r.width > s.width ||
-            r.y0 + r.height > s.height || size_t(r.width) * size_t(r.height) > (size_t(1) << 20))
+        if (!r.fitsIn(s.width, s.height) || size_t(r.width) * size_t(r.height) > (size_t(1) << 20))
             throw k10::DecodeError("job rectangle outside the image");
         return {job.getFrameId(), job.getTileId(), s, r};
     }
@@ -372,7 +381,6 @@ class RaytracerClient {
     std::string expectedHash_;
     uint64_t expectedSize_ = 0, fetchedBytes_ = 0;
     FetchedModelFile fetched_;
-    std::ofstream fetchStream_;
     k10::Timer fetchTimer_;
     int exitCode_ = 0;
 };

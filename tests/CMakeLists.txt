@@ -1,7 +1,8 @@
 # Unit tests (doctest), one file per concept under unit/, gathered into one runner.
 file(GLOB K10_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(k10-unit-tests ${K10_UNIT_TESTS})
-target_link_libraries(k10-unit-tests PRIVATE k10_preprocess k10_image_server k10_common doctest::doctest
+target_link_libraries(k10-unit-tests PRIVATE k10_preprocess k10_image_server k10_display_canvas
+                      k10_common doctest::doctest
                       nlohmann_json::nlohmann_json)
 # (Some tests check private parts of the renderer core, e.g. both builds of the beam scan.)
 target_include_directories(k10-unit-tests PRIVATE ${CMAKE_SOURCE_DIR}/common/src)
@@ -23,6 +24,12 @@ foreach(script ${K10_MP_TESTS})
   add_test(NAME multiprocess.${name} COMMAND bash ${script} ${CMAKE_BINARY_DIR}/bin)
   set_tests_properties(multiprocess.${name} PROPERTIES TIMEOUT 300)
 endforeach()
+
+# libFuzzer targets under ASan + UBSan, in a clang sub-build of their own, each run for a bounded
+# time (tests/fuzz/run_fuzz.sh; K10_FUZZ_SECONDS per target, 12 by default).
+add_test(NAME fuzz.decoders COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh
+                                    ${CMAKE_BINARY_DIR}/fuzz)
+set_tests_properties(fuzz.decoders PROPERTIES TIMEOUT 900)
 
 if(K10_BUILD_BENCH)
   add_subdirectory(bench)

@@ -42,8 +42,10 @@ std::shared_ptr<const PreparedLevel> prepareLevel(const Model& model, int level)
 void renderTile(const PreparedLevel& level, const FrameSettings& settings, const TileRect& rect,
                 Pixels& out) {
     const Camera cam = makeCamera(level.grid, settings.view, settings.width, settings.height);
+    // 64-bit sums: x0 + width overflows an int for a hostile x0 near INT_MAX.
     if (rect.width < 0 || rect.height < 0 || rect.x0 < 0 || rect.y0 < 0 ||
-        rect.x0 + rect.width > settings.width || rect.y0 + rect.height > settings.height)
+        int64_t(rect.x0) + rect.width > settings.width ||
+        int64_t(rect.y0) + rect.height > settings.height)
         throw InputError("tile", "rectangle lies outside the frame");
     out.resize(size_t(rect.width) * size_t(rect.height) * 3);
     const size_t stride = size_t(rect.width) * 3;

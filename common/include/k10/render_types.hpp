@@ -31,6 +31,14 @@ struct FrameSettings {
 struct TileRect {
     int x0 = 0, y0 = 0; // top-left pixel in the frame
     int width = 0, height = 0;
+
+    // True when the rectangle is non-empty and lies inside a frameWidth x frameHeight image.
+    // In 64 bits: with values from the network, x0 + width can overflow an int (x0 near
+    // INT_MAX would otherwise pass the check and address memory far outside the image).
+    bool fitsIn(int frameWidth, int frameHeight) const {
+        return width > 0 && height > 0 && x0 >= 0 && y0 >= 0 && int64_t(x0) + width <= frameWidth &&
+               int64_t(y0) + height <= frameHeight;
+    }
 };
 
 // Pixels are RGB8, rows top to bottom, stride = 3 * width of the tile.
