@@ -15,6 +15,7 @@
 #include "k10/atomic_file.hpp"
 #include "k10/input_error.hpp"
 #include "k10/level_edges.hpp"
+#include "k10/model_validation.hpp"
 #include "k10/proto/model.capnp.h"
 
 namespace k10 {
@@ -323,6 +324,7 @@ Model readModel(const std::string& path) {
     if (actual != m.contentHash)
         throw InputError(path, "content hash mismatch (stored " + m.contentHash + ", computed " +
                                    actual + "): the file is corrupt");
+    validateModel(m, path);
     return m;
 }
 
