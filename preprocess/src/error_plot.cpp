@@ -60,11 +60,23 @@ void plotErrors(const Model& model, const std::string& out) {
     const std::string ext = std::filesystem::path(out).extension().string();
     if (ext != ".png" && ext != ".svg")
         throw InputError(out, "the plot must be a .png or .svg file");
-    const auto dir = std::filesystem::temp_directory_path();
-    const std::string stem = "k10_plot_" + std::to_string(::getpid());
-    const std::string json = (dir / (stem + ".json")).string(),
-                      script = (dir / (stem + ".py")).string();
-    const std::string image = (dir / (stem + ext)).string();
+    // The script, its data and its image live in a private folder (mkdtemp): fixed names in a
+    // shared temporary folder could be planted as links to someone else's files.
+    struct PrivateFolder {
+        std::string path;
+        ~PrivateFolder() {
+            std::error_code ec;
+            if (!path.empty())
+                std::filesystem::remove_all(path, ec);
+        }
+    } folder;
+    std::string pattern = (std::filesystem::temp_directory_path() / "k10-plot-XXXXXX").string();
+    if (::mkdtemp(pattern.data()) == nullptr)
+        throw std::runtime_error("plot: cannot create a private temporary folder");
+    folder.path = pattern;
+    const std::filesystem::path dir = folder.path;
+    const std::string json = (dir / "levels.json").string(), script = (dir / "plot.py").string();
+    const std::string image = (dir / ("plot" + ext)).string();
     {
         std::ofstream(json) << levelFiguresJson(model);
         std::ofstream(script) << kScript;
@@ -76,10 +88,7 @@ void plotErrors(const Model& model, const std::string& out) {
     const std::string cmd =
         python + " '" + script + "' '" + json + "' '" + image + "' " + ext.substr(1) + " 1>&2";
     const int rc = std::system(cmd.c_str());
-    std::filesystem::remove(json);
-    std::filesystem::remove(script);
     if (rc != 0 || !std::filesystem::exists(image)) {
-        std::filesystem::remove(image);
         throw std::runtime_error("plot: python3-matplotlib failed (exit " + std::to_string(rc) +
                                  ")");
     }
@@ -88,7 +97,6 @@ void plotErrors(const Model& model, const std::string& out) {
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     writeFileAtomically(
         out, [&](std::ostream& os) { os.write(bytes.data(), std::streamsize(bytes.size())); });
-    std::filesystem::remove(image);
 }
 
 } // namespace k10

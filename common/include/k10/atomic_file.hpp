@@ -7,7 +7,12 @@
 
 namespace k10 {
 
-// Calls write(stream) on a temporary file next to path, then renames it to path.
+// Checks, before any work, that path can be written: its folder exists and is writable and the
+// path is not a folder. Throws InputError naming flag and path otherwise.
+void checkOutputPath(const std::string& path, const std::string& flag);
+
+// Calls write(stream) on a temporary file next to path (a fresh mkstemp name, never a link), then
+// renames it to path.
 // Throws std::runtime_error (and removes the temporary) when writing fails.
 void writeFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write);
 
