@@ -65,7 +65,7 @@ OverlapGraph buildOverlapGraph(const BallSet& balls) {
     // few large balls register in more.
     std::vector<float> radii(balls.radius);
     std::nth_element(radii.begin(), radii.begin() + long(n / 2), radii.end());
-    const double cell = std::max(1e-6, 2.0 * double(radii[n / 2]));
+    double cell = std::max(1e-6, 2.0 * double(radii[n / 2]));
     std::array<double, 3> lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
     const float* c[3] = {balls.x.data(), balls.y.data(), balls.z.data()};
     for (size_t i = 0; i < n; ++i)
@@ -73,9 +73,30 @@ OverlapGraph buildOverlapGraph(const BallSet& balls) {
             lo[a] = std::min(lo[a], double(c[a][i]) - balls.radius[i]);
             hi[a] = std::max(hi[a], double(c[a][i]) + balls.radius[i]);
         }
+    // The index must stay proportional to the balls, whatever the shape of their box: a long
+    // thin or very anisotropic grid (32765x2x2 voxels with spacings 1e30, or spacings 1 1 1e7)
+    // would otherwise ask for more cells than memory holds, or than an int64 counts. Cells
+    // grow (in doubles, so nothing overflows) until both the cells and the registrations of the
+    // balls in them are within a few times the ball count. Any cell size gives the same edges.
+    const double limit = 8.0 * double(n) + 4096.0;
+    // Registrations are counted in uint32 (cellStart); the bound per ball is loose (27 for a
+    // median ball), so it only bites on pathological radius spreads.
+    const double registrationLimit = std::min(64.0 * limit, 2e9);
+    auto cellsAlong = [&](int a, double size) { return std::floor((hi[a] - lo[a]) / size) + 1; };
+    for (;;) {
+        const double cells = cellsAlong(0, cell) * cellsAlong(1, cell) * cellsAlong(2, cell);
+        double registrations = 0;
+        for (size_t i = 0; i < n && registrations <= registrationLimit; ++i) {
+            const double span = 2.0 * double(balls.radius[i]) / cell + 2.0;
+            registrations += span * span * span;
+        }
+        if (cells <= limit && registrations <= registrationLimit)
+            break;
+        cell *= 2;
+    }
     std::array<int64_t, 3> dims{};
     for (int a = 0; a < 3; ++a)
-        dims[a] = std::max<int64_t>(1, int64_t((hi[a] - lo[a]) / cell) + 1);
+        dims[a] = std::max<int64_t>(1, int64_t(cellsAlong(a, cell)));
     auto cellOf = [&](int a, double v) {
         return std::clamp<int64_t>(int64_t((v - lo[a]) / cell), 0, dims[a] - 1);
     };
