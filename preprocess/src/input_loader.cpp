@@ -29,7 +29,7 @@ LoadedInput loadInput(const std::string& input, const InputOptions& options) {
         out.voxelizeMs = t.elapsedMs();
     } else if (isVolumePath(input)) {
         out.kind = "volume";
-        out.object = readVolume(input, options.selection, options.raw);
+        out.object = readVolume(input, options.selection, options.raw, options.data);
         out.loadMs = t.elapsedMs();
     } else {
         throw InputError(input, "unknown input type (expected a volume .nrrd .nhdr .nii .nii.gz "

@@ -11,6 +11,7 @@
 #include "k10/logging.hpp"
 #include "k10/model_io.hpp"
 #include "k10/parallel_for.hpp"
+#include "k10/preprocess/build_preflight.hpp"
 #include "k10/preprocess/error_plot.hpp"
 #include "k10/preprocess/input_loader.hpp"
 #include "k10/preprocess/level_figures.hpp"
@@ -35,6 +36,8 @@ struct BuildArgs {
     std::string rawDims, rawType, rawSpacing;
     bool relax = true;
     bool quiet = false;
+    bool dataAnywhere = false;
+    std::string maxMemory;
     int removalsPerStep = 0;
     double floorFraction = 0.01;
     double relaxWork = PyramidOptions{}.relaxWork;
@@ -73,6 +76,28 @@ template <size_t N, class T> std::array<T, N> parseList(const std::string& text,
     return out;
 }
 
+// "4096", "4096M", "4G": a size in MiB unless it says G (GiB) or K (KiB).
+uint64_t parseMemorySize(const std::string& text) {
+    size_t used = 0;
+    double v = 0;
+    try {
+        v = std::stod(text, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    std::string unit = text.substr(used);
+    double scale = 0;
+    if (unit.empty() || unit == "M" || unit == "MB" || unit == "MiB")
+        scale = double(1 << 20);
+    else if (unit == "G" || unit == "GB" || unit == "GiB")
+        scale = double(1 << 30);
+    else if (unit == "K" || unit == "KB" || unit == "KiB")
+        scale = 1024.0;
+    if (used == 0 || scale == 0 || !(v > 0) || v * scale > 1e18)
+        throw InputError("--max-memory", "'" + text + "' is not a size such as 4096M or 4G");
+    return uint64_t(v * scale);
+}
+
 // Connected components of a level's graph (union-find over its edges).
 int64_t graphComponents(const Level& level, size_t nodes) {
     std::vector<uint32_t> parent(nodes);
@@ -106,9 +131,16 @@ int runBuild(const BuildArgs& a) {
     if (!a.rawSpacing.empty())
         options.raw.spacing = parseList<3, double>(a.rawSpacing, "--spacing");
     options.raw.type = a.rawType;
+    options.data.anywhere = a.dataAnywhere;
+    if (!a.maxMemory.empty())
+        setMemoryBudget(parseMemorySize(a.maxMemory));
     if (a.resolution <= 0 || a.resolution > 2048)
         throw InputError("--resolution",
                          fmt::format("{} is out of range (1 to 2048)", a.resolution));
+    // Outputs are checked before the work: a bad path must not cost a whole build.
+    checkOutputPath(a.output, "-o");
+    if (!a.report.empty() && a.report != "-")
+        checkOutputPath(a.report, "--report");
 
     LoadedInput loaded = loadInput(a.input, options);
     timings["load"] = loaded.loadMs;
@@ -148,6 +180,11 @@ int runBuild(const BuildArgs& a) {
     const int64_t cycleRank =
         int64_t(graphEdges) - int64_t(graphNodes) + graphComponents(model.levels[0], graphNodes);
 
+    // The exactness check failed: an internal failure (exit 1), and no model file is left.
+    if (skeleton.reconstructionMismatchVoxels != 0)
+        throw std::runtime_error(fmt::format("{}: the balls miss {} voxels of the object; no "
+                                             "model written",
+                                             a.input, skeleton.reconstructionMismatchVoxels));
     t.reset();
     writeModel(model, a.output);
     timings["write"] = t.elapsedMs();
@@ -251,6 +288,7 @@ struct ExportArgs {
 };
 
 int runExport(const ExportArgs& a) {
+    checkOutputPath(a.output, "-o");
     const Model m = readModel(a.model);
     if (a.level < 0 || a.level >= m.levelCount())
         throw InputError("--level", fmt::format("{} is out of range: {} has levels 0 to {}",
@@ -325,6 +363,11 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(0.0, 1e15))
         ->capture_default_str();
     buildCmd->add_option("--report", build.report, "write the build report as JSON ('-' = stdout)");
+    buildCmd->add_option("--max-memory", build.maxMemory,
+                         "refuse a build whose memory estimate exceeds this (MiB, or 8G; default "
+                         "3/4 of the RAM or of ulimit -v)");
+    buildCmd->add_flag("--allow-data-anywhere", build.dataAnywhere,
+                       "read a detached data file a header names outside the header's folder");
     buildCmd->add_flag("--quiet", quiet, "only warnings and errors");
     buildCmd->add_option("--threads", threads, "worker threads")->check(CLI::Range(1, 256));
 
@@ -393,12 +436,19 @@ int main(int argc, char** argv) {
             return 0;
         }
         if (*plotCmd) {
+            checkOutputPath(plotOut, "-o");
             plotErrors(readModel(plotPath), plotOut);
             spdlog::info("wrote {}", plotOut);
             return 0;
         }
     } catch (const InputError& e) {
         std::cerr << "k10-preprocess: " << e.what() << "\n";
+        return 2;
+    } catch (const std::bad_alloc&) {
+        // The preflight estimate refuses what clearly cannot fit; this is what slipped past it.
+        std::cerr << "k10-preprocess: " << (*buildCmd ? build.input : std::string("the model"))
+                  << ": out of memory: the input needs more memory than this machine grants "
+                     "(see --max-memory)\n";
         return 2;
     } catch (const std::exception& e) {
         std::cerr << "k10-preprocess: internal error: " << e.what() << "\n";

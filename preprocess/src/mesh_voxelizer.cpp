@@ -27,6 +27,7 @@
 
 #include "k10/input_error.hpp"
 #include "k10/parallel_for.hpp"
+#include "k10/preprocess/build_preflight.hpp"
 #include "k10/preprocess/winding_number.hpp"
 #include "k10/progress.hpp"
 #include "k10/timer.hpp"
@@ -334,6 +335,7 @@ BinaryVolume voxelizeMesh(const TriangleMesh& mesh, int resolution, const std::s
         geo.dims[a] = span + 2 * kVoxelizerMargin;
         geo.origin[a] = 0.5 * (lo[a] + hi[a]) - 0.5 * double(geo.dims[a] - 1) * h;
     }
+    preflightBuildGrid(name, geo);
     const Dims d{{geo.dims[0], geo.dims[1], geo.dims[2]}};
     const int64_t nx = d.n[0], ny = d.n[1], nz = d.n[2];
 

@@ -9,6 +9,7 @@
 
 #include "k10/input_error.hpp"
 #include "k10/parallel_for.hpp"
+#include "k10/preprocess/build_preflight.hpp"
 #include "k10/vec3.hpp"
 
 namespace k10 {
@@ -180,6 +181,12 @@ BinaryVolume makeSynthShape(const std::string& input, int resolution) {
     if (resolution < kSynthMinResolution || resolution > 2048)
         throw InputError(input, "resolution " + std::to_string(resolution) + " is out of range (" +
                                     std::to_string(kSynthMinResolution) + " to 2048)");
+    {
+        // Every shape fits a cube of `resolution` voxels plus the margins.
+        GridGeometry bound;
+        bound.dims.fill(int64_t(resolution) + 2 + 2 * kMargin);
+        preflightBuildGrid(input, bound);
+    }
     const double n = double(resolution);
     if (name == "sphere")
         return sphere(n);

@@ -41,7 +41,7 @@ bool isVolumePath(const std::string& path) {
 }
 
 BinaryVolume readVolume(const std::string& path, const VolumeSelection& select,
-                        const RawVolumeSpec& raw) {
+                        const RawVolumeSpec& raw, const DetachedDataPolicy& data) {
     using namespace volume_detail;
     const VolumeFormat format = formatOf(path);
     if (format == VolumeFormat::None)
@@ -60,7 +60,7 @@ BinaryVolume readVolume(const std::string& path, const VolumeSelection& select,
     BinaryVolume vol;
     switch (format) {
     case VolumeFormat::Nrrd:
-        vol = readNrrd(path, select);
+        vol = readNrrd(path, select, data);
         break;
     case VolumeFormat::Nifti:
         vol = readNifti(path, select);
@@ -69,7 +69,7 @@ BinaryVolume readVolume(const std::string& path, const VolumeSelection& select,
         vol = readInr(path, select);
         break;
     case VolumeFormat::Meta:
-        vol = readMetaImage(path, select);
+        vol = readMetaImage(path, select, data);
         break;
     case VolumeFormat::Raw:
         vol = readRaw(path, select, raw);

@@ -12,6 +12,7 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include "k10/preprocess/build_preflight.hpp"
 #include "volume_reader_detail.hpp"
 
 namespace k10::volume_detail {
@@ -88,6 +89,7 @@ void validateGeometry(const std::string& path, const GridGeometry& grid) {
         if (!std::isfinite(grid.origin[a]))
             throw InputError(path, "non-finite origin");
     }
+    preflightBuildGrid(path, grid);
 }
 
 void ByteSource::skip(uint64_t n) {
@@ -513,6 +515,27 @@ std::string resolveRelative(const std::string& headerPath, const std::string& da
     if (!dataFile.empty() && dataFile[0] == '/')
         return dataFile;
     return directoryOf(headerPath) + dataFile;
+}
+
+std::string resolveDataFile(const std::string& headerPath, const std::string& dataFile,
+                            const DetachedDataPolicy& data) {
+    const std::string resolved = resolveRelative(headerPath, dataFile);
+    if (data.anywhere)
+        return resolved;
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::path folder = fs::weakly_canonical(fs::absolute(headerPath).parent_path(), ec);
+    const fs::path target = ec ? fs::path() : fs::weakly_canonical(fs::absolute(resolved), ec);
+    // Inside means: the folder's path is a prefix of the target's, component by component.
+    bool inside = !ec;
+    auto f = folder.begin(), t = target.begin();
+    for (; inside && f != folder.end(); ++f, ++t)
+        inside = t != target.end() && *f == *t;
+    if (!inside || t == target.end())
+        throw InputError(headerPath, "data file " + dataFile +
+                                         " lies outside the header's folder (give "
+                                         "--allow-data-anywhere to read it)");
+    return resolved;
 }
 
 } // namespace k10::volume_detail

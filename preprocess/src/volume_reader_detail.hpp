@@ -96,11 +96,17 @@ std::vector<int64_t> parseInts(const std::string& path, std::string_view field,
 // Directory part of path with a trailing '/', or "" (for data files named relative to a header).
 std::string directoryOf(const std::string& path);
 std::string resolveRelative(const std::string& headerPath, const std::string& dataFile);
+// resolveRelative, then the policy: outside the header's folder (links resolved) is an
+// InputError naming the header, unless data.anywhere.
+std::string resolveDataFile(const std::string& headerPath, const std::string& dataFile,
+                            const DetachedDataPolicy& data);
 
-BinaryVolume readNrrd(const std::string& path, const VolumeSelection& select);
+BinaryVolume readNrrd(const std::string& path, const VolumeSelection& select,
+                      const DetachedDataPolicy& data);
 BinaryVolume readNifti(const std::string& path, const VolumeSelection& select);
 BinaryVolume readInr(const std::string& path, const VolumeSelection& select);
-BinaryVolume readMetaImage(const std::string& path, const VolumeSelection& select);
+BinaryVolume readMetaImage(const std::string& path, const VolumeSelection& select,
+                           const DetachedDataPolicy& data);
 BinaryVolume readRaw(const std::string& path, const VolumeSelection& select,
                      const RawVolumeSpec& spec);
 

@@ -41,7 +41,8 @@ bool parseBool(const std::string& path, const std::string& key, const std::strin
 
 } // namespace
 
-BinaryVolume readMetaImage(const std::string& path, const VolumeSelection& select) {
+BinaryVolume readMetaImage(const std::string& path, const VolumeSelection& select,
+                           const DetachedDataPolicy& data) {
     const uint64_t size = fileSize(path);
     const std::string text = readFilePrefix(path, maxHeaderBytes);
     // Keys are matched case-insensitively, as several writers vary the case.
@@ -154,7 +155,7 @@ BinaryVolume readMetaImage(const std::string& path, const VolumeSelection& selec
             splitWords(dataFile).size() != 1)
             throw InputError(path,
                              "unsupported: data split over several files ('" + dataFile + "')");
-        dataPath = resolveRelative(path, dataFile);
+        dataPath = resolveDataFile(path, dataFile, data);
         dataNote = "data file " + dataPath + ": ";
         std::error_code ec;
         if (!std::filesystem::is_regular_file(dataPath, ec))

@@ -107,7 +107,8 @@ uint64_t offsetAfterLines(const std::string& path, uint64_t offset, int64_t line
 
 } // namespace
 
-BinaryVolume readNrrd(const std::string& path, const VolumeSelection& select) {
+BinaryVolume readNrrd(const std::string& path, const VolumeSelection& select,
+                      const DetachedDataPolicy& data) {
     const uint64_t size = fileSize(path);
     const std::string text = readFilePrefix(path, maxHeaderBytes);
     if (text.size() < 8 || text.compare(0, 7, "NRRD000") != 0)
@@ -242,7 +243,7 @@ BinaryVolume readNrrd(const std::string& path, const VolumeSelection& select) {
         if (splitWords(*dataFile).size() != 1 || toLower(*dataFile) == "list")
             throw InputError(path,
                              "unsupported: data split over several files ('" + *dataFile + "')");
-        dataPath = resolveRelative(path, *dataFile);
+        dataPath = resolveDataFile(path, *dataFile, data);
         dataNote = "data file " + dataPath + ": ";
         std::error_code ec;
         if (!std::filesystem::is_regular_file(dataPath, ec))

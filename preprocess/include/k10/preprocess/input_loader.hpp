@@ -12,6 +12,7 @@ struct InputOptions {
     int resolution = 128; // meshes and synth: voxels along the longest side
     VolumeSelection selection;
     RawVolumeSpec raw;
+    DetachedDataPolicy data;
 };
 
 struct LoadedInput {

@@ -26,6 +26,13 @@ struct RawVolumeSpec {
     bool bigEndian = false;
 };
 
+// Where the data file a header names (NRRD `data file:`, MetaImage ElementDataFile) may live:
+// by default only in the header's folder or below it (symbolic links resolved), so a header
+// cannot make the tool read any file on the machine; `anywhere` lifts that.
+struct DetachedDataPolicy {
+    bool anywhere = false;
+};
+
 // True when the extension names a volume format: .nrrd .nhdr .nii .nii.gz .inr .inr.gz .mha .mhd
 // .raw (case-insensitive).
 bool isVolumePath(const std::string& path);
@@ -34,6 +41,6 @@ bool isVolumePath(const std::string& path);
 // problem with the file: unknown extension, missing file, malformed header, unsupported type,
 // truncated data or data of the wrong size, bad dimensions or spacing.
 BinaryVolume readVolume(const std::string& path, const VolumeSelection& select,
-                        const RawVolumeSpec& raw = {});
+                        const RawVolumeSpec& raw = {}, const DetachedDataPolicy& data = {});
 
 } // namespace k10
