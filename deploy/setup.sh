@@ -12,6 +12,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libpng-dev zlib1g-dev libxxhash-dev
   libniftiio-dev libznz-dev libnifti2-dev
   povray xvfb xdotool xauth imagemagick
+  clang-14 libclang-rt-14-dev ccache
   python3 python3-scipy python3-numpy python3-matplotlib
 )
 
