@@ -1,5 +1,6 @@
 // --headless: an orbit of N views rendered by the cluster, written as PNGs plus frames.json, for
 // tests and machines without a display. Each frame is compared by tests with k10-render.
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
@@ -44,7 +45,17 @@ int runHeadless(const DisplayOptions& opt) {
         throw InputError("--level", "level " + std::to_string(opt.level) +
                                         " out of range (model has " +
                                         std::to_string(link.levels().size()) + ")");
-    nlohmann::json frames = nlohmann::json::array();
+    // The frames' entries go to a scratch file as they are made (a JSON array in memory grew
+    // the display by about 3 KB a frame: 20 MB over 7,000 frames); frames.json is assembled
+    // from it at the end, atomically as before.
+    std::FILE* entries = std::tmpfile();
+    if (!entries)
+        throw std::runtime_error("cannot create a scratch file for frames.json");
+    struct CloseFile {
+        std::FILE* f;
+        ~CloseFile() { std::fclose(f); }
+    } closeEntries{entries};
+    size_t entryCount = 0;
     uint64_t superseded = 0;
     Timer total;
     for (int i = 0; i < opt.frames; ++i) {
@@ -77,30 +88,43 @@ int runHeadless(const DisplayOptions& opt) {
         std::snprintf(name, sizeof(name), "frame_%04d.png", i);
         writePng((std::filesystem::path(opt.outDir) / name).string(), link.canvas().width(),
                  link.canvas().height(), link.canvas().pixels());
-        frames.push_back(
-            {{"file", name},
-             {"view",
-              {s.view.azimuthDeg, s.view.elevationDeg, s.view.distance, s.view.panX, s.view.panY}},
-             {"level", s.level},
-             {"mode", s.mode == RenderMode::Union ? "union" : "blend"},
-             {"size", {s.width, s.height}},
-             {"tiles", r.tiles},
-             {"clients", r.clients},
-             {"requeued_tiles", r.requeued},
-             {"server_ms", r.elapsedMs},
-             {"server_first_tile_ms", r.firstTileMs},
-             {"display_ms", r.displayMs},
-             {"display_first_tile_ms", r.displayFirstTileMs}});
+        const nlohmann::json entry = {
+            {"file", name},
+            {"view",
+             {s.view.azimuthDeg, s.view.elevationDeg, s.view.distance, s.view.panX, s.view.panY}},
+            {"level", s.level},
+            {"mode", s.mode == RenderMode::Union ? "union" : "blend"},
+            {"size", {s.width, s.height}},
+            {"tiles", r.tiles},
+            {"clients", r.clients},
+            {"requeued_tiles", r.requeued},
+            {"server_ms", r.elapsedMs},
+            {"server_first_tile_ms", r.firstTileMs},
+            {"display_ms", r.displayMs},
+            {"display_first_tile_ms", r.displayFirstTileMs}};
+        const std::string line = (entryCount++ ? ",\n    " : "\n    ") + entry.dump();
+        if (std::fwrite(line.data(), 1, line.size(), entries) != line.size())
+            throw std::runtime_error("cannot write the scratch file for frames.json");
         spdlog::info("frame {}: {} tiles from {} clients, {:.1f} ms (first tile {:.1f} ms)", i,
                      r.tiles, r.clients, r.displayMs, r.displayFirstTileMs);
     }
-    nlohmann::json doc = {{"frames", frames},
-                          {"superseded_frames", superseded},
+    nlohmann::json doc = {{"superseded_frames", superseded},
                           {"stale_tiles_after_start", link.staleTilesAfterStart()},
                           {"server_dropped_tiles", link.lastCompleted().droppedTotal},
                           {"total_ms", total.elapsedMs()}};
     writeFileAtomically((std::filesystem::path(opt.outDir) / "frames.json").string(),
-                        [&](std::ostream& os) { os << doc.dump(2) << "\n"; });
+                        [&](std::ostream& os) {
+                            os << "{\n  \"frames\": [";
+                            std::rewind(entries);
+                            char buffer[65536];
+                            size_t n;
+                            while ((n = std::fread(buffer, 1, sizeof buffer, entries)) > 0)
+                                os.write(buffer, std::streamsize(n));
+                            os << "\n  ]";
+                            for (const auto& [key, value] : doc.items())
+                                os << ",\n  \"" << key << "\": " << value.dump();
+                            os << "\n}\n";
+                        });
     if (link.staleTilesAfterStart() != 0)
         spdlog::error("{} tiles of superseded frames arrived after their successor started",
                       link.staleTilesAfterStart());
