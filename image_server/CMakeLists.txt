@@ -1,5 +1,6 @@
 # The image server (DESIGN.md): library (also used by the routing benchmark) + executable.
-add_library(k10_image_server STATIC src/image_server.cpp src/tile_plan.cpp)
+add_library(k10_image_server STATIC src/image_server.cpp src/rate_limiter.cpp
+                                    src/tile_plan.cpp)
 target_include_directories(k10_image_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(k10_image_server PUBLIC k10_common cppzmq)
 

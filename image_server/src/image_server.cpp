@@ -138,15 +138,34 @@ void ImageServer::run(const std::atomic<bool>& stop) {
         bye.body().initBye().setReason("server shutting down");
         post(clients_, peer, bye.toZmq());
     }
-    spdlog::info("stopped: {} frames completed, {} tiles, {} late tiles dropped, {} rejected",
+    spdlog::info("stopped: {} frames completed, {} tiles, {} late tiles dropped, {} rejected "
+                 "({} log lines and {} replies held back by the rate limits)",
                  counters_.framesCompleted, counters_.tilesCompleted, counters_.lateTilesDropped,
-                 counters_.rejected);
+                 counters_.rejected, counters_.rejectLogsSuppressed,
+                 counters_.rejectRepliesSuppressed);
 }
 
 void ImageServer::reject(zmq::socket_t& socket, const std::string& peer, const std::string& port,
                          const std::string& reason) {
     ++counters_.rejected;
-    spdlog::warn("rejected message from {} peer {}: {}", port, shortPeer(peer), reason);
+    const auto now = Clock::now();
+    if (rejectLog_.allow(now))
+        spdlog::warn("rejected message from {} peer {}: {}", port, shortPeer(peer), reason);
+    else
+        ++counters_.rejectLogsSuppressed;
+    if (now >= nextRejectSummary_) {
+        nextRejectSummary_ = now + std::chrono::seconds(1);
+        const uint64_t logs = rejectLog_.takeSuppressed(), replies = rejectReply_.takeSuppressed();
+        if (logs + replies > 0)
+            spdlog::warn("rejects over the rate limit: {} log lines and {} replies held back "
+                         "(totals: {} rejected, {} lines, {} replies held back)",
+                         logs, replies, counters_.rejected, counters_.rejectLogsSuppressed,
+                         counters_.rejectRepliesSuppressed);
+    }
+    if (!rejectReply_.allow(now)) {
+        ++counters_.rejectRepliesSuppressed;
+        return;
+    }
     OutgoingMessage out;
     out.body().initReject().setReason(reason);
     post(socket, peer, out.toZmq());
@@ -171,7 +190,7 @@ void ImageServer::onClientMessage(Received& msg) {
                 handleHello(client, msg.peer, body.getClientHello());
                 break;
             case Body::MODEL_REQUEST:
-                handleModelRequest(msg.peer, body.getModelRequest());
+                handleModelRequest(client, msg.peer, body.getModelRequest());
                 break;
             case Body::HEARTBEAT:
                 if (!client)
@@ -218,6 +237,9 @@ void ImageServer::onClientMessage(Received& msg) {
 
 void ImageServer::handleHello(Client* existing, const std::string& peer,
                               proto::ClientHello::Reader hello) {
+    // A hello again on the same connection keeps what the model window has sent (a client
+    // starts a new fetch on a new connection): saying hello cannot reopen the window.
+    const uint64_t modelServedEnd = existing ? existing->modelServedEnd : 0;
     if (existing)
         dropClient(peer, "said hello again");
     std::string hash = hello.getModelHash();
@@ -249,6 +271,7 @@ void ImageServer::handleHello(Client* existing, const std::string& peer,
     c.threads = std::max<uint32_t>(1, hello.getThreads());
     c.credits = std::clamp<uint32_t>(hello.getMaxInFlight(), 1, uint32_t(options_.maxInFlight));
     c.ready = !hash.empty();
+    c.modelServedEnd = modelServedEnd;
     c.lastSeen = Clock::now();
     w.setAccepted(true);
     w.setMaxInFlight(c.credits);
@@ -259,7 +282,16 @@ void ImageServer::handleHello(Client* existing, const std::string& peer,
     post(clients_, peer, out.toZmq());
 }
 
-void ImageServer::handleModelRequest(const std::string& peer, proto::ModelRequest::Reader request) {
+void ImageServer::handleModelRequest(Client* client, const std::string& peer,
+                                     proto::ModelRequest::Reader request) {
+    // Chunks go only to a welcomed client that is fetching, one per request and only the one
+    // after the last it was sent (each byte once per session): a peer that sends requests and
+    // never reads can make the server queue at most one copy of the model for it, where it
+    // used to grow the server without bound (8.5 to 575 MB in one probe).
+    if (!client)
+        throw DecodeError("unknown client: send a hello first");
+    if (client->ready)
+        throw DecodeError("model request from a client that holds the model");
     std::string hash = request.getHash();
     if (modelBytes_.empty())
         throw DecodeError("model requested but the server has no model file");
@@ -268,7 +300,11 @@ void ImageServer::handleModelRequest(const std::string& peer, proto::ModelReques
     uint64_t offset = request.getOffset();
     if (offset >= modelBytes_.size())
         throw DecodeError("model request offset " + std::to_string(offset) + " beyond the end");
+    if (offset != client->modelServedEnd)
+        throw DecodeError("model request for offset " + std::to_string(offset) +
+                          ", the next chunk starts at " + std::to_string(client->modelServedEnd));
     size_t n = std::min<size_t>(options_.modelChunkBytes, modelBytes_.size() - offset);
+    client->modelServedEnd = offset + n;
     OutgoingMessage out;
     auto chunk = out.body().initModelChunk();
     chunk.setHash(modelHash_);

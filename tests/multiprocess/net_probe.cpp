@@ -2,8 +2,10 @@
 // endpoint, sends the kinds of bad message named on the command line and prints what came back,
 // one line per kind ("KIND reject REASON", "KIND welcome ...", or "KIND no-reply").
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "k10/messaging.hpp"
@@ -57,7 +59,9 @@ int main(int argc, char** argv) {
     if (argc < 3) {
         std::fprintf(stderr, "usage: k10-net-probe ENDPOINT [--hash H] KIND...\n"
                              "kinds: garbage truncated oversized huge wrong-version multipart "
-                             "hello unknown-frame bad-tile bad-frame-request bye\n");
+                             "hello unknown-frame bad-tile bad-frame-request bye\n"
+                             "       hoard N (hello, N model requests, never read, hold 5 s)\n"
+                             "       flood N (N garbage messages, never read)\n");
         return 2;
     }
     std::string endpoint = argv[1], hash = "probe";
@@ -120,6 +124,35 @@ int main(int argc, char** argv) {
             r.setWidth(64);
             r.setHeight(64);
             sendMessage(s, m.toZmq());
+        } else if (kind == "hoard" || kind == "flood") {
+            // A peer that asks and never reads: what it makes the server queue is what the
+            // server must bound. The count follows the kind.
+            const int n = i + 1 < argc ? std::atoi(argv[++i]) : 1000;
+            if (kind == "hoard") {
+                OutgoingMessage hello;
+                auto h = hello.body().initClientHello();
+                h.setModelHash("");
+                h.setMaxInFlight(1);
+                h.setName("k10-net-probe-hoarder");
+                sendMessage(s, hello.toZmq());
+            }
+            for (int k = 0; k < n; ++k) {
+                if (kind == "hoard") {
+                    OutgoingMessage m;
+                    auto r = m.body().initModelRequest();
+                    r.setHash(hash);
+                    r.setOffset(0);
+                    sendMessage(s, m.toZmq());
+                } else {
+                    bytes.assign(64, uint8_t(k));
+                    sendMessage(s, zmq::message_t(bytes.data(), bytes.size()));
+                }
+            }
+            std::printf("%s %d sent\n", kind.c_str(), n);
+            std::fflush(stdout);
+            if (kind == "hoard")
+                std::this_thread::sleep_for(std::chrono::seconds(5));
+            continue;
         } else if (kind == "bye") {
             OutgoingMessage m;
             m.body().initBye().setReason("probe done");

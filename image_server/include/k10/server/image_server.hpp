@@ -17,6 +17,7 @@
 #include "k10/messaging.hpp"
 #include "k10/model.hpp"
 #include "k10/render_types.hpp"
+#include "k10/server/rate_limiter.hpp"
 #include "k10/tile_results.hpp"
 
 namespace k10 {
@@ -46,6 +47,7 @@ struct ImageServerCounters {
     uint64_t tilesSent = 0, tilesCompleted = 0, tilesRequeued = 0;
     uint64_t lateTilesDropped = 0; // results of superseded frames
     uint64_t rejected = 0;         // messages refused (undecodable, out of range, ...)
+    uint64_t rejectLogsSuppressed = 0, rejectRepliesSuppressed = 0; // over the rate limits
     uint64_t displaySendFailures = 0;
     // Messages through the ports (what routing costs: wake-ups and system calls per message).
     uint64_t clientMessagesIn = 0, clientMessagesOut = 0, displayMessagesIn = 0,
@@ -70,6 +72,7 @@ class ImageServer {
         Clock::time_point lastSeen;
         uint64_t tiles = 0, tilesSinceLog = 0;
         double renderMs = 0, renderMsSinceLog = 0;
+        uint64_t modelServedEnd = 0; // model bytes sent so far: only the next chunk is served
     };
     struct Frame {
         uint64_t id = 0, requestId = 0;
@@ -95,7 +98,8 @@ class ImageServer {
     // Sends the tiles validated so far to the display in one message (before the frame's stats or
     // its successor's start, and once the oldest has waited options_.displayHoldMs).
     void flushToDisplay();
-    void handleModelRequest(const std::string& peer, proto::ModelRequest::Reader request);
+    void handleModelRequest(Client* client, const std::string& peer,
+                            proto::ModelRequest::Reader request);
     void handleFrameRequest(const std::string& peer, proto::FrameRequest::Reader request);
     void dispatch();
     void fillJob(proto::TileJob::Builder job, uint32_t tileId) const;
@@ -135,6 +139,10 @@ class ImageServer {
     Clock::time_point toDisplaySince_;         // when the oldest tile in toDisplay_ was validated
     std::vector<std::vector<uint32_t>> dealt_; // dispatch(): tiles per client of roundRobin_
     ImageServerCounters counters_;
+    // Rejects: 20 log lines and 200 replies a second at most (bursts of 50 and 400); what is
+    // held back is counted and summed up in the log once a second.
+    RateLimiter rejectLog_{20, 50}, rejectReply_{200, 400};
+    Clock::time_point nextRejectSummary_{};
 };
 
 } // namespace k10
