@@ -10,7 +10,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 get_filename_component(K10_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 
 set(K10_SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=undefined
-                 -fno-omit-frame-pointer -g -O1)
+                 -fno-omit-frame-pointer -gline-tables-only -O1)
 add_compile_options(${K10_SANITIZE} -fsanitize=fuzzer-no-link -Wall -Wextra)
 add_link_options(-fsanitize=address,undefined)
 

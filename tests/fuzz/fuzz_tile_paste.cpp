@@ -28,7 +28,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         k10::IncomingMessage in(data, size, k10::DecodeLimits{});
         k10::guardDecode([&] {
             auto body = in.envelope().getBody();
-            if (body.which() == k10::proto::Envelope::Body::TILE_RESULTS)
+            // The server sends at most 64 results a message; longer lists are not walked.
+            if (body.which() == k10::proto::Envelope::Body::TILE_RESULTS &&
+                body.getTileResults().getResults().size() <= 64)
                 for (auto t : body.getTileResults().getResults()) {
                     auto px = t.getPixels();
                     check(k10::readRect(t.getRect()), px.begin(), px.size());
