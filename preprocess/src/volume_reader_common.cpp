@@ -399,8 +399,9 @@ BinaryVolume decodeSamples(const std::string& name, const std::string& dataNote,
     BinaryVolume vol;
     vol.grid = layout.grid;
     // With a size-checked plain file, allocate once; a compressed stream may still turn out
-    // short, so its output grows with the data actually decoded.
-    constexpr size_t firstAlloc = size_t(1) << 26;
+    // short, so its output grows (doubling) with the data actually decoded: a 100-byte file
+    // claiming 2^30 voxels costs 1 MiB, not what its header says.
+    constexpr size_t firstAlloc = size_t(1) << 20;
     vol.inside.resize(known ? total : std::min(total, firstAlloc));
     constexpr size_t chunkVoxels = size_t(1) << 20;
     std::vector<uint8_t> buffer(std::min(total, chunkVoxels) * ss);
