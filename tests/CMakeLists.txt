@@ -26,7 +26,7 @@ foreach(script ${K10_MP_TESTS})
 endforeach()
 
 # libFuzzer targets under ASan + UBSan, in a clang sub-build of their own, each run for a bounded
-# time (tests/fuzz/run_fuzz.sh; K10_FUZZ_SECONDS per target, 12 by default).
+# time (tests/fuzz/run_fuzz.sh; K10_FUZZ_SECONDS per target, 8 by default).
 add_test(NAME fuzz.decoders COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh
                                     ${CMAKE_BINARY_DIR}/fuzz)
 set_tests_properties(fuzz.decoders PROPERTIES TIMEOUT 900)

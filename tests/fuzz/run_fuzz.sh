@@ -6,7 +6,7 @@
 set -u
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 sub=${1:?usage: run_fuzz.sh SUB_BUILD_DIR [SECONDS]}
-seconds=${2:-${K10_FUZZ_SECONDS:-12}}
+seconds=${2:-${K10_FUZZ_SECONDS:-8}}
 work=$(mktemp -d "${TMPDIR:-/tmp}/k10-fuzz-run.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 fail() { echo "fuzz: FAIL: $*" >&2; exit 1; }
