@@ -18,6 +18,12 @@ namespace k10 {
 // clipped to the grid and to slices [kLo, kHi). Integer centres give exactly the arithmetic of the
 // distance transform, so discrete balls from it are reproduced bit for bit. span may return false
 // to stop early; forEachBallSpan then returns false.
+// A bound in voxel units, clamped in double before the integer conversion (a radius over a
+// spacing of 1e308 is infinite, and converting that to int64 is undefined).
+inline int64_t clampedIndex(double v, int64_t lo, int64_t hi) {
+    return v <= double(lo) ? lo : v >= double(hi) ? hi : int64_t(v);
+}
+
 template <class Span>
 bool forEachBallSpan(const GridGeometry& g, double gx, double gy, double gz, double r2, int64_t kLo,
                      int64_t kHi, Span&& span) {
@@ -25,23 +31,28 @@ bool forEachBallSpan(const GridGeometry& g, double gx, double gy, double gz, dou
         return true;
     const double r = std::sqrt(r2);
     const double sx = g.spacing[0], sy = g.spacing[1], sz = g.spacing[2];
-    const int64_t k0 = std::max<int64_t>(kLo, int64_t(std::ceil(gz - r / sz)) - 1);
-    const int64_t k1 = std::min<int64_t>(kHi - 1, int64_t(std::floor(gz + r / sz)) + 1);
+    if (!std::isfinite(gx) || !std::isfinite(gy) || !std::isfinite(gz) || !std::isfinite(r2))
+        return true;
+    const int64_t k0 = clampedIndex(std::ceil(gz - r / sz) - 1, kLo, kHi);
+    const int64_t k1 = clampedIndex(std::floor(gz + r / sz) + 1, kLo - 1, kHi - 1);
     for (int64_t k = k0; k <= k1; ++k) {
         const double dz = (double(k) - gz) * sz;
         const double remZ = r2 - dz * dz;
         if (remZ <= 0)
             continue;
         const double ry = std::sqrt(remZ) / sy;
-        const int64_t j0 = std::max<int64_t>(0, int64_t(std::ceil(gy - ry)) - 1);
-        const int64_t j1 = std::min<int64_t>(g.dims[1] - 1, int64_t(std::floor(gy + ry)) + 1);
+        const int64_t j0 = clampedIndex(std::ceil(gy - ry) - 1, 0, g.dims[1]);
+        const int64_t j1 = clampedIndex(std::floor(gy + ry) + 1, -1, g.dims[1] - 1);
         for (int64_t j = j0; j <= j1; ++j) {
             const double dy = (double(j) - gy) * sy;
             const double remY = remZ - dy * dy;
             if (remY <= 0)
                 continue;
             const double rx = std::sqrt(remY) / sx;
-            int64_t i0 = int64_t(std::ceil(gx - rx)) - 1, i1 = int64_t(std::floor(gx + rx)) + 1;
+            // Started at most one voxel outside the row: the ball meets a row in one interval,
+            // so the ends settled from there are the same, and a huge ball costs no long walk.
+            int64_t i0 = clampedIndex(std::ceil(gx - rx) - 1, -1, g.dims[0]),
+                    i1 = clampedIndex(std::floor(gx + rx) + 1, -1, g.dims[0]);
             // Settle the ends with the exact membership test, same expression order as the EDT.
             auto inside = [&](int64_t i) {
                 const double dx = (double(i) - gx) * sx;

@@ -13,8 +13,9 @@
 
 namespace k10 {
 
-// Peak bytes a build holds per grid voxel (distance map, labels, potential and error grids;
-// measured on the synth shapes and the bunny: 15-40 B), and the fixed part.
+// Peak bytes a build holds per grid voxel (distance map, labels, potential and error grids):
+// peak RSS over grid voxels measured 27-34 B (synth sphere, hollow at 128, torus at 160, the
+// fixed part included), so 48 B plus 64 MiB is an estimate with room, not a guess.
 constexpr uint64_t kBuildBytesPerVoxel = 48;
 constexpr uint64_t kBuildFixedBytes = uint64_t(64) << 20;
 
