@@ -18,6 +18,7 @@ if(K10_NATIVE)
   add_compile_options(-march=native -ffp-contract=off)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON) # for deploy/tidy.sh and editors
 
 find_package(Threads REQUIRED)
 find_package(spdlog REQUIRED)
@@ -51,3 +52,19 @@ if(K10_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# The flow the layers allow (docs/architecture.md): the preprocess writes the model and links
+# neither the network nor the renderer; the display and the server do not link the ray tracer;
+# only the preprocess (and test tools) link the model writer.
+include(cmake/K10Layers.cmake)
+k10_forbid_links(k10_preprocess k10_net k10_render k10_proto_messages cppzmq)
+k10_forbid_links(k10-preprocess k10_net k10_render k10_proto_messages cppzmq)
+k10_forbid_links(k10_display k10_render k10_model_writer)
+k10_forbid_links(k10-display k10_render k10_model_writer)
+k10_forbid_links(k10_image_server k10_render k10_model_writer)
+k10_forbid_links(k10-image-server k10_render k10_model_writer)
+k10_forbid_links(k10-raytracer k10_model_writer k10_preprocess)
+k10_forbid_links(k10-render k10_model_writer k10_preprocess k10_net)
+k10_forbid_links(k10_model k10_view k10_render k10_net)
+k10_forbid_links(k10_view k10_render k10_net)
+k10_forbid_links(k10_util k10_model)

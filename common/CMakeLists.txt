@@ -1,7 +1,11 @@
-# Shared by several parts: math, volumes, the model, logging, threading (and later camera,
-# renderer core and messaging helpers).
-file(GLOB K10_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(k10_common STATIC ${K10_COMMON_SOURCES})
-target_include_directories(k10_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(k10_common PUBLIC k10_proto spdlog::spdlog Threads::Threads cppzmq
-                      PRIVATE PkgConfig::XXHASH PNG::PNG)
+# What several parts share, as layered libraries (docs/architecture.md). Each lists only the
+# layers beneath it, so the linker enforces the flow:
+#   k10_util  <-  k10_model  <-  k10_view  <-  k10_render
+#                     ^              ^
+#                 k10_model_writer   k10_net (messages, codec, sockets)
+add_subdirectory(util)
+add_subdirectory(cli)
+add_subdirectory(model)
+add_subdirectory(view)
+add_subdirectory(render)
+add_subdirectory(net)

@@ -1,6 +1,11 @@
-# k10-display: GLFW + legacy OpenGL window with a virtual trackball, or --headless orbit output.
-add_executable(k10-display display_main.cpp display_link.cpp frame_canvas.cpp headless_run.cpp
-                           window_run.cpp)
-target_include_directories(k10-display PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(k10-display PRIVATE k10_common cppzmq glfw OpenGL::GL CLI11::CLI11
+# k10_display: the display driver (GLFW + legacy OpenGL window with a virtual trackball, or a
+# --headless orbit), fed by the image server; it links the network, not the ray tracer.
+add_library(k10_display STATIC src/canvas/frame_canvas.cpp src/link/display_link.cpp
+                               src/run/headless_run.cpp src/run/window_run.cpp
+                               src/view/trackball.cpp)
+target_include_directories(k10_display PUBLIC include)
+target_link_libraries(k10_display PUBLIC k10_net k10_view PRIVATE glfw OpenGL::GL
                       nlohmann_json::nlohmann_json)
+
+add_executable(k10-display main.cpp)
+target_link_libraries(k10-display PRIVATE k10_display k10_cli)

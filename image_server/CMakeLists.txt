@@ -1,7 +1,7 @@
 # The image server (DESIGN.md): library (also used by the routing benchmark) + executable.
 add_library(k10_image_server STATIC src/image_server.cpp src/tile_plan.cpp)
-target_include_directories(k10_image_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(k10_image_server PUBLIC k10_common cppzmq)
+target_include_directories(k10_image_server PUBLIC include)
+target_link_libraries(k10_image_server PUBLIC k10_net k10_model)
 
 add_executable(k10-image-server main.cpp)
-target_link_libraries(k10-image-server PRIVATE k10_image_server CLI11::CLI11)
+target_link_libraries(k10-image-server PRIVATE k10_image_server k10_cli)

@@ -1,25 +1,13 @@
 // k10-image-server: cuts the display's frames into tiles for the ray-tracer clients.
-#include <CLI/CLI.hpp>
-#include <atomic>
-#include <csignal>
-#include <cstdio>
-
-#include "k10/input_error.hpp"
-#include "k10/logging.hpp"
+#include "k10/cli/run_main.hpp"
 #include "k10/server/image_server.hpp"
-
-namespace {
-std::atomic<bool> g_stop{false};
-void onSignal(int) {
-    g_stop = true;
-}
-} // namespace
+#include "k10/util/input_error.hpp"
 
 int main(int argc, char** argv) {
     CLI::App app{"K10 image server: tiles frames out to ray-tracer clients, streams them to the "
                  "display"};
     k10::ImageServerOptions opt;
-    bool quiet = false, verbose = false;
+    k10::LogFlags log;
     app.add_option("--clients", opt.clientsEndpoint, "endpoint the ray-tracer clients connect to")
         ->required();
     app.add_option("--display", opt.displayEndpoint, "endpoint the display connects to")
@@ -33,31 +21,17 @@ int main(int argc, char** argv) {
                    "longest a finished tile may wait to share a message to the display (0: "
                    "until the server's input is drained)")
         ->capture_default_str();
-    app.add_flag("--quiet", quiet, "only warnings and errors");
-    app.add_flag("--verbose", verbose, "debug log");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-        return app.exit(e) == 0 ? 0 : 2;
-    }
-    k10::setupLogging("k10-image-server", quiet, verbose);
-    k10::keepFreedMessageMemory();
-    std::signal(SIGINT, onSignal);
-    std::signal(SIGTERM, onSignal);
-    try {
+    k10::addLogFlags(app, log);
+    return k10::runMain("k10-image-server", app, argc, argv, log, [&] {
+        k10::keepFreedMessageMemory();
+        const auto& stop = k10::stopOnSignals();
         if (opt.heartbeatMs < 10 || opt.heartbeatMs > 60000)
             throw k10::InputError("--heartbeat-ms", "must be in [10, 60000]");
         if (!(opt.displayHoldMs >= 0 && opt.displayHoldMs <= 100))
             throw k10::InputError("--display-hold-ms", "must be in [0, 100]");
         zmq::context_t context(1);
         k10::ImageServer server(context, opt);
-        server.run(g_stop);
-    } catch (const k10::InputError& e) {
-        std::fprintf(stderr, "k10-image-server: %s\n", e.what());
-        return 2;
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "k10-image-server: internal error: %s\n", e.what());
-        return 1;
-    }
-    return 0;
+        server.run(stop);
+        return 0;
+    });
 }

@@ -1,13 +1,69 @@
-# The offline pipeline (library k10_preprocess) and the k10-preprocess command.
-file(GLOB K10_PREPROCESS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-list(REMOVE_ITEM K10_PREPROCESS_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
+# k10_preprocess: the offline pipeline (docs/architecture.md), grouped by stage, and the
+# k10-preprocess command. It writes the model; it links neither the renderer nor the network.
+set(K10_PREPROCESS_SOURCES
+  # io
+  src/io/input_loader.cpp
+  src/io/mesh_reader.cpp
+  src/io/mesh_reader_obj.cpp
+  src/io/mesh_reader_off.cpp
+  src/io/mesh_reader_ply.cpp
+  src/io/mesh_reader_stl.cpp
+  src/io/synth_shapes.cpp
+  src/io/volume_reader.cpp
+  src/io/volume_reader_common.cpp
+  src/io/volume_reader_inr.cpp
+  src/io/volume_reader_meta.cpp
+  src/io/volume_reader_nifti.cpp
+  src/io/volume_reader_nrrd.cpp
+  src/io/volume_reader_raw.cpp
+  # voxel
+  src/voxel/ball_rasterizer.cpp
+  src/voxel/ball_slabs.cpp
+  src/voxel/mesh_voxelizer.cpp
+  src/voxel/winding_number.cpp
+  # skeleton
+  src/skeleton/distance_transform.cpp
+  src/skeleton/medial_axis.cpp
+  src/skeleton/minimal_ball_cover.cpp
+  src/skeleton/simple_point.cpp
+  src/skeleton/skeleton.cpp
+  src/skeleton/topology.cpp
+  # graph
+  src/graph/hole_loops.cpp
+  src/graph/overlap_graph.cpp
+  src/graph/spanning_graph.cpp
+  # pyramid
+  src/pyramid/blend_fit.cpp
+  src/pyramid/decimation_pyramid.cpp
+  src/pyramid/level_error.cpp
+  src/pyramid/level_figures.cpp
+  src/pyramid/level_select.cpp
+  src/pyramid/nearest_voxel_index.cpp
+  src/pyramid/potential_grid.cpp
+  src/pyramid/pyramid_builder.cpp
+  src/pyramid/relaxation.cpp
+  # export
+  src/export/error_plot.cpp
+  src/export/model_export.cpp
+  src/export/pov_export.cpp
+  # pipeline and the command line
+  src/pipeline/build_pipeline.cpp
+  src/cli/build_command.cpp
+  src/cli/export_command.cpp
+  src/cli/info_command.cpp
+  src/cli/plot_command.cpp
+  src/cli/preprocess_commands.cpp
+  src/cli/select_command.cpp
+  # support
+  src/support/progress.cpp
+)
 add_library(k10_preprocess STATIC ${K10_PREPROCESS_SOURCES})
-target_include_directories(k10_preprocess PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(k10_preprocess PUBLIC include)
 # nlohmann_json is public: level_figures.hpp returns a JSON array.
-target_link_libraries(k10_preprocess PUBLIC k10_common nlohmann_json::nlohmann_json
-                      PRIVATE ZLIB::ZLIB k10_nifti PNG::PNG)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
-  add_executable(k10-preprocess src/main.cpp)
-  target_link_libraries(k10-preprocess PRIVATE k10_preprocess CLI11::CLI11 nlohmann_json::nlohmann_json)
-  target_compile_definitions(k10-preprocess PRIVATE K10_VERSION="${PROJECT_VERSION}")
-endif()
+target_link_libraries(k10_preprocess PUBLIC k10_model k10_model_writer k10_view k10_cli
+                      nlohmann_json::nlohmann_json PRIVATE ZLIB::ZLIB k10_nifti PNG::PNG)
+
+add_executable(k10-preprocess main.cpp)
+target_link_libraries(k10-preprocess PRIVATE k10_preprocess)
+# The build records which version made a model.
+target_compile_definitions(k10_preprocess PRIVATE K10_VERSION="${PROJECT_VERSION}")

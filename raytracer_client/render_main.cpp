@@ -1,19 +1,20 @@
 // k10-render: renders one level of a model to a PNG (and/or a silhouette mask PGM) in one
 // process, through the same tile function as the network ray-tracer clients.
-#include <CLI/CLI.hpp>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
-#include "k10/frame_renderer.hpp"
-#include "k10/image_io.hpp"
-#include "k10/input_error.hpp"
-#include "k10/logging.hpp"
-#include "k10/model_io.hpp"
-#include "k10/parallel_for.hpp"
-#include "k10/timer.hpp"
-#include "k10/view_parse.hpp"
+#include "k10/cli/run_main.hpp"
+#include "k10/model/model_reader.hpp"
+#include "k10/render/frame_renderer.hpp"
+#include "k10/util/image_io.hpp"
+#include "k10/util/input_error.hpp"
+#include "k10/util/logging.hpp"
+#include "k10/util/parallel_for.hpp"
+#include "k10/util/timer.hpp"
+#include "k10/view/view_parse.hpp"
 
 using namespace k10;
 
@@ -31,30 +32,28 @@ void checkWritable(const std::string& path, const char* flag) {
                          "its directory does not exist or is not writable");
 }
 
-int run(int argc, char** argv) {
-    CLI::App app{"k10-render: ray trace one level of a K10 model"};
+struct RenderArgs {
     std::string modelPath, mode = "blend", size = "512x512", view = "30,20,3", outPath, maskPath;
     int level = 0, threads = 0;
-    bool json = false, quiet = false;
-    app.add_option("model", modelPath, "MODEL.k10")->required();
-    app.add_option("--level", level, "level of detail (0 = finest)");
-    app.add_option("--mode", mode, "blend (implicit surface) or union (exact union of balls)");
-    app.add_option("--size", size, "image size WxH");
-    app.add_option("--view", view, "AZ,EL,DIST: degrees, degrees, bounding-sphere radii");
-    app.add_option("--out", outPath, "shaded image (PNG)");
-    app.add_option("--mask", maskPath, "silhouette mask (binary PGM, white object on black)");
-    app.add_option("--threads", threads, "worker threads (default: all cores)");
-    app.add_flag("--json", json, "print timings as one JSON object on stdout");
-    app.add_flag("--quiet", quiet, "only warnings and errors on stderr");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-        return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-        std::fprintf(stderr, "k10-render: %s\n", e.what());
-        return 2;
-    }
-    setupLogging("k10-render", quiet || json);
+    bool json = false;
+};
+
+// The image formats are fixed by the name's extension: a PNG under a .jpg name would mislead.
+void checkExtension(const std::string& path, const char* flag, const char* extension,
+                    const char* format) {
+    if (path.empty())
+        return;
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (char& c : ext)
+        c = char(std::tolower(static_cast<unsigned char>(c)));
+    if (ext != extension)
+        throw InputError(std::string(flag) + " " + path, std::string("k10-render writes ") +
+                                                             format + " only: name it *" +
+                                                             extension);
+}
+
+int render(const RenderArgs& args) {
+    const auto& [modelPath, mode, size, view, outPath, maskPath, level, threads, json] = args;
     FrameSettings fs;
     parseSize(size, fs.width, fs.height);
     fs.view = parseView(view);
@@ -64,6 +63,11 @@ int run(int argc, char** argv) {
         throw InputError("--threads", "must be positive");
     if (threads > 0)
         setThreadCount(threads);
+    if (outPath.empty() && maskPath.empty() && !json)
+        throw InputError("--out IMAGE.png, --mask MASK.pgm or --json",
+                         "none given, so the render would be written nowhere");
+    checkExtension(outPath, "--out", ".png", "PNG");
+    checkExtension(maskPath, "--mask", ".pgm", "binary PGM");
     checkWritable(outPath, "--out");
     checkWritable(maskPath, "--mask");
 
@@ -124,13 +128,19 @@ int run(int argc, char** argv) {
 } // namespace
 
 int main(int argc, char** argv) {
-    try {
-        return run(argc, argv);
-    } catch (const InputError& e) {
-        std::fprintf(stderr, "k10-render: %s\n", e.what());
-        return 2;
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "k10-render: internal error: %s\n", e.what());
-        return 1;
-    }
+    CLI::App app{"k10-render: ray trace one level of a K10 model"};
+    RenderArgs a;
+    LogFlags log;
+    app.add_option("model", a.modelPath, "MODEL.k10")->required();
+    app.add_option("--level", a.level, "level of detail (0 = finest)");
+    app.add_option("--mode", a.mode, "blend (implicit surface) or union (exact union of balls)");
+    app.add_option("--size", a.size, "image size WxH");
+    app.add_option("--view", a.view, "AZ,EL,DIST: degrees, degrees, bounding-sphere radii");
+    app.add_option("--out", a.outPath, "shaded image (PNG)");
+    app.add_option("--mask", a.maskPath, "silhouette mask (binary PGM, white object on black)");
+    app.add_option("--threads", a.threads, "worker threads (default: all cores)");
+    app.add_flag("--json", a.json, "print timings as one JSON object on stdout");
+    addLogFlags(app, log);
+    app.callback([&] { log.quiet = log.quiet || a.json; }); // stdout is the JSON
+    return runMain("k10-render", app, argc, argv, log, [&] { return render(a); });
 }

@@ -5,9 +5,9 @@
 #include <fstream>
 #include <spdlog/spdlog.h>
 
-#include "k10/input_error.hpp"
-#include "k10/model_io.hpp"
+#include "k10/model/model_reader.hpp"
 #include "k10/server/tile_plan.hpp"
+#include "k10/util/input_error.hpp"
 
 namespace k10 {
 

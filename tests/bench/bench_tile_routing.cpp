@@ -19,10 +19,10 @@
 #include <unistd.h>
 #include <vector>
 
-#include "k10/messaging.hpp"
+#include "k10/net/messaging.hpp"
+#include "k10/net/tile_results.hpp"
 #include "k10/server/image_server.hpp"
-#include "k10/tile_results.hpp"
-#include "k10/timer.hpp"
+#include "k10/util/timer.hpp"
 
 using namespace k10;
 using Body = proto::Envelope::Body;

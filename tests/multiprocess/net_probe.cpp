@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "k10/messaging.hpp"
+#include "k10/net/messaging.hpp"
 
 using namespace k10;
 using Body = proto::Envelope::Body;

@@ -6,11 +6,11 @@
 #include <random>
 #include <string>
 
-#include "k10/ball_set.hpp"
-#include "k10/binary_volume.hpp"
-#include "k10/preprocess/distance_transform.hpp"
-#include "k10/preprocess/medial_axis.hpp"
-#include "k10/preprocess/minimal_ball_cover.hpp"
+#include "k10/model/ball_set.hpp"
+#include "k10/preprocess/skeleton/distance_transform.hpp"
+#include "k10/preprocess/skeleton/medial_axis.hpp"
+#include "k10/preprocess/skeleton/minimal_ball_cover.hpp"
+#include "k10/preprocess/voxel/binary_volume.hpp"
 
 namespace k10::testshapes {
 

@@ -5,12 +5,12 @@
 #include <random>
 #include <vector>
 
-#include "beam_scan.hpp"
-#include "k10/blob_kernel.hpp"
-#include "k10/grid_geometry.hpp"
-#include "k10/model.hpp"
-#include "k10/ray_beam.hpp"
-#include "k10/ray_tracer.hpp"
+#include "k10/model/blob_kernel.hpp"
+#include "k10/model/grid_geometry.hpp"
+#include "k10/model/model.hpp"
+#include "k10/render/detail/beam_scan.hpp"
+#include "k10/render/ray_beam.hpp"
+#include "k10/render/ray_tracer.hpp"
 
 using namespace k10;
 

@@ -2,8 +2,8 @@
 // finds the exact optimum of a known field.
 #include <doctest/doctest.h>
 
-#include "k10/preprocess/blend_fit.hpp"
-#include "k10/preprocess/potential_grid.hpp"
+#include "k10/preprocess/pyramid/blend_fit.hpp"
+#include "k10/preprocess/pyramid/potential_grid.hpp"
 #include "pyramid_test_shapes.hpp"
 
 using namespace k10;

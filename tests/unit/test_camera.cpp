@@ -2,9 +2,9 @@
 
 #include <cmath>
 
-#include "k10/camera.hpp"
-#include "k10/input_error.hpp"
-#include "k10/view_parse.hpp"
+#include "k10/util/input_error.hpp"
+#include "k10/view/camera.hpp"
+#include "k10/view/view_parse.hpp"
 
 using namespace k10;
 

@@ -4,7 +4,7 @@
 #include <limits>
 #include <random>
 
-#include "k10/preprocess/distance_transform.hpp"
+#include "k10/preprocess/skeleton/distance_transform.hpp"
 #include "test_volumes.hpp"
 
 using namespace k10;

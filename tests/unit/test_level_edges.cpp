@@ -9,10 +9,11 @@
 #include <set>
 #include <unistd.h>
 
-#include "k10/input_error.hpp"
-#include "k10/level_edges.hpp"
-#include "k10/model_io.hpp"
+#include "k10/model/level_edges.hpp"
+#include "k10/model/model_reader.hpp"
+#include "k10/model/model_writer.hpp"
 #include "k10/proto/model.capnp.h"
+#include "k10/util/input_error.hpp"
 
 using namespace k10;
 

@@ -4,10 +4,10 @@
 #include <cmath>
 #include <random>
 
-#include "k10/input_error.hpp"
-#include "k10/preprocess/error_plot.hpp"
-#include "k10/preprocess/level_error.hpp"
-#include "k10/preprocess/level_select.hpp"
+#include "k10/preprocess/export/error_plot.hpp"
+#include "k10/preprocess/pyramid/level_error.hpp"
+#include "k10/preprocess/pyramid/level_select.hpp"
+#include "k10/util/input_error.hpp"
 #include "pyramid_test_shapes.hpp"
 
 using namespace k10;

@@ -6,8 +6,8 @@
 #include <fstream>
 #include <unistd.h>
 
-#include "k10/input_error.hpp"
-#include "k10/preprocess/mesh_reader.hpp"
+#include "k10/preprocess/io/mesh_reader.hpp"
+#include "k10/util/input_error.hpp"
 
 using namespace k10;
 

@@ -4,8 +4,9 @@
 #include <fstream>
 #include <unistd.h>
 
-#include "k10/input_error.hpp"
-#include "k10/model_io.hpp"
+#include "k10/model/model_reader.hpp"
+#include "k10/model/model_writer.hpp"
+#include "k10/util/input_error.hpp"
 
 using namespace k10;
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "k10/preprocess/potential_grid.hpp"
+#include "k10/preprocess/pyramid/potential_grid.hpp"
 #include "pyramid_test_shapes.hpp"
 
 using namespace k10;

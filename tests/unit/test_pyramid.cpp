@@ -4,11 +4,12 @@
 
 #include <filesystem>
 
-#include "k10/model_io.hpp"
-#include "k10/preprocess/ball_rasterizer.hpp"
-#include "k10/preprocess/potential_grid.hpp"
-#include "k10/preprocess/pyramid_builder.hpp"
-#include "k10/preprocess/topology.hpp"
+#include "k10/model/model_reader.hpp"
+#include "k10/model/model_writer.hpp"
+#include "k10/preprocess/pyramid/potential_grid.hpp"
+#include "k10/preprocess/pyramid/pyramid_builder.hpp"
+#include "k10/preprocess/skeleton/topology.hpp"
+#include "k10/preprocess/voxel/ball_rasterizer.hpp"
 #include "pyramid_test_shapes.hpp"
 
 using namespace k10;

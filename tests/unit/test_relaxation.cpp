@@ -2,10 +2,10 @@
 // grid updates agree with a fresh evaluation.
 #include <doctest/doctest.h>
 
-#include "k10/preprocess/blend_fit.hpp"
-#include "k10/preprocess/potential_grid.hpp"
-#include "k10/preprocess/relaxation.hpp"
-#include "k10/preprocess/topology.hpp"
+#include "k10/preprocess/pyramid/blend_fit.hpp"
+#include "k10/preprocess/pyramid/potential_grid.hpp"
+#include "k10/preprocess/pyramid/relaxation.hpp"
+#include "k10/preprocess/skeleton/topology.hpp"
 #include "pyramid_test_shapes.hpp"
 
 using namespace k10;

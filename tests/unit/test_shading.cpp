@@ -6,7 +6,7 @@
 #include <limits>
 #include <random>
 
-#include "k10/shading.hpp"
+#include "k10/render/shading.hpp"
 
 using namespace k10;
 

@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <random>
 
-#include "k10/parallel_for.hpp"
-#include "k10/preprocess/ball_rasterizer.hpp"
-#include "k10/preprocess/distance_transform.hpp"
-#include "k10/preprocess/medial_axis.hpp"
-#include "k10/preprocess/minimal_ball_cover.hpp"
-#include "k10/preprocess/skeleton.hpp"
+#include "k10/preprocess/skeleton/distance_transform.hpp"
+#include "k10/preprocess/skeleton/medial_axis.hpp"
+#include "k10/preprocess/skeleton/minimal_ball_cover.hpp"
+#include "k10/preprocess/skeleton/skeleton.hpp"
+#include "k10/preprocess/voxel/ball_rasterizer.hpp"
+#include "k10/util/parallel_for.hpp"
 #include "test_volumes.hpp"
 
 using namespace k10;

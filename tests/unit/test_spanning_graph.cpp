@@ -1,11 +1,11 @@
 // Spanning graph: overlap graph against brute force, MST + hole loops give cycle rank = b1.
 #include <doctest/doctest.h>
 
-#include "k10/preprocess/ball_rasterizer.hpp"
-#include "k10/preprocess/hole_loops.hpp"
-#include "k10/preprocess/overlap_graph.hpp"
-#include "k10/preprocess/spanning_graph.hpp"
-#include "k10/preprocess/topology.hpp"
+#include "k10/preprocess/graph/hole_loops.hpp"
+#include "k10/preprocess/graph/overlap_graph.hpp"
+#include "k10/preprocess/graph/spanning_graph.hpp"
+#include "k10/preprocess/skeleton/topology.hpp"
+#include "k10/preprocess/voxel/ball_rasterizer.hpp"
 #include "pyramid_test_shapes.hpp"
 
 using namespace k10;

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <numbers>
 
-#include "k10/input_error.hpp"
-#include "k10/parallel_for.hpp"
-#include "k10/preprocess/synth_shapes.hpp"
+#include "k10/preprocess/io/synth_shapes.hpp"
+#include "k10/util/input_error.hpp"
+#include "k10/util/parallel_for.hpp"
 #include "volume_topology_counts.hpp"
 
 using namespace k10;

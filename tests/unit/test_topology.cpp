@@ -2,7 +2,7 @@
 
 #include <random>
 
-#include "k10/preprocess/topology.hpp"
+#include "k10/preprocess/skeleton/topology.hpp"
 #include "volume_topology_counts.hpp"
 
 using namespace k10;

@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "k10/camera.hpp"
-#include "k10/trackball.hpp"
+#include "k10/display/trackball.hpp"
+#include "k10/view/camera.hpp"
 
 using namespace k10;
 

@@ -3,7 +3,7 @@
 #include <array>
 #include <random>
 
-#include "k10/binary_volume.hpp"
+#include "k10/preprocess/voxel/binary_volume.hpp"
 
 namespace k10::testvol {
 

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "k10/binary_volume.hpp"
+#include "k10/preprocess/voxel/binary_volume.hpp"
 
 namespace k10::testing {
 

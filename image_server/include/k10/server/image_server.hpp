@@ -13,11 +13,11 @@
 #include <vector>
 #include <zmq.hpp>
 
-#include "k10/message_codec.hpp"
-#include "k10/messaging.hpp"
-#include "k10/model.hpp"
-#include "k10/render_types.hpp"
-#include "k10/tile_results.hpp"
+#include "k10/model/model.hpp"
+#include "k10/net/message_codec.hpp"
+#include "k10/net/messaging.hpp"
+#include "k10/net/tile_results.hpp"
+#include "k10/view/render_types.hpp"
 
 namespace k10 {
 

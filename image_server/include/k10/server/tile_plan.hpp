@@ -3,7 +3,7 @@
 // the object usually is) reaches the display first.
 #include <vector>
 
-#include "k10/render_types.hpp"
+#include "k10/view/render_types.hpp"
 
 namespace k10 {
 

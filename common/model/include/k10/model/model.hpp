@@ -1,0 +1,60 @@
+#pragma once
+// The in-memory K10 model: every level of detail of one object, stored once (paper §3-4).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "k10/model/ball_set.hpp"
+#include "k10/model/grid_geometry.hpp"
+
+namespace k10 {
+
+struct BlendKernel {
+    double radiusFactor = 1.3; // R_i = radiusFactor * r_i
+    double threshold = 0.5;    // iso-value epsilon
+    bool fitted = false;
+};
+
+struct LevelStats {
+    uint32_t primitives = 0;
+    double coverage = 0, iou = 0, hausdorffVox = 0, hausdorffRel = 0, iouBeforeRelax = 0;
+    int b0 = 0, b1 = 0;
+    bool measured = false;
+};
+
+struct ChangedBall {
+    uint32_t index;
+    float x, y, z, radius, strength;
+};
+
+struct Level {
+    LevelStats stats;
+    std::vector<uint32_t> edgeA, edgeB; // overlap-graph edges among this level's balls
+    std::vector<ChangedBall> changed;   // relaxed primitives that differ from the base arrays
+};
+
+struct Topology {
+    int b0 = 0, b1 = 0, b2 = 0;
+};
+
+struct Model {
+    std::string source;
+    GridGeometry grid;
+    BlendKernel kernel;
+    BallSet balls;                        // every ball of level 0, base values
+    std::vector<uint16_t> removedAtLevel; // ball i is in levels [0, removedAtLevel[i])
+    std::vector<uint32_t> parent;         // survivor a removed ball maps to
+    std::vector<Level> levels;            // at least one (level 0)
+    Topology topology;
+    uint64_t voxelsInside = 0;
+    std::string contentHash; // filled by writeModel / checked by readModel
+    std::string createdBy;
+
+    int levelCount() const { return int(levels.size()); }
+    // The balls of one level with its relaxed values applied, and their indices in `balls`.
+    BallSet levelBalls(int level, std::vector<uint32_t>* indices = nullptr) const;
+    // A model with one level holding all balls (what the skeleton stage produces).
+    static Model singleLevel(std::string source, const GridGeometry& grid, BallSet balls);
+};
+
+} // namespace k10

@@ -1,0 +1,80 @@
+#pragma once
+// The display's side of the protocol: one DEALER connection to the image server's display port.
+// It sends frame requests (a new camera supersedes the frame in progress), pastes the tiles of
+// the current frame into a FrameCanvas as they stream in, and keeps per-frame statistics.
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+#include <zmq.hpp>
+
+#include "k10/display/frame_canvas.hpp"
+#include "k10/net/messaging.hpp"
+#include "k10/view/render_types.hpp"
+
+namespace k10 {
+
+struct LevelInfo {
+    uint32_t primitives = 0;
+    double iou = 0, hausdorffVox = 0, hausdorffRel = 0;
+    bool measured = false;
+};
+
+struct FrameResult {
+    uint64_t frameId = 0, requestId = 0;
+    FrameSettings settings;
+    uint32_t tiles = 0, clients = 0, requeued = 0;
+    double elapsedMs = 0, firstTileMs = 0; // server side: request received -> tiles forwarded
+    double displayMs = 0, displayFirstTileMs = -1; // display side: request sent -> tiles arrived
+    uint64_t droppedTotal = 0;
+};
+
+class DisplayLink {
+  public:
+    explicit DisplayLink(const std::string& endpoint);
+    ~DisplayLink();
+
+    // Sends a camera; returns its request id. Tiles of earlier frames are ignored from now on.
+    uint64_t request(const FrameSettings& settings);
+    // Handles what arrived, waiting at most timeoutMs for the first message. Returns true when
+    // the frame of the latest request completed during this call.
+    bool poll(int timeoutMs);
+
+    FrameCanvas& canvas() { return canvas_; }
+    const std::vector<LevelInfo>& levels() const { return levels_; }
+    bool hasServerInfo() const { return hasInfo_; }
+    uint32_t liveClients() const { return liveClients_; }
+    const FrameResult& lastCompleted() const { return last_; }
+    uint64_t currentRequest() const { return inProgress_.requestId; } // started by the server
+    bool serverSilent() const; // no message for three heartbeats
+    // Tiles of an older frame that arrived after the newer frame had started: must stay 0.
+    uint64_t staleTilesAfterStart() const { return staleAfterStart_; }
+    uint64_t tilesOfCurrentFrame() const { return canvas_.received(); }
+    std::optional<std::string> takeRejection();
+    void sayBye();
+
+  private:
+    void handle(const Received& msg);
+
+    zmq::context_t context_;
+    zmq::socket_t socket_;
+    SocketWaiter waiter_; // one poll(2) per wait
+    DecodeLimits limits_;
+    uint64_t nextRequest_ = 1, pendingRequest_ = 0;
+    uint64_t currentFrame_ = 0; // frame id of the latest request, once the server started it
+    FrameSettings currentSettings_;
+    std::vector<std::pair<uint64_t, FrameSettings>> requested_;
+    uint64_t requestSentUs_ = 0;
+    bool completedNow_ = false;
+    FrameCanvas canvas_;
+    FrameResult inProgress_, last_;
+    std::vector<LevelInfo> levels_;
+    bool hasInfo_ = false;
+    uint32_t liveClients_ = 0;
+    uint64_t staleAfterStart_ = 0, lastHeardUs_ = 0, nextBeatUs_ = 0;
+    uint64_t supersededFrame_ = 0; // the frame the latest start replaced
+    std::optional<std::string> rejection_;
+};
+
+} // namespace k10

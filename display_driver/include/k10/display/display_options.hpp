@@ -1,0 +1,26 @@
+#pragma once
+#include <string>
+
+#include "k10/view/render_types.hpp"
+
+namespace k10 {
+
+struct DisplayOptions {
+    std::string server;
+    int width = 512, height = 512;
+    int level = 0;
+    RenderMode mode = RenderMode::Blend;
+    ViewSpec home; // the first view (and the orbit's start)
+    bool headless = false;
+    int frames = 8;            // headless orbit length
+    std::string outDir;        // headless output folder; window screenshots (P) go here too
+    int supersedeAfter = -1;   // headless test aid: supersede a decoy view after this many tiles
+    double frameTimeoutS = 60; // headless: a frame that takes longer is an error
+    double refineDelayS = 0.2; // window: full quality this long after the motion stops
+};
+
+// Both return the process exit code.
+int runHeadless(const DisplayOptions& options);
+int runWindow(const DisplayOptions& options);
+
+} // namespace k10

@@ -1,0 +1,43 @@
+// k10-display: the display driver (paper §5). A window with the virtual trackball, or
+// --headless to render an orbit into PNG files.
+#include "k10/cli/run_main.hpp"
+#include "k10/display/display_options.hpp"
+#include "k10/net/messaging.hpp"
+#include "k10/util/input_error.hpp"
+#include "k10/view/view_parse.hpp"
+
+int main(int argc, char** argv) {
+    CLI::App app{"K10 display driver: a trackball window (or --headless orbit) fed by the image "
+                 "server"};
+    k10::DisplayOptions opt;
+    std::string size = "512x512", view, mode = "blend";
+    k10::LogFlags log;
+    app.add_option("--server", opt.server, "the image server's display endpoint")->required();
+    app.add_option("--size", size, "image size WxH")->capture_default_str();
+    app.add_option("--level", opt.level, "level of detail to start with")->capture_default_str();
+    app.add_option("--mode", mode, "blend or union")->capture_default_str();
+    app.add_option("--view", view, "first view AZ,EL,DIST (default 30,20,3)");
+    app.add_flag("--headless", opt.headless, "no window: render an orbit into --out");
+    app.add_option("--frames", opt.frames, "headless: views of the orbit")->capture_default_str();
+    app.add_option("--out", opt.outDir, "headless output folder (also where P saves screenshots)");
+    app.add_option("--frame-timeout", opt.frameTimeoutS, "headless: seconds allowed per frame")
+        ->capture_default_str();
+    app.add_option("--supersede-after", opt.supersedeAfter,
+                   "headless test aid: request a decoy view first and replace it after this many "
+                   "tiles");
+    k10::addLogFlags(app, log);
+    return k10::runMain("k10-display", app, argc, argv, log, [&] {
+        k10::keepFreedMessageMemory();
+        k10::parseSize(size, opt.width, opt.height);
+        if (!view.empty())
+            opt.home = k10::parseView(view);
+        if (mode == "union")
+            opt.mode = k10::RenderMode::Union;
+        else if (mode != "blend")
+            throw k10::InputError("--mode", "expected blend or union");
+        if (opt.level < 0)
+            throw k10::InputError("--level", "must be >= 0");
+        k10::checkLocalEndpoint(opt.server, "--server");
+        return opt.headless ? k10::runHeadless(opt) : k10::runWindow(opt);
+    });
+}

@@ -1,0 +1,173 @@
+#include "k10/display/display_link.hpp"
+
+#include <spdlog/spdlog.h>
+
+namespace k10 {
+
+namespace {
+using Body = proto::Envelope::Body;
+}
+
+DisplayLink::DisplayLink(const std::string& endpoint)
+    : context_(1), socket_(context_, zmq::socket_type::dealer) {
+    checkLocalEndpoint(endpoint, "--server");
+    configureSocket(socket_, false);
+    limits_.maxBytes = size_t(16) << 20;
+    socket_.connect(endpoint);
+    waiter_.add(socket_, false);
+    OutgoingMessage hello;
+    hello.body().initDisplayHello().setName(processName());
+    sendMessage(socket_, hello.toZmq());
+    lastHeardUs_ = steadyMicros();
+}
+
+DisplayLink::~DisplayLink() = default;
+
+void DisplayLink::sayBye() {
+    OutgoingMessage bye;
+    bye.body().initBye().setReason("display closing");
+    sendMessage(socket_, bye.toZmq());
+    waiter_.touched(0);
+}
+
+uint64_t DisplayLink::request(const FrameSettings& s) {
+    OutgoingMessage m;
+    auto r = m.body().initFrameRequest();
+    uint64_t id = nextRequest_++;
+    r.setRequestId(id);
+    writeView(r.initView(), s.view);
+    r.setLevel(uint32_t(s.level));
+    r.setMode(toProto(s.mode));
+    r.setMask(s.mask);
+    r.setWidth(uint32_t(s.width));
+    r.setHeight(uint32_t(s.height));
+    sendMessage(socket_, m.toZmq());
+    waiter_.touched(0);
+    pendingRequest_ = id;
+    requested_.emplace_back(id, s);
+    if (requested_.size() > 64)
+        requested_.erase(requested_.begin());
+    requestSentUs_ = steadyMicros();
+    return id;
+}
+
+bool DisplayLink::serverSilent() const {
+    return steadyMicros() - lastHeardUs_ > uint64_t(kHeartbeatMs) * kMissedHeartbeats * 1000;
+}
+
+std::optional<std::string> DisplayLink::takeRejection() {
+    auto r = rejection_;
+    rejection_.reset();
+    return r;
+}
+
+bool DisplayLink::poll(int timeoutMs) {
+    completedNow_ = false;
+    waiter_.wait(timeoutMs); // returns at once while the socket may still hold input
+    for (int i = 0; i < 4096; ++i) {
+        auto msg = waiter_.receive(0);
+        if (!msg)
+            break;
+        lastHeardUs_ = steadyMicros();
+        try {
+            handle(*msg);
+        } catch (const DecodeError& e) {
+            spdlog::warn("ignored a message from the server: {}", e.what());
+        }
+    }
+    uint64_t now = steadyMicros();
+    if (now >= nextBeatUs_) {
+        nextBeatUs_ = now + uint64_t(kHeartbeatMs) * 1000;
+        OutgoingMessage hb;
+        hb.body().initHeartbeat().setSentUs(now);
+        sendMessage(socket_, hb.toZmq());
+        waiter_.touched(0);
+    }
+    return completedNow_;
+}
+
+void DisplayLink::handle(const Received& msg) {
+    IncomingMessage in(msg.body, limits_);
+    guardDecode([&] {
+        auto body = in.envelope().getBody();
+        switch (body.which()) {
+        case Body::SERVER_INFO: {
+            auto info = body.getServerInfo();
+            levels_.clear();
+            for (auto l : info.getLevels())
+                levels_.push_back({l.getPrimitives(), l.getIou(), l.getHausdorffVox(),
+                                   l.getHausdorffRel(), l.getMeasured()});
+            liveClients_ = info.getClients();
+            hasInfo_ = true;
+            break;
+        }
+        case Body::HEARTBEAT:
+            liveClients_ = body.getHeartbeat().getClients();
+            break;
+        case Body::FRAME_STARTED: {
+            auto st = body.getFrameStarted();
+            if (st.getRequestId() != pendingRequest_)
+                break; // an older camera: superseded
+            if (st.getFrameId() <= currentFrame_)
+                throw DecodeError("frame ids must increase");
+            supersededFrame_ = currentFrame_;
+            currentFrame_ = st.getFrameId();
+            for (auto& [id, s] : requested_)
+                if (id == st.getRequestId())
+                    currentSettings_ = s;
+            canvas_.start(int(st.getWidth()), int(st.getHeight()), st.getTiles());
+            inProgress_ = FrameResult{};
+            inProgress_.frameId = currentFrame_;
+            inProgress_.requestId = st.getRequestId();
+            inProgress_.settings = currentSettings_;
+            inProgress_.tiles = st.getTiles();
+            break;
+        }
+        case Body::TILE_RESULTS: {
+            for (auto t : body.getTileResults().getResults()) {
+                uint64_t f = t.getFrameId();
+                if (f != currentFrame_) {
+                    if (f < currentFrame_)
+                        ++staleAfterStart_;
+                    continue; // never paint a tile of another view
+                }
+                auto px = t.getPixels();
+                if (!canvas_.paste(readRect(t.getRect()), px.begin(), px.size()))
+                    throw DecodeError("tile does not fit the frame");
+                if (inProgress_.displayFirstTileMs < 0)
+                    inProgress_.displayFirstTileMs = (steadyMicros() - requestSentUs_) / 1000.0;
+            }
+            break;
+        }
+        case Body::FRAME_STATS: {
+            auto s = body.getFrameStats();
+            if (s.getFrameId() != currentFrame_)
+                break;
+            if (!canvas_.complete())
+                throw DecodeError("frame stats before all tiles of frame " +
+                                  std::to_string(currentFrame_));
+            inProgress_.clients = s.getClients();
+            inProgress_.requeued = s.getRequeuedTiles();
+            inProgress_.elapsedMs = s.getElapsedMs();
+            inProgress_.firstTileMs = s.getFirstTileMs();
+            inProgress_.droppedTotal = s.getDroppedTiles();
+            inProgress_.displayMs = (steadyMicros() - requestSentUs_) / 1000.0;
+            liveClients_ = s.getLiveClients();
+            last_ = inProgress_;
+            completedNow_ = true;
+            break;
+        }
+        case Body::FRAME_REJECTED:
+            rejection_ = std::string(body.getFrameRejected().getReason().cStr());
+            break;
+        case Body::REJECT:
+            spdlog::warn("server rejected a message: {}", body.getReject().getReason().cStr());
+            break;
+        default:
+            throw DecodeError(std::string("unexpected ") + bodyName(body.which()));
+        }
+        return 0;
+    });
+}
+
+} // namespace k10

@@ -1,0 +1,112 @@
+// --headless: an orbit of N views rendered by the cluster, written as PNGs plus frames.json, for
+// tests and machines without a display. Each frame is compared by tests with k10-render.
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "k10/display/display_link.hpp"
+#include "k10/display/display_options.hpp"
+#include "k10/util/atomic_file.hpp"
+#include "k10/util/image_io.hpp"
+#include "k10/util/input_error.hpp"
+#include "k10/util/timer.hpp"
+
+namespace k10 {
+
+namespace {
+
+// Polls until `done` holds; throws std::runtime_error after timeoutS.
+template <class Pred>
+void pollUntil(DisplayLink& link, double timeoutS, const std::string& what, Pred done) {
+    Timer t;
+    while (!done()) {
+        link.poll(20);
+        if (auto r = link.takeRejection())
+            throw InputError("frame request", *r);
+        if (t.elapsedMs() > timeoutS * 1000)
+            throw std::runtime_error(what + " did not happen within " +
+                                     std::to_string(int(timeoutS)) + " s");
+    }
+}
+
+} // namespace
+
+int runHeadless(const DisplayOptions& opt) {
+    if (opt.outDir.empty())
+        throw InputError("--out", "headless mode needs an output folder");
+    if (opt.frames < 1 || opt.frames > 100000)
+        throw InputError("--frames", "must be >= 1");
+    std::filesystem::create_directories(opt.outDir);
+    DisplayLink link(opt.server);
+    pollUntil(link, opt.frameTimeoutS, "contact with the image server",
+              [&] { return link.hasServerInfo(); });
+    if (!link.levels().empty() && opt.level >= int(link.levels().size()))
+        throw InputError("--level", "level " + std::to_string(opt.level) +
+                                        " out of range (model has " +
+                                        std::to_string(link.levels().size()) + ")");
+    nlohmann::json frames = nlohmann::json::array();
+    uint64_t superseded = 0;
+    Timer total;
+    for (int i = 0; i < opt.frames; ++i) {
+        FrameSettings s;
+        s.width = opt.width;
+        s.height = opt.height;
+        s.level = opt.level;
+        s.mode = opt.mode;
+        s.view = opt.home;
+        s.view.azimuthDeg = opt.home.azimuthDeg + 360.0 * i / opt.frames;
+        if (opt.supersedeAfter >= 0) {
+            // A decoy camera from the other side, replaced while its tiles are still coming.
+            FrameSettings decoy = s;
+            decoy.view.azimuthDeg += 180.0;
+            decoy.view.elevationDeg = -s.view.elevationDeg;
+            uint64_t decoyId = link.request(decoy);
+            pollUntil(link, opt.frameTimeoutS, "the decoy's first tiles", [&] {
+                return link.currentRequest() == decoyId &&
+                       (link.tilesOfCurrentFrame() >= uint64_t(opt.supersedeAfter) ||
+                        link.canvas().complete());
+            });
+            if (!link.canvas().complete())
+                ++superseded;
+        }
+        uint64_t id = link.request(s);
+        pollUntil(link, opt.frameTimeoutS, "frame " + std::to_string(i),
+                  [&] { return link.lastCompleted().requestId == id; });
+        const FrameResult& r = link.lastCompleted();
+        char name[32];
+        std::snprintf(name, sizeof(name), "frame_%04d.png", i);
+        writePng((std::filesystem::path(opt.outDir) / name).string(), link.canvas().width(),
+                 link.canvas().height(), link.canvas().pixels());
+        frames.push_back(
+            {{"file", name},
+             {"view",
+              {s.view.azimuthDeg, s.view.elevationDeg, s.view.distance, s.view.panX, s.view.panY}},
+             {"level", s.level},
+             {"mode", s.mode == RenderMode::Union ? "union" : "blend"},
+             {"size", {s.width, s.height}},
+             {"tiles", r.tiles},
+             {"clients", r.clients},
+             {"requeued_tiles", r.requeued},
+             {"server_ms", r.elapsedMs},
+             {"server_first_tile_ms", r.firstTileMs},
+             {"display_ms", r.displayMs},
+             {"display_first_tile_ms", r.displayFirstTileMs}});
+        spdlog::info("frame {}: {} tiles from {} clients, {:.1f} ms (first tile {:.1f} ms)", i,
+                     r.tiles, r.clients, r.displayMs, r.displayFirstTileMs);
+    }
+    nlohmann::json doc = {{"frames", frames},
+                          {"superseded_frames", superseded},
+                          {"stale_tiles_after_start", link.staleTilesAfterStart()},
+                          {"server_dropped_tiles", link.lastCompleted().droppedTotal},
+                          {"total_ms", total.elapsedMs()}};
+    writeFileAtomically((std::filesystem::path(opt.outDir) / "frames.json").string(),
+                        [&](std::ostream& os) { os << doc.dump(2) << "\n"; });
+    if (link.staleTilesAfterStart() != 0)
+        spdlog::error("{} tiles of superseded frames arrived after their successor started",
+                      link.staleTilesAfterStart());
+    link.sayBye();
+    link.poll(0);
+    return 0;
+}
+
+} // namespace k10

@@ -1,0 +1,393 @@
+// The stateless ray-tracer client: it holds the immutable model, pulls tile jobs from the image
+// server, renders each with the same renderTile as k10-render and sends the pixels back. It keeps
+// no frame state: every job carries its camera, level, size and rectangle.
+#include "k10/raytracer/raytracer_client.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+#include <unistd.h>
+
+#include "k10/model/model_reader.hpp"
+#include "k10/net/messaging.hpp"
+#include "k10/net/tile_results.hpp"
+#include "k10/render/tile_renderer.hpp"
+#include "k10/util/input_error.hpp"
+#include "k10/util/logging.hpp"
+#include "k10/util/parallel_for.hpp"
+#include "k10/util/timer.hpp"
+
+namespace {
+
+using Body = k10::proto::Envelope::Body;
+using Clock = std::chrono::steady_clock;
+using Options = k10::RaytracerClientOptions;
+
+// The model fetched from the server, in a private temporary file removed at exit.
+struct FetchedModelFile {
+    std::string path;
+    ~FetchedModelFile() {
+        if (!path.empty())
+            std::filesystem::remove(path);
+    }
+};
+
+// Why a session with the server ended.
+enum class SessionEnd { Stop, Reconnect };
+
+class ClientLoop {
+  public:
+    ClientLoop(zmq::context_t& context, Options opt, const std::atomic<bool>& stop)
+        : opt_(std::move(opt)), context_(context), stop_(stop) {
+        if (!opt_.modelPath.empty()) {
+            model_ = k10::readModel(opt_.modelPath);
+            haveModel_ = true;
+            spdlog::info("model {} ({} levels, hash {})", opt_.modelPath, model_.levelCount(),
+                         model_.contentHash);
+        }
+        k10::setThreadCount(opt_.threads);
+    }
+
+    int run() {
+        int backoffMs = 100;
+        while (!stopping()) {
+            Clock::time_point started = Clock::now();
+            SessionEnd end = session();
+            if (end == SessionEnd::Stop)
+                break;
+            // A session that lasted a while was healthy: start the back-off again.
+            if (Clock::now() - started > std::chrono::seconds(5))
+                backoffMs = 100;
+            spdlog::info("reconnecting in {} ms", backoffMs);
+            for (int t = 0; t < backoffMs && !stopping(); t += 20)
+                std::this_thread::sleep_for(std::chrono::milliseconds(20));
+            backoffMs = std::min(backoffMs * 2, 2000);
+        }
+        return exitCode_;
+    }
+
+  private:
+    bool send(zmq::socket_t& s, k10::OutgoingMessage& m) { return k10::sendMessage(s, m.toZmq()); }
+
+    void sendHello(zmq::socket_t& s) {
+        k10::OutgoingMessage m;
+        auto h = m.body().initClientHello();
+        h.setThreads(uint32_t(opt_.threads));
+        h.setMaxInFlight(uint32_t(opt_.inFlight));
+        h.setModelHash(haveModel_ ? model_.contentHash : "");
+        auto caps = h.initCapabilities(4);
+        caps.set(0, "blend");
+        caps.set(1, "union");
+        caps.set(2, "mask");
+        caps.set(3, "rgb8");
+        h.setName(k10::processName());
+        send(s, m);
+    }
+
+    SessionEnd session() {
+        zmq::socket_t sock(context_, zmq::socket_type::dealer);
+        k10::configureSocket(sock, false);
+        sock.connect(opt_.server);
+        jobs_.clear(); // jobs of an earlier session belong to frames this server never made
+        results_.clear();
+        sendHello(sock);
+        bool welcomed = false;
+        Clock::time_point lastHeard = Clock::now(), nextBeat = Clock::now();
+        auto deadAfter = std::chrono::milliseconds(opt_.heartbeatMs * k10::kMissedHeartbeats);
+        k10::DecodeLimits limits;
+        limits.maxBytes = size_t(32) << 20; // model chunks are 1 MiB
+        k10::SocketWaiter waiter;           // one poll(2) per wait, not zmq::poll's several calls
+        waiter.add(sock, false);
+        while (!stopping()) {
+            waiter.wait(100);
+            // Take every waiting message first (the jobs go into jobs_), so the tiles in hand are
+            // rendered back to back and their results can share messages.
+            while (auto msg = waiter.receive(0)) {
+                lastHeard = Clock::now();
+                try {
+                    k10::IncomingMessage in(msg->body, limits);
+                    auto r = k10::guardDecode([&] { return handle(sock, in, welcomed); });
+                    if (r)
+                        return *r;
+                } catch (const k10::DecodeError& e) {
+                    spdlog::warn("ignored a message from the server: {}", e.what());
+                }
+            }
+            if (!jobs_.empty()) {
+                renderJobs(sock);
+                waiter.touched(0);
+            }
+            auto now = Clock::now();
+            if (now - lastHeard > deadAfter) {
+                spdlog::warn("no word from the server for {} ms", deadAfter.count());
+                return SessionEnd::Reconnect;
+            }
+            if (now >= nextBeat && welcomed) {
+                nextBeat = now + std::chrono::milliseconds(opt_.heartbeatMs);
+                k10::OutgoingMessage hb;
+                hb.body().initHeartbeat().setSentUs(k10::steadyMicros());
+                send(sock, hb);
+                waiter.touched(0);
+            }
+        }
+        k10::OutgoingMessage bye;
+        bye.body().initBye().setReason("client stopping");
+        send(sock, bye);
+        return SessionEnd::Stop;
+    }
+
+    // Returns a SessionEnd when the session must end, nullopt to carry on.
+    std::optional<SessionEnd> handle(zmq::socket_t& sock, const k10::IncomingMessage& in,
+                                     bool& welcomed) {
+        auto body = in.envelope().getBody();
+        switch (body.which()) {
+        case Body::WELCOME: {
+            auto w = body.getWelcome();
+            if (!w.getAccepted()) {
+                std::fprintf(stderr, "k10-raytracer: refused by the server: %s\n",
+                             w.getReason().cStr());
+                exitCode_ = 2;
+                refused_ = true;
+                return SessionEnd::Stop;
+            }
+            welcomed = true;
+            credits_ = std::clamp<uint32_t>(w.getMaxInFlight(), 1, kMaxJobsPerMessage);
+            spdlog::info("welcomed by the server ({} credits)", w.getMaxInFlight());
+            if (!haveModel_) {
+                expectedHash_ = w.getModelHash();
+                expectedSize_ = w.getModelSize();
+                if (expectedSize_ == 0 || expectedSize_ > (uint64_t(8) << 30))
+                    throw k10::DecodeError("welcome announces a model of size " +
+                                           std::to_string(expectedSize_));
+                startModelFetch(sock);
+            }
+            return std::nullopt;
+        }
+        case Body::MODEL_CHUNK:
+            return onModelChunk(sock, body.getModelChunk());
+        case Body::TILE_JOBS:
+            onTileJobs(body.getTileJobs());
+            return std::nullopt;
+        case Body::HEARTBEAT:
+            return std::nullopt;
+        case Body::BYE:
+            spdlog::info("server said bye: {}", body.getBye().getReason().cStr());
+            return SessionEnd::Reconnect;
+        case Body::REJECT: {
+            std::string reason = body.getReject().getReason();
+            spdlog::warn("server rejected a message: {}", reason);
+            // The server forgot us (it declared us dead, or restarted): start over.
+            if (reason.rfind("unknown client", 0) == 0)
+                return SessionEnd::Reconnect;
+            return std::nullopt;
+        }
+        default:
+            throw k10::DecodeError(std::string("unexpected ") + k10::bodyName(body.which()));
+        }
+    }
+
+    void startModelFetch(zmq::socket_t& sock) {
+        const char* tmp = std::getenv("TMPDIR");
+        std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/k10-model-XXXXXX";
+        std::vector<char> name(pattern.begin(), pattern.end());
+        name.push_back('\0');
+        int fd = mkstemp(name.data());
+        if (fd < 0)
+            throw std::runtime_error("cannot create a temporary model file");
+        ::close(fd);
+        fetched_.path = name.data();
+        fetchStream_ = std::ofstream(fetched_.path, std::ios::binary | std::ios::trunc);
+        fetchedBytes_ = 0;
+        fetchTimer_.reset();
+        spdlog::info("fetching model {} ({} bytes) from the server", expectedHash_, expectedSize_);
+        requestChunk(sock);
+    }
+
+    void requestChunk(zmq::socket_t& sock) {
+        k10::OutgoingMessage m;
+        auto r = m.body().initModelRequest();
+        r.setHash(expectedHash_);
+        r.setOffset(fetchedBytes_);
+        send(sock, m);
+    }
+
+    std::optional<SessionEnd> onModelChunk(zmq::socket_t& sock, k10::proto::ModelChunk::Reader c) {
+        if (haveModel_ || fetched_.path.empty())
+            throw k10::DecodeError("unrequested model chunk");
+        auto data = c.getData();
+        if (std::string(c.getHash().cStr()) != expectedHash_ || c.getOffset() != fetchedBytes_ ||
+            c.getTotalSize() != expectedSize_ || data.size() == 0 ||
+            fetchedBytes_ + data.size() > expectedSize_)
+            throw k10::DecodeError("model chunk does not continue the transfer");
+        fetchStream_.write(reinterpret_cast<const char*>(data.begin()),
+                           std::streamsize(data.size()));
+        fetchedBytes_ += data.size();
+        if (fetchedBytes_ < expectedSize_) {
+            requestChunk(sock);
+            return std::nullopt;
+        }
+        fetchStream_.close();
+        if (!fetchStream_)
+            throw std::runtime_error("cannot write the fetched model");
+        try {
+            model_ = k10::readModel(fetched_.path); // verifies the content hash itself
+        } catch (const k10::InputError& e) {
+            spdlog::error("fetched model is invalid: {}", e.what());
+            return SessionEnd::Reconnect;
+        }
+        if (model_.contentHash != expectedHash_) {
+            spdlog::error("fetched model has hash {}, expected {}", model_.contentHash,
+                          expectedHash_);
+            return SessionEnd::Reconnect;
+        }
+        haveModel_ = true;
+        spdlog::info("model fetched and verified in {:.0f} ms ({} levels)", fetchTimer_.elapsedMs(),
+                     model_.levelCount());
+        k10::OutgoingMessage m;
+        m.body().initClientReady().setModelHash(model_.contentHash);
+        send(sock, m);
+        return std::nullopt;
+    }
+
+    const k10::PreparedLevel& level(int l) {
+        auto it = prepared_.find(l);
+        if (it == prepared_.end()) {
+            k10::Timer t;
+            it = prepared_.emplace(l, k10::prepareLevel(model_, l)).first;
+            spdlog::info("prepared level {} ({} primitives) in {:.1f} ms", l,
+                         k10::primitiveCount(*it->second), t.elapsedMs());
+        }
+        return *it->second;
+    }
+
+    // Validates the jobs and keeps them for renderJobs; a bad job is logged and skipped.
+    void onTileJobs(k10::proto::TileJobs::Reader message) {
+        if (!haveModel_)
+            throw k10::DecodeError("tile jobs before the model is loaded");
+        auto list = message.getJobs();
+        if (list.size() == 0 || list.size() > kMaxJobsPerMessage)
+            throw k10::DecodeError(std::to_string(list.size()) + " tile jobs in one message");
+        for (auto job : list) {
+            try {
+                jobs_.push_back(k10::guardDecode([&] { return readJob(job); }));
+            } catch (const k10::DecodeError& e) {
+                spdlog::warn("ignored a tile job from the server: {}", e.what());
+            }
+        }
+    }
+
+    struct Job {
+        uint64_t frameId;
+        uint32_t tileId;
+        k10::FrameSettings settings;
+        k10::TileRect rect;
+    };
+
+    Job readJob(k10::proto::TileJob::Reader job) {
+        k10::FrameSettings s;
+        s.view = k10::readView(job.getView());
+        s.mode = k10::fromProto(job.getMode());
+        s.mask = job.getMask();
+        s.width = int(std::min<uint32_t>(job.getWidth(), 1 << 16));
+        s.height = int(std::min<uint32_t>(job.getHeight(), 1 << 16));
+        s.level = int(std::min<uint32_t>(job.getLevel(), 1 << 16));
+        k10::TileRect r = k10::readRect(job.getRect());
+        if (s.level >= model_.levelCount())
+            throw k10::DecodeError("job level out of range");
+        if (r.width <= 0 || r.height <= 0 || r.x0 < 0 || r.y0 < 0 || r.x0 + r.width > s.width ||
+            r.y0 + r.height > s.height || size_t(r.width) * size_t(r.height) > (size_t(1) << 20))
+            throw k10::DecodeError("job rectangle outside the image");
+        return {job.getFrameId(), job.getTileId(), s, r};
+    }
+
+    // Renders the jobs in hand in order; results go out together while tiles are quick
+    // (k10::holdResult), one by one otherwise.
+    void renderJobs(zmq::socket_t& sock) {
+        k10::Timer batchAge;
+        for (size_t i = 0; i < jobs_.size(); ++i) {
+            const Job& job = jobs_[i];
+            if (results_.empty())
+                batchAge.reset();
+            if (buffers_.size() <= results_.size())
+                buffers_.emplace_back();
+            k10::Pixels& pixels = buffers_[results_.size()]; // stays put until the batch is sent
+            k10::Timer t;
+            renderJob(job, pixels);
+            double ms = t.elapsedMs();
+            results_.add(job.frameId, job.tileId, job.rect, pixels.data(), pixels.size(), ms);
+            if (!k10::holdResult(i + 1 < jobs_.size(), ms, batchAge.elapsedMs(), results_.size(),
+                                 credits_))
+                k10::sendMessage(sock, results_.take());
+        }
+        jobs_.clear();
+    }
+
+    void renderJob(const Job& job, k10::Pixels& pixels) {
+        const k10::FrameSettings& s = job.settings;
+        const k10::TileRect& r = job.rect;
+        const k10::PreparedLevel& prep = level(s.level);
+        pixels.resize(size_t(3) * r.width * r.height);
+        if (opt_.threads <= 1 || r.height < 2) {
+            k10::renderTile(prep, s, r, pixels);
+        } else {
+            // Rows are independent: split the tile into bands, one per worker.
+            int bands = std::min(opt_.threads, r.height);
+            k10::parallelFor(size_t(bands), [&](size_t b0, size_t b1) {
+                k10::Pixels band;
+                for (size_t b = b0; b < b1; ++b) {
+                    int y0 = int(b) * r.height / bands, y1 = int(b + 1) * r.height / bands;
+                    k10::TileRect sub{r.x0, r.y0 + y0, r.width, y1 - y0};
+                    k10::renderTile(prep, s, sub, band);
+                    std::copy(band.begin(), band.end(), pixels.begin() + size_t(3) * r.width * y0);
+                }
+            });
+        }
+    }
+
+    static constexpr uint32_t kMaxJobsPerMessage = 64; // the server grants at most 64 credits
+
+    bool stopping() const { return stop_ || refused_; }
+
+    Options opt_;
+    zmq::context_t& context_;
+    const std::atomic<bool>& stop_;
+    bool refused_ = false; // the server refused us: stop for good
+    k10::Model model_;
+    bool haveModel_ = false;
+    std::map<int, std::shared_ptr<const k10::PreparedLevel>> prepared_;
+    uint32_t credits_ = 1;
+    std::vector<Job> jobs_;           // received, not rendered yet
+    std::deque<k10::Pixels> buffers_; // pixels of the results not sent yet, one per tile
+    k10::TileResultsBuilder results_;
+    std::string expectedHash_;
+    uint64_t expectedSize_ = 0, fetchedBytes_ = 0;
+    FetchedModelFile fetched_;
+    std::ofstream fetchStream_;
+    k10::Timer fetchTimer_;
+    int exitCode_ = 0;
+};
+
+} // namespace
+
+namespace k10 {
+
+struct RaytracerClient::Impl : ClientLoop {
+    using ClientLoop::ClientLoop;
+};
+
+RaytracerClient::RaytracerClient(zmq::context_t& context, RaytracerClientOptions options,
+                                 const std::atomic<bool>& stop)
+    : impl_(std::make_unique<Impl>(context, std::move(options), stop)) {}
+
+RaytracerClient::~RaytracerClient() = default;
+
+int RaytracerClient::run() {
+    return impl_->run();
+}
+
+} // namespace k10
