@@ -2,22 +2,22 @@
 
 # k10-bench-render: renderer core (prepareLevel, frames at 512^2 and 1024^2).
 add_executable(k10-bench-render bench_render.cpp)
-target_link_libraries(k10-bench-render PRIVATE k10_common CLI11::CLI11)
+target_link_libraries(k10-bench-render PRIVATE k10_render k10_model_writer k10_test_models k10_cli)
 add_executable(k10-bench-skeleton bench_skeleton.cpp)
-target_link_libraries(k10-bench-skeleton PRIVATE k10_preprocess nlohmann_json::nlohmann_json)
+target_link_libraries(k10-bench-skeleton PRIVATE k10_preprocess k10_cli nlohmann_json::nlohmann_json)
 target_compile_definitions(k10-bench-skeleton PRIVATE K10_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 add_executable(k10-bench-pyramid bench_pyramid.cpp)
-target_link_libraries(k10-bench-pyramid PRIVATE k10_preprocess k10_common CLI11::CLI11)
+target_link_libraries(k10-bench-pyramid PRIVATE k10_preprocess k10_cli)
 
 # k10-bench-voxelize [K10_DATA]: mesh reading and voxelization of the bunny at 128/256/384.
 add_executable(k10-bench-voxelize bench_voxelize.cpp)
-target_link_libraries(k10-bench-voxelize PRIVATE k10_preprocess k10_common)
+target_link_libraries(k10-bench-voxelize PRIVATE k10_preprocess k10_cli)
 
 # k10-bench-tile-routing [--clients N --frames F --transport inproc|ipc|tcp]: image-server routing
 # with clients that answer at once (no rendering): tiles/s and ms per frame.
 add_executable(k10-bench-tile-routing bench_tile_routing.cpp)
-target_link_libraries(k10-bench-tile-routing PRIVATE k10_image_server k10_common CLI11::CLI11)
+target_link_libraries(k10-bench-tile-routing PRIVATE k10_image_server CLI11::CLI11)
 # Benchmarks on real data default to ../shared/data next to the source tree (else set K10_DATA).
 foreach(bench k10-bench-pyramid k10-bench-voxelize)
   target_compile_definitions(${bench} PRIVATE K10_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

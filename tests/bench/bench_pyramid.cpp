@@ -13,19 +13,20 @@
 #include <string>
 #include <sys/resource.h>
 
-#include "k10/input_error.hpp"
-#include "k10/logging.hpp"
-#include "k10/model_io.hpp"
-#include "k10/parallel_for.hpp"
-#include "k10/preprocess/ball_rasterizer.hpp"
-#include "k10/preprocess/blend_fit.hpp"
-#include "k10/preprocess/input_loader.hpp"
-#include "k10/preprocess/level_error.hpp"
-#include "k10/preprocess/potential_grid.hpp"
-#include "k10/preprocess/pyramid_builder.hpp"
-#include "k10/preprocess/skeleton.hpp"
-#include "k10/preprocess/topology.hpp"
-#include "k10/timer.hpp"
+#include "k10/cli/run_main.hpp"
+#include "k10/model/model_writer.hpp"
+#include "k10/preprocess/io/input_loader.hpp"
+#include "k10/preprocess/pyramid/blend_fit.hpp"
+#include "k10/preprocess/pyramid/level_error.hpp"
+#include "k10/preprocess/pyramid/potential_grid.hpp"
+#include "k10/preprocess/pyramid/pyramid_builder.hpp"
+#include "k10/preprocess/skeleton/skeleton.hpp"
+#include "k10/preprocess/skeleton/topology.hpp"
+#include "k10/preprocess/voxel/ball_rasterizer.hpp"
+#include "k10/util/input_error.hpp"
+#include "k10/util/logging.hpp"
+#include "k10/util/parallel_for.hpp"
+#include "k10/util/timer.hpp"
 
 using namespace k10;
 
@@ -79,6 +80,7 @@ int main(int argc, char** argv) {
     std::setvbuf(stdout, nullptr, _IOLBF, 0);
     CLI::App app{"Multiresolution stage (graph, pyramid, errors, relaxation) against a naive "
                  "largest-ball-first cover"};
+    app.set_version_flag("--version", std::string("k10-bench-pyramid ") + k10::k10Version());
     std::string input;
     int resolution = 256;
     bool noRelax = false;

@@ -18,13 +18,16 @@
 #include <string>
 #include <vector>
 
-#include "k10/frame_renderer.hpp"
-#include "k10/input_error.hpp"
-#include "k10/logging.hpp"
-#include "k10/model_io.hpp"
-#include "k10/parallel_for.hpp"
-#include "k10/timer.hpp"
-#include "k10/view_parse.hpp"
+#include "k10/cli/run_main.hpp"
+#include "k10/model/model_reader.hpp"
+#include "k10/model/model_writer.hpp"
+#include "k10/render/frame_renderer.hpp"
+#include "k10/util/input_error.hpp"
+#include "k10/util/logging.hpp"
+#include "k10/util/parallel_for.hpp"
+#include "k10/util/timer.hpp"
+#include "k10/view/view_parse.hpp"
+#include "test_models.hpp"
 
 using namespace k10;
 
@@ -35,42 +38,6 @@ double cpuMs() {
     timespec ts{};
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
-GridGeometry cubeGrid(double lo, double hi, int n) {
-    GridGeometry g;
-    const double s = (hi - lo) / n;
-    g.dims = {n, n, n};
-    g.spacing = {s, s, s};
-    g.origin = {lo + 0.5 * s, lo + 0.5 * s, lo + 0.5 * s};
-    return g;
-}
-
-// N balls in a sphere of radius 40 (grid [-50, 50]^3), radii scaled with N^(-1/3) so the
-// overlap between neighbours stays the same whatever N.
-Model randomModel(size_t n, uint32_t seed) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> u(-1, 1), rr(0.6, 1.2);
-    const double scale = 40.0 / std::cbrt(double(n));
-    BallSet b;
-    while (b.size() < n) {
-        const double x = u(rng), y = u(rng), z = u(rng);
-        if (x * x + y * y + z * z > 1)
-            continue;
-        b.push(float(40 * x), float(40 * y), float(40 * z), float(scale * rr(rng)));
-    }
-    return Model::singleLevel("bench:random" + std::to_string(n), cubeGrid(-50, 50, 100), b);
-}
-
-// A ring (torus) of N balls: ring radius 30, tube radius 10, in the xy plane.
-Model ringModel(size_t n) {
-    BallSet b;
-    for (size_t i = 0; i < n; ++i) {
-        const double a = 2 * M_PI * double(i) / double(n);
-        b.push(float(30 * std::cos(a)), float(30 * std::sin(a)), 0.0f,
-               float(std::max(10.0, 30 * 2 * M_PI / double(n))));
-    }
-    return Model::singleLevel("bench:ring" + std::to_string(n), cubeGrid(-50, 50, 100), b);
 }
 
 std::vector<int> parseList(const std::string& s) {
@@ -156,6 +123,7 @@ void benchModel(const Model& model, int level, const std::vector<int>& sizes, in
 
 int run(int argc, char** argv) {
     CLI::App app{"k10-bench-render: renderer core timings"};
+    app.set_version_flag("--version", std::string("k10-bench-render ") + k10::k10Version());
     std::string modelPath, balls = "1000,3000,10000,50000", shape = "random", sizes = "512,1024",
                            mode = "blend", view = "30,20,2.2", savePath, levels;
     int level = -1, threads = 2, frames = 5;
@@ -188,9 +156,9 @@ int run(int argc, char** argv) {
     const std::vector<int> sz = parseList(sizes);
     auto generate = [&](size_t n) {
         if (shape == "ring")
-            return ringModel(n);
+            return test::ringModel(n);
         if (shape == "random")
-            return randomModel(n, seed);
+            return test::randomBallsModel(n, seed);
         throw InputError("--shape " + shape, "expected random or ring");
     };
     if (!savePath.empty()) {

@@ -11,14 +11,15 @@
 #include <nlohmann/json.hpp>
 #include <sys/resource.h>
 
-#include "k10/logging.hpp"
-#include "k10/parallel_for.hpp"
-#include "k10/preprocess/ball_rasterizer.hpp"
-#include "k10/preprocess/distance_transform.hpp"
-#include "k10/preprocess/input_loader.hpp"
-#include "k10/preprocess/medial_axis.hpp"
-#include "k10/preprocess/minimal_ball_cover.hpp"
-#include "k10/timer.hpp"
+#include "k10/cli/run_main.hpp"
+#include "k10/preprocess/io/input_loader.hpp"
+#include "k10/preprocess/skeleton/distance_transform.hpp"
+#include "k10/preprocess/skeleton/medial_axis.hpp"
+#include "k10/preprocess/skeleton/minimal_ball_cover.hpp"
+#include "k10/preprocess/voxel/ball_rasterizer.hpp"
+#include "k10/util/logging.hpp"
+#include "k10/util/parallel_for.hpp"
+#include "k10/util/timer.hpp"
 
 using namespace k10;
 
@@ -86,6 +87,10 @@ double loadAverage() {
 } // namespace
 
 int main(int argc, char** argv) {
+    if (argc > 1 && std::string(argv[1]) == "--version") {
+        std::printf("k10-bench-skeleton %s\n", k10::k10Version());
+        return 0;
+    }
     setupLogging("k10-bench-skeleton", true);
     int repeats = 3;
     bool scipy = true;

@@ -6,19 +6,24 @@
 #include <filesystem>
 #include <string>
 
-#include "k10/logging.hpp"
-#include "k10/parallel_for.hpp"
-#include "k10/preprocess/mesh_reader.hpp"
-#include "k10/preprocess/mesh_voxelizer.hpp"
-#include "k10/timer.hpp"
+#include "k10/cli/run_main.hpp"
+#include "k10/preprocess/io/mesh_reader.hpp"
+#include "k10/preprocess/voxel/mesh_voxelizer.hpp"
+#include "k10/util/logging.hpp"
+#include "k10/util/parallel_for.hpp"
+#include "k10/util/timer.hpp"
 
 using namespace k10;
 
 int main(int argc, char** argv) {
+    if (argc > 1 && std::string(argv[1]) == "--version") {
+        std::printf("k10-bench-voxelize %s\n", k10::k10Version());
+        return 0;
+    }
     setupLogging("k10-bench-voxelize", true);
-    std::string data =
-        argc > 1 ? argv[1]
-                 : (std::getenv("K10_DATA") ? std::getenv("K10_DATA") : K10_SOURCE_DIR "/../shared/data");
+    std::string data = argc > 1 ? argv[1]
+                                : (std::getenv("K10_DATA") ? std::getenv("K10_DATA")
+                                                           : K10_SOURCE_DIR "/../shared/data");
     const std::string dir = data + "/meshes";
     if (!std::filesystem::exists(dir + "/bunny00.off")) {
         std::fprintf(stderr,

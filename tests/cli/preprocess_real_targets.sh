@@ -8,7 +8,7 @@ source "$(dirname "$0")/lib.bash"
 DATA="${K10_DATA:-$(cd "$(dirname "$0")/../../.." && pwd)/shared/data}"
 if [ ! -f "$DATA/meshes/bunny00.off" ] || [ ! -f "$DATA/meshes/mushroom.off" ]; then
   echo "real meshes not found under $DATA; skipped"
-  exit 0
+  exit 77 # ctest's skip code for these scripts (tests/CMakeLists.txt)
 fi
 
 # check REPORT EXPR MESSAGE: EXPR (Python, over the report's levels L and level 0's count n0)

@@ -5,7 +5,7 @@ set -uo pipefail
 BIN=${1:?usage: render_bad_flags.sh BIN_DIR}
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
-"$BIN/k10-bench-render" --shape ring --balls 16 --save-model "$TMP/ring.k10" || exit 1
+"$BIN/k10-make-test-model" --shape ring --balls 16 -o "$TMP/ring.k10" || exit 1
 fail=0
 expect2() { # description, then the arguments
     local what=$1

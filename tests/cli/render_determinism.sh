@@ -4,7 +4,7 @@ set -euo pipefail
 BIN=${1:?usage: render_determinism.sh BIN_DIR}
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
-"$BIN/k10-bench-render" --shape random --balls 400 --seed 9 --save-model "$TMP/blob.k10"
+"$BIN/k10-make-test-model" --shape random --balls 400 --seed 9 -o "$TMP/blob.k10"
 for mode in blend union; do
     for t in 1 2 3; do
         "$BIN/k10-render" "$TMP/blob.k10" --mode $mode --size 150x97 --view 33,21,2 \

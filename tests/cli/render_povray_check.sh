@@ -6,14 +6,14 @@ BIN=${1:?usage: render_povray_check.sh BIN_DIR}
 HERE=$(cd "$(dirname "$0")" && pwd)
 if ! command -v povray >/dev/null; then
     echo "SKIP: povray is not installed (deploy/setup.sh installs it)"
-    exit 0
+    exit 77 # ctest's skip code
 fi
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 cd "$TMP"
 
-"$BIN/k10-bench-render" --shape ring --balls 32 --save-model ring.k10
-"$BIN/k10-bench-render" --shape random --balls 300 --seed 5 --save-model blob.k10
+"$BIN/k10-make-test-model" --shape ring --balls 32 -o ring.k10
+"$BIN/k10-make-test-model" --shape random --balls 300 --seed 5 -o blob.k10
 "$BIN/k10-preprocess" build synth:torus --resolution 48 -o torus.k10 --quiet
 "$BIN/k10-preprocess" build synth:genus2 --resolution 48 -o genus2.k10 --quiet
 

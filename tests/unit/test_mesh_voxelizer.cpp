@@ -7,11 +7,12 @@
 #include <numbers>
 #include <random>
 
-#include "k10/input_error.hpp"
-#include "k10/parallel_for.hpp"
-#include "k10/preprocess/mesh_reader.hpp"
-#include "k10/preprocess/mesh_voxelizer.hpp"
-#include "k10/preprocess/winding_number.hpp"
+#include "k10/preprocess/io/mesh_reader.hpp"
+#include "k10/preprocess/voxel/mesh_voxelizer.hpp"
+#include "k10/preprocess/voxel/winding_number.hpp"
+#include "k10/util/input_error.hpp"
+#include "k10/util/parallel_for.hpp"
+#include "test_data.hpp"
 #include "volume_topology_counts.hpp"
 
 using namespace k10;
@@ -113,12 +114,6 @@ void checkSolid(const BinaryVolume& v, int b1) {
     CHECK(b.b2 == 0);
     CHECK(emptySlabs(v) == 0);
     CHECK(voxelsNearBorder(v, kVoxelizerMargin) == 0);
-}
-
-std::string dataDir() {
-    if (const char* e = std::getenv("K10_DATA"))
-        return e;
-    return K10_SOURCE_DIR "/../shared/data";
 }
 
 } // namespace
@@ -300,9 +295,9 @@ TEST_CASE("voxelizer bad input") {
 }
 
 TEST_CASE("real open meshes voxelize to one solid (K10_DATA)") {
-    const std::string dir = dataDir() + "/meshes";
+    const std::string dir = test::dataDir() + "/meshes";
     if (!std::filesystem::exists(dir + "/mushroom.off")) {
-        MESSAGE("K10_DATA meshes not found; skipped");
+        test::reportSkip("K10_DATA meshes not found in " + dir);
         return;
     }
     for (auto [file, res] :

@@ -10,10 +10,10 @@
 #include <thread>
 #include <unistd.h>
 
-#include "k10/input_error.hpp"
-#include "k10/message_codec.hpp"
-#include "k10/messaging.hpp"
+#include "k10/net/message_codec.hpp"
+#include "k10/net/messaging.hpp"
 #include "k10/server/tile_plan.hpp"
+#include "k10/util/input_error.hpp"
 
 using namespace k10;
 
@@ -198,10 +198,11 @@ TEST_CASE("socket waiter sleeps only on drained sockets and wakes on a message")
     peer.connect(ep);
     SocketWaiter waiter;
     REQUIRE(waiter.add(server, true) == 0);
-    // Not drained yet: wait must not sleep.
+    // Not drained yet: wait must not sleep. (Timeouts here are far beyond any load, so the
+    // checks only tell a wait that returned from one that slept its whole timeout.)
     auto t0 = std::chrono::steady_clock::now();
-    waiter.wait(2000);
-    CHECK(since(t0) < 500);
+    waiter.wait(60000);
+    CHECK(since(t0) < 30000);
     CHECK(waiter.shouldRead(0));
     CHECK_FALSE(waiter.receive(0).has_value());
     CHECK(waiter.allSettled());
@@ -223,9 +224,9 @@ TEST_CASE("socket waiter sleeps only on drained sockets and wakes on a message")
         sendMessage(peer, zmq::message_t(std::string("hello!!!")));
     });
     t0 = std::chrono::steady_clock::now();
-    waiter.wait(5000);
+    waiter.wait(60000);
     sender.join();
-    CHECK(since(t0) < 2500);
+    CHECK(since(t0) < 30000);
     REQUIRE(waiter.shouldRead(0));
     std::optional<Received> got;
     for (int i = 0; i < 100 && !got; ++i) { // the descriptor may fire before the message lands
@@ -241,8 +242,8 @@ TEST_CASE("socket waiter sleeps only on drained sockets and wakes on a message")
     CHECK(sendMessage(server, got->peer, zmq::message_t(std::string("reply..."))));
     waiter.touched(0);
     t0 = std::chrono::steady_clock::now();
-    waiter.wait(2000);
-    CHECK(since(t0) < 500);
+    waiter.wait(60000);
+    CHECK(since(t0) < 30000);
 }
 
 TEST_CASE("outgoing messages decode the same whether they fit their first segment or spill over") {

@@ -8,9 +8,9 @@
 #include <deque>
 #include <thread>
 
-#include "k10/messaging.hpp"
+#include "k10/net/messaging.hpp"
+#include "k10/net/tile_results.hpp"
 #include "k10/server/image_server.hpp"
-#include "k10/tile_results.hpp"
 
 using namespace k10;
 using Body = proto::Envelope::Body;
@@ -456,7 +456,6 @@ TEST_CASE(
     CHECK(held->envelope().getBody().getTileResults().getResults().size() == 1);
     CHECK(std::chrono::steady_clock::now() - t0 >= std::chrono::milliseconds(140));
     // The frame's last tile goes out with its stats at once, whatever the hold.
-    t0 = std::chrono::steady_clock::now();
     answer(client, second);
     auto last = display.next(1000);
     REQUIRE(last);
@@ -464,5 +463,19 @@ TEST_CASE(
     auto stats = display.next(1000);
     REQUIRE(stats);
     CHECK(stats->which() == Body::FRAME_STATS);
-    CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(100));
+}
+
+TEST_CASE("server: the last tile of a frame is never held, however long the hold") {
+    Harness h(1000, 60000.0); // a hold far longer than the waits below
+    Peer display(h.ctx, h.displayEp), client(h.ctx, h.clientsEp);
+    hello(client, "abc", 1);
+    expectWelcome(client, true);
+    requestFrame(display, 1, 32, 32); // 1 tile: the first result is the frame's last
+    answer(client, takeJob(client));
+    auto last = display.next(10000);
+    REQUIRE(last);
+    CHECK(last->which() == Body::TILE_RESULTS);
+    auto stats = display.next(10000);
+    REQUIRE(stats);
+    CHECK(stats->which() == Body::FRAME_STATS);
 }

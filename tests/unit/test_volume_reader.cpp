@@ -16,8 +16,9 @@
 #include <unistd.h>
 #include <zlib.h>
 
-#include "k10/input_error.hpp"
-#include "k10/preprocess/volume_reader.hpp"
+#include "k10/preprocess/io/volume_reader.hpp"
+#include "k10/util/input_error.hpp"
+#include "test_data.hpp"
 
 using namespace k10;
 
@@ -622,12 +623,11 @@ TEST_CASE("bad input: NaN, zero and negative spacing") {
 }
 
 TEST_CASE("real volumes from K10_DATA (skipped when absent)") {
-    const char* env = std::getenv("K10_DATA");
-    const std::string dir = env ? env : K10_SOURCE_DIR "/../shared/data";
+    const std::string dir = test::dataDir();
     const std::string liver = dir + "/volumes/liver.inr.gz";
     const std::string skull = dir + "/volumes/skull_2.9.inr";
     if (!std::filesystem::exists(liver) || !std::filesystem::exists(skull)) {
-        MESSAGE("K10_DATA volumes not found in " << dir << "; skipped");
+        test::reportSkip("K10_DATA volumes not found in " + dir);
         return;
     }
     auto t0 = std::chrono::steady_clock::now();
