@@ -42,7 +42,10 @@ expect_eq "$(($(wc -l < "$WORK/torus.csv") - 1))" "$(json_get "$WORK/info.json" 
 "$P" export "$WORK/torus.k10" --level 0 --format ply -o "$WORK/torus.ply" || fail "export ply"
 grep -q "element vertex $(json_get "$WORK/info.json" "d['balls']")" "$WORK/torus.ply" && pass || fail "ply header"
 # Level selection and the error plot.
-lvl=$("$P" select "$WORK/torus.k10" --min-iou 0.5 2>/dev/null)
+lvl=$("$P" select "$WORK/torus.k10" --min-iou 0.5 --json 2>/dev/null |
+  python3 -c 'import json, sys; print(json.load(sys.stdin)["level"])')
+sel=$("$P" select "$WORK/torus.k10" --min-iou 0.5 2>/dev/null)
+[[ "$sel" == "level $lvl of "*"primitives, iou "* ]] || fail "select's text names the level and its figures: $sel"
 expect_eq "$(json_get "$WORK/torus.json" "any(l['level'] == int('$lvl') and l['iou'] >= 0.5 for l in d['levels'])")" True "select --min-iou"
 expect_eq "$(json_get "$WORK/torus.json" "all(l['iou'] < 0.5 for l in d['levels'] if l['level'] > int('$lvl'))")" True "select picks the coarsest"
 "$P" select "$WORK/torus.k10" --min-iou 1.5 >/dev/null 2>&1; expect_eq $? 2 "select out-of-range bound"
