@@ -1,9 +1,11 @@
-# k10-display: GLFW + legacy OpenGL window with a virtual trackball, or --headless orbit output.
-# The canvas tiles are pasted into is its own library, so unit tests and the fuzz target of the
-# tile paste exercise the very code the display runs.
-add_library(k10_display_canvas STATIC frame_canvas.cpp)
-target_include_directories(k10_display_canvas PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(k10_display_canvas PUBLIC k10_common)
-add_executable(k10-display display_main.cpp display_link.cpp headless_run.cpp window_run.cpp)
-target_link_libraries(k10-display PRIVATE k10_display_canvas k10_common cppzmq glfw OpenGL::GL
-                      CLI11::CLI11 nlohmann_json::nlohmann_json)
+# k10_display: the display driver (GLFW + legacy OpenGL window with a virtual trackball, or a
+# --headless orbit), fed by the image server; it links the network, not the ray tracer.
+add_library(k10_display STATIC src/canvas/frame_canvas.cpp src/link/display_link.cpp
+                               src/run/headless_run.cpp src/run/window_run.cpp
+                               src/view/trackball.cpp)
+target_include_directories(k10_display PUBLIC include)
+target_link_libraries(k10_display PUBLIC k10_net k10_view PRIVATE glfw OpenGL::GL
+                      nlohmann_json::nlohmann_json)
+
+add_executable(k10-display main.cpp)
+target_link_libraries(k10-display PRIVATE k10_display k10_cli)

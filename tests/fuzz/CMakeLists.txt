@@ -60,7 +60,7 @@ foreach(h ${K10_HEADERS})
 endforeach()
 list(REMOVE_DUPLICATES K10_INCLUDE_DIRS)
 
-k10_fuzz_sources(K10_FUZZ_CORE model model_io model_validation level_edges atomic_file
+k10_fuzz_sources(K10_FUZZ_CORE model model_reader model_hash model_validation level_edges atomic_file check
                  message_codec camera frame_canvas build_preflight)
 file(GLOB_RECURSE K10_READERS ${K10_ROOT}/preprocess/*volume_reader*.cpp
      ${K10_ROOT}/preprocess/*mesh_reader*.cpp)

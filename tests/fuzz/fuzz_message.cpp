@@ -4,7 +4,7 @@
 // peers accept (64 jobs or results: they refuse longer ones before reading them) are not
 // walked element by element; a pretty-printer's walk was tried first and is too slow on lists
 // of empty structs, which cost no traversal words.
-#include "k10/message_codec.hpp"
+#include "k10/net/message_codec.hpp"
 
 namespace {
 

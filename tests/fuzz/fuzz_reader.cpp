@@ -5,11 +5,11 @@
 #include <spdlog/spdlog.h>
 
 #include "fuzz_input_file.hpp"
-#include "k10/input_error.hpp"
+#include "k10/util/input_error.hpp"
 #ifdef K10_FUZZ_VOLUME
-#include "k10/preprocess/volume_reader.hpp"
+#include "k10/preprocess/io/volume_reader.hpp"
 #else
-#include "k10/preprocess/mesh_reader.hpp"
+#include "k10/preprocess/io/mesh_reader.hpp"
 #endif
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

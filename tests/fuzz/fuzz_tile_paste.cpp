@@ -4,8 +4,8 @@
 // with exactly its pixel count, and must never write outside the canvas.
 #include <cstring>
 
-#include "frame_canvas.hpp"
-#include "k10/message_codec.hpp"
+#include "k10/display/frame_canvas.hpp"
+#include "k10/net/message_codec.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (size < 4)

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <string>
 
-#include "k10/message_codec.hpp"
+#include "k10/net/message_codec.hpp"
 
 namespace {
 

@@ -8,7 +8,7 @@
 #include <thread>
 #include <vector>
 
-#include "k10/messaging.hpp"
+#include "k10/net/messaging.hpp"
 
 using namespace k10;
 using Body = proto::Envelope::Body;

@@ -5,7 +5,7 @@
 
 #include <limits>
 
-#include "k10/preprocess/ball_rasterizer.hpp"
+#include "k10/preprocess/voxel/ball_rasterizer.hpp"
 
 using namespace k10;
 

@@ -9,8 +9,8 @@
 #include <limits>
 #include <unistd.h>
 
-#include "k10/input_error.hpp"
-#include "k10/model_io.hpp"
+#include "k10/util/input_error.hpp"
+#include "k10/model/model_reader.hpp"
 
 using namespace k10;
 

@@ -7,7 +7,7 @@
 #include <random>
 #include <set>
 
-#include "k10/preprocess/overlap_graph.hpp"
+#include "k10/preprocess/graph/overlap_graph.hpp"
 
 using namespace k10;
 

@@ -4,11 +4,11 @@
 
 #include <climits>
 
-#include "frame_canvas.hpp"
-#include "k10/input_error.hpp"
-#include "k10/ray_tracer.hpp"
-#include "k10/render_types.hpp"
-#include "k10/tile_renderer.hpp"
+#include "k10/display/frame_canvas.hpp"
+#include "k10/util/input_error.hpp"
+#include "k10/render/ray_tracer.hpp"
+#include "k10/view/render_types.hpp"
+#include "k10/render/tile_renderer.hpp"
 
 using namespace k10;
 
