@@ -9,8 +9,9 @@
 #include <limits>
 #include <unistd.h>
 
-#include "k10/util/input_error.hpp"
 #include "k10/model/model_reader.hpp"
+#include "k10/model/model_writer.hpp"
+#include "k10/util/input_error.hpp"
 
 using namespace k10;
 

@@ -5,10 +5,10 @@
 #include <climits>
 
 #include "k10/display/frame_canvas.hpp"
-#include "k10/util/input_error.hpp"
 #include "k10/render/ray_tracer.hpp"
-#include "k10/view/render_types.hpp"
 #include "k10/render/tile_renderer.hpp"
+#include "k10/util/input_error.hpp"
+#include "k10/view/render_types.hpp"
 
 using namespace k10;
 
