@@ -6,6 +6,9 @@
 namespace k10 {
 
 void setupLogging(const char* programName, bool quiet, bool verbose) {
+    // Set up again in one process (the runMain tests do, once per call): replace the logger
+    // rather than have spdlog throw "logger with name ... already exists".
+    spdlog::drop(programName);
     auto logger = spdlog::stderr_color_mt(programName);
     spdlog::set_default_logger(logger);
     spdlog::set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
