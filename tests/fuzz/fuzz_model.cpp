@@ -1,8 +1,8 @@
 // The model reader: a file must either load (and then every level can be taken out of it) or
 // be refused with InputError.
 #include "fuzz_input_file.hpp"
-#include "k10/util/input_error.hpp"
 #include "k10/model/model_reader.hpp"
+#include "k10/util/input_error.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const std::string path = k10::fuzz::writeInput(data, size, ".k10");
