@@ -10,7 +10,7 @@ using Body = proto::Envelope::Body;
 
 DisplayLink::DisplayLink(const std::string& endpoint)
     : context_(1), socket_(context_, zmq::socket_type::dealer) {
-    checkLocalEndpoint(endpoint, "--server");
+    // The endpoint passed checkEndpoint (k10-display's main) before it got here.
     configureSocket(socket_, false);
     limits_.maxBytes = size_t(16) << 20;
     socket_.connect(endpoint);

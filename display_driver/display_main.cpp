@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "display_options.hpp"
+#include "k10/endpoint.hpp"
 #include "k10/input_error.hpp"
 #include "k10/logging.hpp"
 #include "k10/messaging.hpp"
@@ -31,6 +32,8 @@ int main(int argc, char** argv) {
     app.add_option("--supersede-after", opt.supersedeAfter,
                    "headless test aid: request a decoy view first and replace it after this many "
                    "tiles");
+    bool insecure = false;
+    app.add_flag("--insecure", insecure, "allow a server beyond loopback, unencrypted");
     app.add_flag("--quiet", quiet, "only warnings and errors");
     app.add_flag("--verbose", verbose, "debug log");
     try {
@@ -50,7 +53,7 @@ int main(int argc, char** argv) {
             throw k10::InputError("--mode", "expected blend or union");
         if (opt.level < 0)
             throw k10::InputError("--level", "must be >= 0");
-        k10::checkLocalEndpoint(opt.server, "--server");
+        k10::checkEndpoint(opt.server, "--server", {.bind = false, .allowRemote = insecure});
         return opt.headless ? k10::runHeadless(opt) : k10::runWindow(opt);
     } catch (const k10::InputError& e) {
         std::fprintf(stderr, "k10-display: %s\n", e.what());

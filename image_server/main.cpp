@@ -20,9 +20,10 @@ int main(int argc, char** argv) {
                  "display"};
     k10::ImageServerOptions opt;
     bool quiet = false, verbose = false;
-    app.add_option("--clients", opt.clientsEndpoint, "endpoint the ray-tracer clients connect to")
+    app.add_option("--clients", opt.clientsEndpoint,
+                   "endpoint the ray-tracer clients connect to (or a bare PORT: all interfaces)")
         ->required();
-    app.add_option("--display", opt.displayEndpoint, "endpoint the display connects to")
+    app.add_option("--display", opt.displayEndpoint, "endpoint the display connects to (or PORT)")
         ->required();
     app.add_option("--model", opt.modelPath, "model to serve to clients started without --model");
     app.add_option("--tile", opt.tileSize, "tile side in pixels")->capture_default_str();
@@ -33,6 +34,8 @@ int main(int argc, char** argv) {
                    "longest a finished tile may wait to share a message to the display (0: "
                    "until the server's input is drained)")
         ->capture_default_str();
+    app.add_flag("--insecure", opt.insecure,
+                 "allow endpoints beyond loopback (a bare port, tcp://*:PORT), unencrypted");
     app.add_flag("--quiet", quiet, "only warnings and errors");
     app.add_flag("--verbose", verbose, "debug log");
     try {

@@ -14,6 +14,7 @@
 #include <thread>
 #include <unistd.h>
 
+#include "k10/endpoint.hpp"
 #include "k10/input_error.hpp"
 #include "k10/logging.hpp"
 #include "k10/messaging.hpp"
@@ -389,6 +390,8 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--in-flight", opt.inFlight, "tiles to hold at once (1-3)")
         ->capture_default_str();
+    bool insecure = false;
+    app.add_flag("--insecure", insecure, "allow a server beyond loopback, unencrypted");
     app.add_flag("--quiet", quiet, "only warnings and errors");
     app.add_flag("--verbose", verbose, "debug log");
     try {
@@ -401,7 +404,7 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
     try {
-        k10::checkLocalEndpoint(opt.server, "--server");
+        k10::checkEndpoint(opt.server, "--server", {.bind = false, .allowRemote = insecure});
         if (opt.threads < 1 || opt.threads > 256)
             throw k10::InputError("--threads", "must be in [1, 256]");
         if (opt.inFlight < 1 || opt.inFlight > 3)

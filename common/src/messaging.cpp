@@ -7,31 +7,8 @@
 #include <stdexcept>
 #include <unistd.h>
 
-#include "k10/input_error.hpp"
 
 namespace k10 {
-
-void checkLocalEndpoint(const std::string& endpoint, const std::string& what) {
-    auto startsWith = [&](const char* p) { return endpoint.rfind(p, 0) == 0; };
-    if (startsWith("ipc://") || startsWith("inproc://")) {
-        if (endpoint.find("://") + 3 >= endpoint.size())
-            throw InputError(what, "endpoint '" + endpoint + "' has no path");
-        return;
-    }
-    for (const char* host : {"tcp://127.0.0.1:", "tcp://localhost:"}) {
-        if (!startsWith(host))
-            continue;
-        std::string port = endpoint.substr(std::string(host).size());
-        bool ok = !port.empty() && port.size() <= 5 &&
-                  (port == "*" || port.find_first_not_of("0123456789") == std::string::npos);
-        if (!ok)
-            throw InputError(what, "endpoint '" + endpoint + "' has a bad port");
-        return;
-    }
-    throw InputError(what, "endpoint '" + endpoint +
-                               "' is not local (use tcp://127.0.0.1:PORT, ipc://PATH or "
-                               "inproc://NAME)");
-}
 
 void configureSocket(zmq::socket_t& socket, bool router) {
     socket.set(zmq::sockopt::linger, 0);

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <spdlog/spdlog.h>
 
+#include "k10/endpoint.hpp"
 #include "k10/input_error.hpp"
 #include "k10/model_io.hpp"
 #include "k10/server/tile_plan.hpp"
@@ -46,8 +47,9 @@ ImageServer::ImageServer(zmq::context_t& context, ImageServerOptions options)
         throw InputError("--tile", "tile size must be in [4, 512]");
     if (options_.maxInFlight < 1 || options_.maxInFlight > 64)
         throw InputError("--max-in-flight", "must be in [1, 64]");
-    checkLocalEndpoint(options_.clientsEndpoint, "--clients");
-    checkLocalEndpoint(options_.displayEndpoint, "--display");
+    EndpointPolicy policy{.bind = true, .allowRemote = options_.insecure};
+    Endpoint clientsAt = checkEndpoint(options_.clientsEndpoint, "--clients", policy);
+    Endpoint displayAt = checkEndpoint(options_.displayEndpoint, "--display", policy);
     if (!options_.modelPath.empty()) {
         Model model = readModel(options_.modelPath);
         modelHash_ = model.contentHash;
@@ -66,12 +68,8 @@ ImageServer::ImageServer(zmq::context_t& context, ImageServerOptions options)
     displayLimits_.maxBytes = 16 * 1024; // frame requests and hellos are tiny
     configureSocket(clients_, true);
     configureSocket(display_, true);
-    try {
-        clients_.bind(options_.clientsEndpoint);
-        display_.bind(options_.displayEndpoint);
-    } catch (const zmq::error_t& e) {
-        throw InputError("--clients/--display", std::string("cannot bind: ") + e.what());
-    }
+    bindEndpoint(clients_, clientsAt, "--clients");
+    bindEndpoint(display_, displayAt, "--display");
     waiter_.add(clients_, true); // kClientPort
     waiter_.add(display_, true); // kDisplayPort
     spdlog::info("serving clients on {} and the display on {} (tile {}, {} in flight per client)",

@@ -146,17 +146,6 @@ TEST_CASE("views with non-finite or out-of-range values are refused") {
     CHECK_THROWS_AS(fromProto(proto::RenderMode(77)), DecodeError);
 }
 
-TEST_CASE("only local endpoints are accepted") {
-    CHECK_NOTHROW(checkLocalEndpoint("tcp://127.0.0.1:5555", "--server"));
-    CHECK_NOTHROW(checkLocalEndpoint("tcp://localhost:5555", "--server"));
-    CHECK_NOTHROW(checkLocalEndpoint("ipc:///tmp/k10.sock", "--server"));
-    CHECK_NOTHROW(checkLocalEndpoint("inproc://k10", "--server"));
-    CHECK_THROWS_AS(checkLocalEndpoint("tcp://0.0.0.0:5555", "--server"), InputError);
-    CHECK_THROWS_AS(checkLocalEndpoint("tcp://10.1.2.3:5555", "--server"), InputError);
-    CHECK_THROWS_AS(checkLocalEndpoint("tcp://127.0.0.1:55x", "--server"), InputError);
-    CHECK_THROWS_AS(checkLocalEndpoint("ipc://", "--server"), InputError);
-}
-
 TEST_CASE("tiles cover the frame exactly once and centre first") {
     for (auto [w, h, t] : {std::tuple{256, 256, 32}, {100, 70, 32}, {513, 17, 64}, {5, 5, 64}}) {
         auto tiles = planTiles(w, h, t);

@@ -1,6 +1,6 @@
 #pragma once
 // ZeroMQ plumbing shared by the image server, the ray-tracer clients and the display: socket
-// set-up with size limits, local-only endpoints, and sending/receiving Envelope messages.
+// set-up with size limits, and sending/receiving Envelope messages (endpoints: endpoint.hpp).
 #include <chrono>
 #include <cstdint>
 #include <optional>
@@ -17,10 +17,6 @@ namespace k10 {
 constexpr int64_t kZmqMaxMessageBytes = int64_t(64) << 20;
 constexpr int kHeartbeatMs = 1000;
 constexpr int kMissedHeartbeats = 3; // this many intervals without a message: the peer is dead
-
-// K10 traffic stays on this machine: tcp://127.0.0.1:PORT, tcp://localhost:PORT, ipc://PATH or
-// inproc://NAME. Throws InputError naming `what` (e.g. "--server") otherwise.
-void checkLocalEndpoint(const std::string& endpoint, const std::string& what);
 
 // linger 0, ZMQ_MAXMSGSIZE, and for ROUTER sockets ROUTER_MANDATORY (unroutable sends raise
 // instead of vanishing) and a high send watermark (credits bound the queues, not the HWM).

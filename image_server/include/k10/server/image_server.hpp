@@ -24,6 +24,7 @@ namespace k10 {
 struct ImageServerOptions {
     std::string clientsEndpoint;
     std::string displayEndpoint;
+    bool insecure = false; // --insecure: endpoints beyond loopback without encryption
     std::string modelPath; // empty: adopt the hash of the first client
     int tileSize = 32;
     int maxInFlight = 3; // credits per client (clients may ask for fewer)
