@@ -9,13 +9,17 @@ LOGS=$WORK/logs
 mkdir -p "$LOGS"
 TEST_NAME=$(basename "$0" .sh)
 
+# Scripts add their own teardown (network namespaces, Slurm daemons, ...) to CLEANUP_HOOKS; they
+# run after every recorded process is gone, in reverse order, also on failure.
+CLEANUP_HOOKS=()
 cleanup() {
-    local rc=$?
+    local rc=$? i
     for p in "${PIDS[@]}"; do kill -TERM "$p" 2>/dev/null; done
     sleep 0.2
     for p in "${PIDS[@]}"; do kill -KILL "$p" 2>/dev/null; done
     wait 2>/dev/null
-    if [ "$rc" -ne 0 ]; then
+    for ((i = ${#CLEANUP_HOOKS[@]} - 1; i >= 0; i--)); do ${CLEANUP_HOOKS[$i]}; done
+    if [ "$rc" -ne 0 ] && [ "$rc" -ne 77 ]; then
         echo "---- $TEST_NAME failed (rc $rc); logs:"
         for f in "$LOGS"/*.log; do echo "== $f"; tail -n 25 "$f"; done
     fi
@@ -35,6 +39,8 @@ trap 'exit 130' INT TERM
 PIDS+=($!)
 
 fail() { echo "$TEST_NAME: FAIL: $*" >&2; exit 1; }
+# skip REASON: ctest reports the test as skipped (SKIP_RETURN_CODE 77 in tests/CMakeLists.txt).
+skip() { echo "$TEST_NAME: SKIP: $*"; exit 77; }
 note() { echo "$TEST_NAME: $*"; }
 
 for tool in k10-image-server k10-raytracer k10-display k10-render; do
