@@ -17,7 +17,7 @@ cleanup() {
     for p in "${PIDS[@]}"; do kill -TERM "$p" 2>/dev/null; done
     sleep 0.2
     for p in "${PIDS[@]}"; do kill -KILL "$p" 2>/dev/null; done
-    wait 2>/dev/null
+    wait "${PIDS[@]}" 2>/dev/null # (not a bare wait: daemons the hooks stop are children too)
     for ((i = ${#CLEANUP_HOOKS[@]} - 1; i >= 0; i--)); do ${CLEANUP_HOOKS[$i]}; done
     if [ "$rc" -ne 0 ] && [ "$rc" -ne 77 ]; then
         echo "---- $TEST_NAME failed (rc $rc); logs:"
@@ -52,6 +52,15 @@ PREPROCESS=${K10_PREPROCESS:-$BIN/k10-preprocess}
 
 CLIENTS_EP=ipc://$WORK/clients.sock
 DISPLAY_EP=ipc://$WORK/display.sock
+# free_tcp_port: a port on 127.0.0.1 that nothing listens on right now.
+free_tcp_port() {
+    "$PY" -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
+}
+# use_tcp: the server's endpoints become tcp on 127.0.0.1 (free ports) instead of ipc.
+use_tcp() {
+    CLIENTS_EP=tcp://127.0.0.1:$(free_tcp_port)
+    DISPLAY_EP=tcp://127.0.0.1:$(free_tcp_port)
+}
 
 # make_model NAME SHAPE [RESOLUTION]: builds $WORK/NAME.k10 from synth:SHAPE.
 make_model() {

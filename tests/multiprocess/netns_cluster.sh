@@ -14,13 +14,13 @@ netns_host client1 11
 netns_host client2 12
 netns_host display 13
 srv=$(netns_ip server)
-start server in_host server "$BIN/k10-image-server" --clients "tcp://$srv:5599" \
+start server $(on_host server) "$BIN/k10-image-server" --clients "tcp://$srv:5599" \
     --display "tcp://$srv:5600" --model "$WORK/torus.k10" --insecure --tile 32
 wait_for_log server 'serving clients' 10
 [ "$(grep -c 'neither encrypted nor authenticated' "$LOGS/server.log")" = 1 ] \
     || fail "the server did not print exactly one --insecure warning"
 for i in 1 2; do
-    start "client$i" in_host "client$i" "$BIN/k10-raytracer" --server "tcp://$srv:5599" \
+    start "client$i" $(on_host "client$i") "$BIN/k10-raytracer" --server "tcp://$srv:5599" \
         --insecure --in-flight 3
 done
 wait_for_clients 2
@@ -34,7 +34,7 @@ check_identical "$WORK/torus.k10" "$WORK/out1"
 
 # The cable of client 2 is pulled while frames are in flight (frames follow each other back to
 # back and each client holds up to 3 tiles, so it holds some when its link goes).
-start display2 in_host display timeout 120 "$BIN/k10-display" --server "tcp://$srv:5600" \
+start display2 $(on_host display) timeout 120 "$BIN/k10-display" --server "tcp://$srv:5600" \
     --insecure --headless --out "$WORK/out2" --frames 6 --size 384x384
 display=$LAST_PID
 wait_for_file "$WORK/out2/frame_0000.png" 30

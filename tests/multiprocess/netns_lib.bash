@@ -7,7 +7,9 @@
 #   netns_require                   skip (ctest code 77) unless namespaces can be made here
 #   netns_bridge                    the bridge namespace (call once, first)
 #   netns_host NAME INDEX           a host at 192.0.2.INDEX, reachable as $(netns_ip NAME)
-#   in_host NAME CMD ARGS...        runs CMD inside host NAME
+#   in_host NAME CMD ARGS...        runs CMD inside host NAME (foreground)
+#   $(on_host NAME) CMD ARGS...     the same as a command prefix, for `start` and `&`: ip netns
+#                                   exec becomes CMD, so $! / LAST_PID is CMD's own pid
 #   netns_link NAME up|down         the host's cable: its port on the bridge
 #   netns_bytes NAME                bytes the host's link has carried (sent + received)
 NETNS_PREFIX=k10-$$-
@@ -74,6 +76,7 @@ in_host() {
     shift
     ip netns exec "$ns" "$@"
 }
+on_host() { echo "ip netns exec ${NETNS_PREFIX}$1"; }
 netns_link() { ip -n "$NETNS_BRIDGE" link set "p${NETNS_INDEX[$1]}" "$2"; }
 netns_bytes() {
     local ns=${NETNS_PREFIX}$1
