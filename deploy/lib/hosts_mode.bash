@@ -1,0 +1,101 @@
+# k10-cluster --hosts FILE (sourced by deploy/k10-cluster): server and display on this machine,
+# clients over OpenSSH on the hosts of FILE. Uses the launcher's variables and helpers.
+
+# One ssh connection per host, opened by the probe and shared (ControlMaster) by the session
+# that runs the host's clients and by the one that stops them: one handshake per host.
+ssh_ctl=$(mktemp -d "${TMPDIR:-/tmp}/k10-ssh.XXXXXX")
+ssh_opts=(-o BatchMode=yes -o ConnectTimeout=10 -o ServerAliveInterval=5
+    -o ControlMaster=auto -o "ControlPath=$ssh_ctl/%C" -o ControlPersist=30)
+close_masters() {
+    local h
+    for h in "${hosts[@]}"; do ssh "${ssh_opts[@]}" -O exit "$h" > /dev/null 2>&1; done
+    rm -rf "$ssh_ctl"
+}
+on_stop+=(close_masters)
+[ -n "$ssh_config" ] && { [ -f "$ssh_config" ] || die "--ssh-config: $ssh_config: no such file"; ssh_opts=(-F "$ssh_config" "${ssh_opts[@]}"); }
+command -v ssh > /dev/null || die "--hosts: ssh not found (install openssh-client)"
+[ -f "$hosts_file" ] && [ -r "$hosts_file" ] || die "--hosts: $hosts_file: no such file"
+remote_bin=${remote_bin:-$bin}
+
+# host[:clients] a line; '#' starts a comment; user@host allowed.
+hosts=()
+counts=()
+lineno=0
+while IFS= read -r line || [ -n "$line" ]; do
+    lineno=$((lineno + 1))
+    line=${line%%#*}
+    line=$(echo "$line" | tr -d '[:space:]')
+    [ -z "$line" ] && continue
+    if [[ "$line" =~ ^([A-Za-z0-9_][A-Za-z0-9_.-]*@)?[A-Za-z0-9_][A-Za-z0-9_.-]*(:([0-9]+))?$ ]]; then
+        n=${BASH_REMATCH[3]:-1}
+        [ "$n" -ge 1 ] && [ "$n" -le 256 ] \
+            || die "--hosts $hosts_file:$lineno: '$line': clients must be in 1..256"
+        hosts+=("${line%%:*}")
+        counts+=("$n")
+    else
+        die "--hosts $hosts_file:$lineno: '$line' is not host[:clients]"
+    fi
+done < "$hosts_file"
+[ ${#hosts[@]} -ge 1 ] || die "--hosts $hosts_file: no hosts listed"
+
+# Every host answers over ssh and has the client, before anything starts.
+probe_dir=$(mktemp -d "${TMPDIR:-/tmp}/k10-probe.XXXXXX")
+for i in "${!hosts[@]}"; do
+    ssh "${ssh_opts[@]}" -n "${hosts[$i]}" "test -x '$remote_bin/k10-raytracer'" \
+        > "$probe_dir/$i" 2>&1 &
+    probe_pids[$i]=$!
+done
+for i in "${!hosts[@]}"; do
+    wait "${probe_pids[$i]}"
+    rc=$?
+    h=${hosts[$i]}
+    if [ "$rc" = 255 ]; then
+        why=$(grep -v '^Warning: Permanently added' "$probe_dir/$i" | tail -n 1)
+        rm -rf "$probe_dir"
+        die "--hosts: ssh $h failed: ${why:-exit 255}"
+    elif [ "$rc" != 0 ]; then
+        rm -rf "$probe_dir"
+        die "--hosts: $h has no $remote_bin/k10-raytracer (install K10 there or pass --remote-bin)"
+    fi
+done
+rm -rf "$probe_dir"
+
+# The address the hosts reach us at: our source address on the route to the first host.
+if [ -z "$advertise" ]; then
+    first=$(ssh "${ssh_opts[@]}" -G "${hosts[0]}" 2>/dev/null | awk '$1 == "hostname" { print $2; exit }')
+    first_ip=$(getent ahostsv4 "${first:-${hosts[0]#*@}}" | awk '{ print $1; exit }')
+    [ -n "$first_ip" ] && advertise=$(ip -o route get "$first_ip" 2>/dev/null | sed -n 's/.* src \([0-9.]*\).*/\1/p')
+    [ -n "$advertise" ] || die "--advertise: cannot tell which address ${hosts[0]} reaches this machine at; pass --advertise ADDR"
+fi
+
+start_server "tcp://*:$port" "tcp://127.0.0.1:$((port + 1))" --insecure
+total=0
+for i in "${!hosts[@]}"; do
+    h=${hosts[$i]}
+    log="$logs/${h//[^A-Za-z0-9_.-]/_}.log"
+    # One session per host starts its clients, prints their pids (stop_remote kills them on
+    # their host: ending the ssh does not reach processes without a terminal) and waits.
+    client="'$remote_bin/k10-raytracer' --server 'tcp://$advertise:$port' --threads $threads --insecure"
+    ssh "${ssh_opts[@]}" -n "$h" \
+        "p=; for i in \$(seq 1 ${counts[$i]}); do $client & p=\"\$p \$!\"; done; echo K10PID\$p; trap 'kill -TERM \$p' TERM HUP INT; wait" \
+        > "$log" 2>&1 &
+    pids+=($!)
+    ssh_pid[$i]=$!
+    ssh_log[$i]=$log
+    total=$((total + counts[i]))
+done
+# Collect the remote pids; a host whose session dies here is reported and everything stops.
+for i in "${!hosts[@]}"; do
+    for _ in $(seq 1 750); do
+        grep -q '^K10PID ' "${ssh_log[$i]}" 2>/dev/null && break
+        kill -0 "${ssh_pid[$i]}" 2>/dev/null || break
+        sleep 0.02
+    done
+    rpids=$(sed -n 's/^K10PID \([0-9 ]*\)$/\1/p' "${ssh_log[$i]}" | head -n 1)
+    [ -n "$rpids" ] || die "--hosts: the clients on ${hosts[$i]} did not start: $(tail -n 1 "${ssh_log[$i]}")"
+    for r in $rpids; do remote_stop+=("${hosts[$i]} $r"); done
+done
+echo "${pids[*]}" > "$logs/pids"
+echo "k10-cluster: server on tcp://$advertise:$port, $total clients on ${#hosts[@]} hosts, logs in $logs" >&2
+run_display "tcp://127.0.0.1:$((port + 1))"
+exit $?
