@@ -13,6 +13,7 @@ packages=(
   libniftiio-dev libznz-dev libnifti2-dev
   povray xvfb xdotool xauth imagemagick
   python3 python3-scipy python3-numpy python3-matplotlib
+  openssh-client openssh-server slurm-wlm munge iproute2
 )
 
 missing=()
