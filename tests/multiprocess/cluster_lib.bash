@@ -13,12 +13,12 @@ TEST_NAME=$(basename "$0" .sh)
 # run after every recorded process is gone, in reverse order, also on failure.
 CLEANUP_HOOKS=()
 cleanup() {
-    local rc=$? i
+    local rc=$? hook_i
     for p in "${PIDS[@]}"; do kill -TERM "$p" 2>/dev/null; done
     sleep 0.2
     for p in "${PIDS[@]}"; do kill -KILL "$p" 2>/dev/null; done
     wait "${PIDS[@]}" 2>/dev/null # (not a bare wait: daemons the hooks stop are children too)
-    for ((i = ${#CLEANUP_HOOKS[@]} - 1; i >= 0; i--)); do ${CLEANUP_HOOKS[$i]}; done
+    for ((hook_i = ${#CLEANUP_HOOKS[@]} - 1; hook_i >= 0; hook_i--)); do "${CLEANUP_HOOKS[$hook_i]}"; done
     if [ "$rc" -ne 0 ] && [ "$rc" -ne 77 ]; then
         echo "---- $TEST_NAME failed (rc $rc); logs:"
         for f in "$LOGS"/*.log; do echo "== $f"; tail -n 25 "$f"; done

@@ -21,7 +21,7 @@ NETNS_MADE=()
 declare -A NETNS_INDEX
 
 netns_teardown() {
-    local ns p
+    local ns p i
     for ((i = ${#NETNS_MADE[@]} - 1; i >= 0; i--)); do
         ns=${NETNS_MADE[$i]}
         # Whatever still runs inside (sshd's sessions, remote clients) goes with its namespace.

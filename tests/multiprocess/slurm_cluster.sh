@@ -40,6 +40,7 @@ k10_leftovers() {
 }
 
 slurm_teardown() {
+    local i p
     if [ -n "$CTLD_PID" ] && kill -0 "$CTLD_PID" 2> /dev/null; then
         # Jobs first, while slurmd can still end their steps; then the daemons.
         scancel --full --quiet "--user=$(id -un)" 2> /dev/null
