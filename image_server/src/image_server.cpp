@@ -50,6 +50,8 @@ ImageServer::ImageServer(zmq::context_t& context, ImageServerOptions options)
     EndpointPolicy policy{.bind = true, .allowRemote = options_.insecure};
     Endpoint clientsAt = checkEndpoint(options_.clientsEndpoint, "--clients", policy);
     Endpoint displayAt = checkEndpoint(options_.displayEndpoint, "--display", policy);
+    options_.clientsEndpoint = clientsAt.zmq; // what is bound (a bare port is tcp://*:PORT)
+    options_.displayEndpoint = displayAt.zmq;
     if (!options_.modelPath.empty()) {
         Model model = readModel(options_.modelPath);
         modelHash_ = model.contentHash;

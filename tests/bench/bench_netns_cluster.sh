@@ -30,6 +30,7 @@ else
     "$PREPROCESS" build "$input" --resolution "$res" -o "$WORK/model.k10" --quiet \
         > "$LOGS/preprocess.log" 2>&1 || fail "k10-preprocess build $input failed"
     model=$WORK/model.k10
+    note "(to reuse it: K10_KEEP=1, then K10_BENCH_MODEL=$model)"
     "$PREPROCESS" info "$model" --json > "$WORK/info.json" || fail "k10-preprocess info failed"
     level=$(json_get "$WORK/info.json" 'min(l["level"] for l in d["levels"] if l["primitives"] <= 1000)') \
         || fail "no level with at most 1,000 balls"
@@ -54,8 +55,8 @@ netns_host client2 12
 netns_host display 13
 srv=$(netns_ip server)
 start server $(on_host server) "$BIN/k10-image-server" --clients "tcp://$srv:5599" \
-    --display "tcp://$srv:5600" --model "$model" --insecure --tile 32 --quiet
-wait_for_log server 'serving clients' 10 2> /dev/null || sleep 1
+    --display "tcp://$srv:5600" --model "$model" --insecure --tile 32
+wait_for_log server 'serving clients' 30
 for i in 1 2; do
     start "client$i" $(on_host "client$i") "$BIN/k10-raytracer" --server "tcp://$srv:5599" \
         --insecure --threads 1 --quiet
