@@ -38,15 +38,21 @@ else
     what="$input at $res, level $level ($balls balls)"
 fi
 
-# k10-render, 2 threads, the same orbit as the headless display.
-trace_ms=0
-for ((i = 0; i < frames; i++)); do
-    az=$("$PY" -c "print(30 + 360.0 * $i / $frames)")
-    ms=$("$BIN/k10-render" "$model" --level "$level" --size "$size" --view "$az,20,3" --threads 2 \
-        --json --out "$WORK/r$i.png" 2> /dev/null | "$PY" -c 'import json,sys; print(json.load(sys.stdin)["trace_ms"])') \
-        || fail "k10-render failed"
-    trace_ms=$("$PY" -c "print($trace_ms + $ms)")
-done
+# k10-render_orbit: k10-render, 2 threads, the same orbit as the headless display; prints the
+# summed trace time. Run before and after the cluster: the machine's load drifts (other users),
+# so both are shown.
+render_orbit() {
+    local i az ms total=0
+    for ((i = 0; i < frames; i++)); do
+        az=$("$PY" -c "print(30 + 360.0 * $i / $frames)")
+        ms=$("$BIN/k10-render" "$model" --level "$level" --size "$size" --view "$az,20,3" --threads 2 \
+            --json --out "$WORK/r$i.png" 2> /dev/null | "$PY" -c 'import json,sys; print(json.load(sys.stdin)["trace_ms"])') \
+            || fail "k10-render failed"
+        total=$("$PY" -c "print($total + $ms)")
+    done
+    echo "$total"
+}
+trace_ms=$(render_orbit)
 
 netns_bridge
 netns_host server 10
@@ -73,18 +79,21 @@ t0=$(date +%s.%N)
 display "$WORK/out"
 t1=$(date +%s.%N)
 for h in server client1 client2 display; do after[$h]=$(netns_bytes $h); done
+trace_after_ms=$(render_orbit)
 identical=0
 for ((i = 0; i < frames; i++)); do
     f=$(printf "%s/out/frame_%04d.png" "$WORK" $i)
     [ "$(compare -metric AE "$f" "$WORK/r$i.png" null: 2>&1)" = 0 ] && identical=$((identical + 1))
 done
-"$PY" - "$WORK/out/frames.json" "$trace_ms" "$frames" "$identical" "$size" "$what" \
+"$PY" - "$WORK/out/frames.json" "$trace_ms,$trace_after_ms" "$frames" "$identical" "$size" "$what" \
     "$(awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }')" "$NETNS_RATE" \
     "$((after[server] - before[server]))" "$((after[client1] - before[client1]))" \
     "$((after[client2] - before[client2]))" "$((after[display] - before[display]))" << 'PYEOF'
 import json, statistics, sys
 d = json.load(open(sys.argv[1]))
-trace_ms, n, identical, size, what, wall = float(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4]), sys.argv[5], sys.argv[6], float(sys.argv[7])
+traces = [float(t) for t in sys.argv[2].split(",")]
+trace_ms = sum(traces) / len(traces)
+n, identical, size, what, wall = int(sys.argv[3]), int(sys.argv[4]), sys.argv[5], sys.argv[6], float(sys.argv[7])
 rate = sys.argv[8]
 links = dict(zip(["server", "client1", "client2", "display"], map(int, sys.argv[9:13])))
 bps = {"1gbit": 1e9}.get(rate, None)
@@ -94,7 +103,7 @@ single_fps = 1000.0 * n / trace_ms
 cluster_fps = 1000.0 * n / sum(full)
 w, h = map(int, size.split("x"))
 print(f"{what}, {size}, {n} orbit frames, links {rate} (tbf), 2 clients x 1 thread")
-print(f"k10-render --threads 2:        {single_fps:7.3f} frames/s")
+print(f"k10-render --threads 2:        {single_fps:7.3f} frames/s (before the cluster {1000.0 * n / traces[0]:.3f}, after {1000.0 * n / traces[1]:.3f})")
 print(f"cluster over the namespaces:   {cluster_fps:7.3f} frames/s (camera change to complete frame, median {statistics.median(full):.0f} ms)")
 print(f"cluster / k10-render:          {100 * cluster_fps / single_fps:6.1f} %")
 print(f"raw RGB8 pixels per frame:     {3 * w * h:,} bytes")

@@ -10,7 +10,7 @@
 # cannot be started.
 source "$(dirname "$0")/cluster_lib.bash" "$1"
 [ "$(id -u)" = 0 ] || skip "starting slurmctld/slurmd/munged needs root"
-for tool in slurmctld slurmd munged munge sbatch srun scancel squeue sinfo scontrol runuser; do
+for tool in slurmctld slurmd munged munge sbatch salloc srun scancel squeue sinfo scontrol runuser; do
     command -v "$tool" > /dev/null || [ -x "/usr/sbin/$tool" ] \
         || skip "$tool is missing (deploy/setup.sh installs slurm-wlm and munge)"
 done
@@ -149,7 +149,21 @@ check_identical "$WORK/torus.k10" "$WORK/out2"
 for ((i = 0; i < 100; i++)); do [ -z "$(squeue -h)" ] && [ "$(k10_leftovers)" = 0 ] && break; sleep 0.1; done
 [ -z "$(squeue -h)" ] && [ "$(k10_leftovers)" = 0 ] || fail "the headless job left something running"
 
-# 3. A Slurm that is not there: one line, exit 2, nothing submitted or started.
+# 3. Inside an existing allocation (salloc runs the launcher with SLURM_JOB_ID set): the recipe
+#    runs at once in it, no second job is submitted.
+salloc --ntasks=2 --cpus-per-task=1 "$LAUNCHER" "$WORK/torus.k10" --slurm --insecure \
+    --port "$K10_PORT" --display-in-job --headless --frames 2 --size 128x128 --out "$WORK/out3" \
+    --logs "$WORK/run-alloc" > "$LOGS/launcher-alloc.log" 2>&1 \
+    || fail "k10-cluster --slurm inside salloc failed: $(tail -n 3 "$LOGS/launcher-alloc.log")"
+grep -q 'inside Slurm job [0-9]*: running the recipe here' "$LOGS/launcher-alloc.log" \
+    || fail "the launcher did not see the allocation"
+grep -q 'submitted Slurm job' "$LOGS/launcher-alloc.log" && fail "a job was submitted inside the allocation"
+check_identical "$WORK/torus.k10" "$WORK/out3"
+for ((i = 0; i < 100; i++)); do [ -z "$(squeue -h)" ] && [ "$(k10_leftovers)" = 0 ] && break; sleep 0.1; done
+[ -z "$(squeue -h)" ] && [ "$(k10_leftovers)" = 0 ] || fail "the allocation left something running"
+note "inside an allocation: frames identical, nothing left running"
+
+# 4. A Slurm that is not there: one line, exit 2, nothing submitted or started.
 sed "s/^SlurmctldPort=.*/SlurmctldPort=$((BASE + 5))/" "$SLURM_CONF" > "$SD/dead.conf"
 rc=0
 SLURM_CONF=$SD/dead.conf "$LAUNCHER" "$WORK/torus.k10" --slurm --insecure --clients 2 \
