@@ -8,6 +8,8 @@
 # from the command to the first complete frame reported, the job cancelled and nothing left
 # running; a Slurm that does not answer is one line and exit 2. Skips (77) only where Slurm
 # cannot be started.
+# Daemons, ssh handshakes and several launches: up to a few minutes on a loaded 2-core machine.
+export K10_TEST_TIMEOUT=${K10_TEST_TIMEOUT:-280}
 source "$(dirname "$0")/cluster_lib.bash" "$1"
 [ "$(id -u)" = 0 ] || skip "starting slurmctld/slurmd/munged needs root"
 for tool in slurmctld slurmd munged munge sbatch salloc srun scancel squeue sinfo scontrol runuser; do

@@ -6,6 +6,8 @@
 # after the launcher ends (also after a SIGTERM in the middle); then the bad inputs: a --hosts
 # line that does not parse, an unknown host, a host that refuses ssh, each one line and exit 2
 # with nothing left running.
+# Daemons, ssh handshakes and several launches: up to a few minutes on a loaded 2-core machine.
+export K10_TEST_TIMEOUT=${K10_TEST_TIMEOUT:-280}
 source "$(dirname "$0")/cluster_lib.bash" "$1"
 source "$(dirname "$0")/netns_lib.bash"
 netns_require
