@@ -1,5 +1,6 @@
 // k10-raytracer: a stateless ray-tracer client of the K10 cluster.
 #include "k10/cli/run_main.hpp"
+#include "k10/net/endpoint.hpp"
 #include "k10/net/messaging.hpp"
 #include "k10/raytracer/raytracer_client.hpp"
 #include "k10/util/input_error.hpp"
@@ -14,11 +15,13 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--in-flight", opt.inFlight, "tiles to hold at once (1-3)")
         ->capture_default_str();
+    bool insecure = false;
+    app.add_flag("--insecure", insecure, "allow a server beyond loopback, unencrypted");
     k10::addLogFlags(app, log);
     return k10::runMain("k10-raytracer", app, argc, argv, log, [&] {
         k10::keepFreedMessageMemory();
         const auto& stop = k10::stopOnSignals();
-        k10::checkLocalEndpoint(opt.server, "--server");
+        k10::checkEndpoint(opt.server, "--server", {.bind = false, .allowRemote = insecure});
         if (opt.threads < 1 || opt.threads > 256)
             throw k10::InputError("--threads", "must be in [1, 256]");
         if (opt.inFlight < 1 || opt.inFlight > 3)

@@ -9,13 +9,17 @@ LOGS=$WORK/logs
 mkdir -p "$LOGS"
 TEST_NAME=$(basename "$0" .sh)
 
+# Scripts add their own teardown (network namespaces, Slurm daemons, ...) to CLEANUP_HOOKS; they
+# run after every recorded process is gone, in reverse order, also on failure.
+CLEANUP_HOOKS=()
 cleanup() {
-    local rc=$?
+    local rc=$? hook_i
     for p in "${PIDS[@]}"; do kill -TERM "$p" 2>/dev/null; done
     sleep 0.2
     for p in "${PIDS[@]}"; do kill -KILL "$p" 2>/dev/null; done
-    wait 2>/dev/null
-    if [ "$rc" -ne 0 ]; then
+    wait "${PIDS[@]}" 2>/dev/null # (not a bare wait: daemons the hooks stop are children too)
+    for ((hook_i = ${#CLEANUP_HOOKS[@]} - 1; hook_i >= 0; hook_i--)); do "${CLEANUP_HOOKS[$hook_i]}"; done
+    if [ "$rc" -ne 0 ] && [ "$rc" -ne 77 ]; then
         echo "---- $TEST_NAME failed (rc $rc); logs:"
         for f in "$LOGS"/*.log; do echo "== $f"; tail -n 25 "$f"; done
     fi
@@ -35,6 +39,8 @@ trap 'exit 130' INT TERM
 PIDS+=($!)
 
 fail() { echo "$TEST_NAME: FAIL: $*" >&2; exit 1; }
+# skip REASON: ctest reports the test as skipped (SKIP_RETURN_CODE 77 in tests/CMakeLists.txt).
+skip() { echo "$TEST_NAME: SKIP: $*"; exit 77; }
 note() { echo "$TEST_NAME: $*"; }
 
 for tool in k10-image-server k10-raytracer k10-display k10-render; do
@@ -46,6 +52,15 @@ PREPROCESS=${K10_PREPROCESS:-$BIN/k10-preprocess}
 
 CLIENTS_EP=ipc://$WORK/clients.sock
 DISPLAY_EP=ipc://$WORK/display.sock
+# free_tcp_port: a port on 127.0.0.1 that nothing listens on right now.
+free_tcp_port() {
+    "$PY" -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
+}
+# use_tcp: the server's endpoints become tcp on 127.0.0.1 (free ports) instead of ipc.
+use_tcp() {
+    CLIENTS_EP=tcp://127.0.0.1:$(free_tcp_port)
+    DISPLAY_EP=tcp://127.0.0.1:$(free_tcp_port)
+}
 
 # make_model NAME SHAPE [RESOLUTION]: builds $WORK/NAME.k10 from synth:SHAPE.
 make_model() {
