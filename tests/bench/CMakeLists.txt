@@ -22,3 +22,9 @@ target_link_libraries(k10-bench-tile-routing PRIVATE k10_image_server k10_common
 foreach(bench k10-bench-pyramid k10-bench-voxelize)
   target_compile_definitions(${bench} PRIVATE K10_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endforeach()
+
+# k10-bench-tile-codec MODEL [--size WxH --tile N]: LZ4 and zstd on rendered tiles (ratio, bytes
+# per frame, codec cost against render time).
+add_executable(k10-bench-tile-codec bench_tile_codec.cpp)
+target_link_libraries(k10-bench-tile-codec PRIVATE k10_common CLI11::CLI11 PkgConfig::LZ4
+                      PkgConfig::ZSTD)
