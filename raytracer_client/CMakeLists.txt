@@ -5,5 +5,5 @@ add_executable(k10-render render_main.cpp)
 target_link_libraries(k10-render PRIVATE k10_common CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 # k10-raytracer: the stateless network client (issue 5).
-add_executable(k10-raytracer client_main.cpp)
+add_executable(k10-raytracer client_main.cpp model_cache.cpp)
 target_link_libraries(k10-raytracer PRIVATE k10_common cppzmq CLI11::CLI11)

@@ -6,6 +6,8 @@ BIN=$(cd "$1" && pwd)
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/k10-mp.XXXXXX")
 PIDS=()
 LOGS=$WORK/logs
+# Clients without --model cache what they fetch: inside the test, never in the real home.
+export XDG_CACHE_HOME=$WORK/xdg-cache
 mkdir -p "$LOGS"
 TEST_NAME=$(basename "$0" .sh)
 
