@@ -8,7 +8,7 @@ namespace {
 using Body = proto::Envelope::Body;
 }
 
-DisplayLink::DisplayLink(const std::string& endpoint)
+DisplayLink::DisplayLink(const std::string& endpoint, const std::vector<TileEncoding>& encodings)
     : context_(1), socket_(context_, zmq::socket_type::dealer) {
     checkLocalEndpoint(endpoint, "--server");
     configureSocket(socket_, false);
@@ -16,7 +16,9 @@ DisplayLink::DisplayLink(const std::string& endpoint)
     socket_.connect(endpoint);
     waiter_.add(socket_, false);
     OutgoingMessage hello;
-    hello.body().initDisplayHello().setName(processName());
+    auto h = hello.body().initDisplayHello();
+    h.setName(processName());
+    writeEncodings(h.initEncodings(unsigned(encodings.size())), encodings);
     sendMessage(socket_, hello.toZmq());
     lastHeardUs_ = steadyMicros();
 }
@@ -132,8 +134,36 @@ void DisplayLink::handle(const Received& msg) {
                     continue; // never paint a tile of another view
                 }
                 auto px = t.getPixels();
-                if (!canvas_.paste(readRect(t.getRect()), px.begin(), px.size()))
-                    throw DecodeError("tile does not fit the frame");
+                TileRect rect = readRect(t.getRect());
+                const uint8_t* rgb = px.begin();
+                size_t bytes = px.size();
+                std::string problem;
+                TileEncoding encoding = TileEncoding::Rgb8;
+                try {
+                    encoding = fromProto(t.getEncoding());
+                } catch (const DecodeError& e) {
+                    problem = e.what();
+                }
+                if (problem.empty() && encoding != TileEncoding::Rgb8) {
+                    if (decodeTile(encoding, px.begin(), px.size(), rect.width, rect.height,
+                                   decoded_, problem)) {
+                        rgb = decoded_.data();
+                        bytes = decoded_.size();
+                    }
+                }
+                if (problem.empty() && !canvas_.paste(rect, rgb, bytes))
+                    problem = "does not fit the frame";
+                if (!problem.empty()) {
+                    ++undecodable_;
+                    if (badTileLog_.allow())
+                        spdlog::warn("refused tile {} of frame {} from the server: {}{}",
+                                     t.getTileId(), f, problem,
+                                     badTileLog_.suppressed()
+                                         ? " (and " + std::to_string(badTileLog_.suppressed()) +
+                                               " more not logged)"
+                                         : "");
+                    continue;
+                }
                 if (inProgress_.displayFirstTileMs < 0)
                     inProgress_.displayFirstTileMs = (steadyMicros() - requestSentUs_) / 1000.0;
             }
@@ -151,6 +181,9 @@ void DisplayLink::handle(const Received& msg) {
             inProgress_.elapsedMs = s.getElapsedMs();
             inProgress_.firstTileMs = s.getFirstTileMs();
             inProgress_.droppedTotal = s.getDroppedTiles();
+            inProgress_.wireBytes = s.getWireBytes();
+            inProgress_.pixelBytes = s.getPixelBytes();
+            inProgress_.clientBytes = s.getClientBytes();
             inProgress_.displayMs = (steadyMicros() - requestSentUs_) / 1000.0;
             liveClients_ = s.getLiveClients();
             last_ = inProgress_;

@@ -10,6 +10,7 @@
 #include <zmq.hpp>
 
 #include "frame_canvas.hpp"
+#include "k10/log_limiter.hpp"
 #include "k10/messaging.hpp"
 #include "k10/render_types.hpp"
 
@@ -28,11 +29,13 @@ struct FrameResult {
     double elapsedMs = 0, firstTileMs = 0; // server side: request received -> tiles forwarded
     double displayMs = 0, displayFirstTileMs = -1; // display side: request sent -> tiles arrived
     uint64_t droppedTotal = 0;
+    uint64_t wireBytes = 0, pixelBytes = 0, clientBytes = 0; // FrameStats
 };
 
 class DisplayLink {
   public:
-    explicit DisplayLink(const std::string& endpoint);
+    // encodings: the tile encodings to ask the server for, preferred first (rgb8 is always taken).
+    DisplayLink(const std::string& endpoint, const std::vector<TileEncoding>& encodings);
     ~DisplayLink();
 
     // Sends a camera; returns its request id. Tiles of earlier frames are ignored from now on.
@@ -51,6 +54,8 @@ class DisplayLink {
     // Tiles of an older frame that arrived after the newer frame had started: must stay 0.
     uint64_t staleTilesAfterStart() const { return staleAfterStart_; }
     uint64_t tilesOfCurrentFrame() const { return canvas_.received(); }
+    // Tiles refused because they did not decode to their rectangle (a broken or lying server).
+    uint64_t undecodableTiles() const { return undecodable_; }
     std::optional<std::string> takeRejection();
     void sayBye();
 
@@ -75,6 +80,9 @@ class DisplayLink {
     uint64_t staleAfterStart_ = 0, lastHeardUs_ = 0, nextBeatUs_ = 0;
     uint64_t supersededFrame_ = 0; // the frame the latest start replaced
     std::optional<std::string> rejection_;
+    Pixels decoded_; // a tile is decoded here whole, then pasted: never half a tile on screen
+    uint64_t undecodable_ = 0;
+    LogLimiter badTileLog_;
 };
 
 } // namespace k10

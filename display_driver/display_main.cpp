@@ -31,6 +31,10 @@ int main(int argc, char** argv) {
     app.add_option("--supersede-after", opt.supersedeAfter,
                    "headless test aid: request a decoy view first and replace it after this many "
                    "tiles");
+    std::string encoding = "lz4";
+    app.add_option("--encoding", encoding,
+                   "tile encoding to ask for: lz4 or rgb8 (raw; always accepted too)")
+        ->capture_default_str();
     app.add_flag("--quiet", quiet, "only warnings and errors");
     app.add_flag("--verbose", verbose, "debug log");
     try {
@@ -50,6 +54,7 @@ int main(int argc, char** argv) {
             throw k10::InputError("--mode", "expected blend or union");
         if (opt.level < 0)
             throw k10::InputError("--level", "must be >= 0");
+        opt.encodings = k10::parseEncodingList(encoding, "--encoding");
         k10::checkLocalEndpoint(opt.server, "--server");
         return opt.headless ? k10::runHeadless(opt) : k10::runWindow(opt);
     } catch (const k10::InputError& e) {

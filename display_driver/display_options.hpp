@@ -1,7 +1,9 @@
 #pragma once
 #include <string>
+#include <vector>
 
 #include "k10/render_types.hpp"
+#include "k10/tile_codec.hpp"
 
 namespace k10 {
 
@@ -17,6 +19,8 @@ struct DisplayOptions {
     int supersedeAfter = -1;   // headless test aid: supersede a decoy view after this many tiles
     double frameTimeoutS = 60; // headless: a frame that takes longer is an error
     double refineDelayS = 0.2; // window: full quality this long after the motion stops
+    // Tile encodings asked of the server, preferred first (--encoding).
+    std::vector<TileEncoding> encodings{TileEncoding::Lz4, TileEncoding::Rgb8};
 };
 
 // Both return the process exit code.

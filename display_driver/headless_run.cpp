@@ -37,7 +37,7 @@ int runHeadless(const DisplayOptions& opt) {
     if (opt.frames < 1 || opt.frames > 100000)
         throw InputError("--frames", "must be >= 1");
     std::filesystem::create_directories(opt.outDir);
-    DisplayLink link(opt.server);
+    DisplayLink link(opt.server, opt.encodings);
     pollUntil(link, opt.frameTimeoutS, "contact with the image server",
               [&] { return link.hasServerInfo(); });
     if (!link.levels().empty() && opt.level >= int(link.levels().size()))
@@ -90,14 +90,20 @@ int runHeadless(const DisplayOptions& opt) {
              {"server_ms", r.elapsedMs},
              {"server_first_tile_ms", r.firstTileMs},
              {"display_ms", r.displayMs},
-             {"display_first_tile_ms", r.displayFirstTileMs}});
-        spdlog::info("frame {}: {} tiles from {} clients, {:.1f} ms (first tile {:.1f} ms)", i,
-                     r.tiles, r.clients, r.displayMs, r.displayFirstTileMs);
+             {"display_first_tile_ms", r.displayFirstTileMs},
+             {"wire_bytes", r.wireBytes},
+             {"pixel_bytes", r.pixelBytes},
+             {"client_bytes", r.clientBytes}});
+        spdlog::info("frame {}: {} tiles from {} clients, {:.1f} ms (first tile {:.1f} ms), {} "
+                     "bytes on the wire for {} of pixels",
+                     i, r.tiles, r.clients, r.displayMs, r.displayFirstTileMs, r.wireBytes,
+                     r.pixelBytes);
     }
     nlohmann::json doc = {{"frames", frames},
                           {"superseded_frames", superseded},
                           {"stale_tiles_after_start", link.staleTilesAfterStart()},
                           {"server_dropped_tiles", link.lastCompleted().droppedTotal},
+                          {"undecodable_tiles", link.undecodableTiles()},
                           {"total_ms", total.elapsedMs()}};
     writeFileAtomically((std::filesystem::path(opt.outDir) / "frames.json").string(),
                         [&](std::ostream& os) { os << doc.dump(2) << "\n"; });

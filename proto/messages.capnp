@@ -6,8 +6,9 @@
 
 $import "/capnp/c++.capnp".namespace("k10::proto");
 
-const protocolVersion :UInt32 = 2;
+const protocolVersion :UInt32 = 3;
 # 2: tile jobs and tile results travel in lists (TileJobs, TileResults), several per message.
+# 3: pixel encodings negotiated in the hellos (lz4 beside rgb8); FrameStats has wire bytes.
 
 struct View {
   # Same meaning as --view AZ,EL,DIST,PANX,PANY (k10/render_types.hpp ViewSpec).
@@ -32,6 +33,7 @@ struct Rect {
 
 enum PixelEncoding {
   rgb8 @0;   # raw RGB8, rows top to bottom, stride 3 * width
+  lz4  @1;   # one LZ4 block (no frame header) of the rgb8 bytes (k10/tile_codec.hpp)
 }
 
 # ---- client <-> server ---------------------------------------------------------------------
@@ -42,6 +44,7 @@ struct ClientHello {
   modelHash    @2 :Text;         # empty: the client has no model and will ask for it
   capabilities @3 :List(Text);   # e.g. "blend", "union", "mask", "rgb8"
   name         @4 :Text;         # host:pid, for logs
+  encodings    @5 :List(PixelEncoding);  # what the client can produce; empty: rgb8 only
 }
 
 struct Welcome {
@@ -81,6 +84,7 @@ struct TileJob {
   width   @6 :UInt32;
   height  @7 :UInt32;
   rect    @8 :Rect;
+  encoding @9 :PixelEncoding;    # how to send the pixels back (one the client offered)
 }
 
 struct TileJobs {
@@ -149,6 +153,9 @@ struct FrameStats {
   firstTileMs   @5 :Float64;     # request received -> first tile forwarded
   droppedTiles  @6 :UInt64;      # late results of superseded frames (server total)
   requeuedTiles @7 :UInt32;      # tiles of this frame re-queued after a client died
+  wireBytes     @8 :UInt64;      # bytes of the tile-result messages sent to the display
+  pixelBytes    @9 :UInt64;      # the same tiles as raw RGB8 (3 * width * height)
+  clientBytes   @10 :UInt64;     # encoded pixel bytes of this frame's tiles from the clients
 }
 
 struct LevelInfo {
@@ -161,7 +168,8 @@ struct LevelInfo {
 }
 
 struct DisplayHello {
-  name @0 :Text;
+  name      @0 :Text;
+  encodings @1 :List(PixelEncoding);  # what the display accepts, preferred first; empty: rgb8
 }
 
 struct ServerInfo {

@@ -22,6 +22,7 @@
 #include "k10/tile_renderer.hpp"
 #include "k10/tile_results.hpp"
 #include "k10/timer.hpp"
+#include "model_cache.hpp"
 
 namespace {
 
@@ -33,17 +34,19 @@ void onSignal(int) {
 }
 
 struct Options {
-    std::string server, modelPath;
+    std::string server, modelPath, cacheDir = k10::ModelCache::defaultDir();
     int threads = 1, inFlight = 2;
     int heartbeatMs = k10::kHeartbeatMs;
+    std::vector<k10::TileEncoding> encodings{k10::TileEncoding::Lz4, k10::TileEncoding::Rgb8};
 };
 
-// The model fetched from the server, in a private temporary file removed at exit.
-struct FetchedModelFile {
+// A private folder for fetches when the model cache cannot be used; removed at exit.
+struct ScratchDir {
     std::string path;
-    ~FetchedModelFile() {
+    ~ScratchDir() {
+        std::error_code ec;
         if (!path.empty())
-            std::filesystem::remove(path);
+            std::filesystem::remove_all(path, ec);
     }
 };
 
@@ -52,7 +55,8 @@ enum class SessionEnd { Stop, Reconnect };
 
 class RaytracerClient {
   public:
-    explicit RaytracerClient(Options opt) : opt_(std::move(opt)), context_(1) {
+    explicit RaytracerClient(Options opt)
+        : opt_(std::move(opt)), context_(1), cache_(opt_.cacheDir) {
         if (!opt_.modelPath.empty()) {
             model_ = k10::readModel(opt_.modelPath);
             haveModel_ = true;
@@ -95,6 +99,7 @@ class RaytracerClient {
         caps.set(2, "mask");
         caps.set(3, "rgb8");
         h.setName(k10::processName());
+        k10::writeEncodings(h.initEncodings(unsigned(opt_.encodings.size())), opt_.encodings);
         send(s, m);
     }
 
@@ -170,6 +175,15 @@ class RaytracerClient {
             if (!haveModel_) {
                 expectedHash_ = w.getModelHash();
                 expectedSize_ = w.getModelSize();
+                if (!k10::ModelCache::validHash(expectedHash_))
+                    throw k10::DecodeError("welcome names model hash '" +
+                                           expectedHash_.substr(0, 80) + "', not a hex digest");
+                if (auto cached = cache_.load(expectedHash_)) {
+                    useModel(sock, std::move(*cached));
+                    spdlog::info("model {} cached at {} ({} levels): not fetched", expectedHash_,
+                                 cache_.pathFor(expectedHash_), model_.levelCount());
+                    return std::nullopt;
+                }
                 if (expectedSize_ == 0 || expectedSize_ > (uint64_t(8) << 30))
                     throw k10::DecodeError("welcome announces a model of size " +
                                            std::to_string(expectedSize_));
@@ -201,20 +215,38 @@ class RaytracerClient {
     }
 
     void startModelFetch(zmq::socket_t& sock) {
-        const char* tmp = std::getenv("TMPDIR");
-        std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/k10-model-XXXXXX";
-        std::vector<char> name(pattern.begin(), pattern.end());
-        name.push_back('\0');
-        int fd = mkstemp(name.data());
-        if (fd < 0)
-            throw std::runtime_error("cannot create a temporary model file");
-        ::close(fd);
-        fetched_.path = name.data();
-        fetchStream_ = std::ofstream(fetched_.path, std::ios::binary | std::ios::trunc);
+        std::string why;
+        if (!fetch_.start(cache_, expectedHash_, why)) {
+            // No usable cache (read-only home, no HOME): fetch into a private folder instead.
+            if (scratch_.path.empty()) {
+                const char* tmp = std::getenv("TMPDIR");
+                std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/k10-model-XXXXXX";
+                std::vector<char> name(pattern.begin(), pattern.end());
+                name.push_back('\0');
+                if (!mkdtemp(name.data()))
+                    throw std::runtime_error("cannot create a temporary model folder");
+                scratch_.path = name.data();
+            }
+            spdlog::warn("model cache {} unusable ({}): fetching into {} without caching",
+                         cache_.dir(), why, scratch_.path);
+            std::string why2;
+            if (!fetch_.start(k10::ModelCache(scratch_.path), expectedHash_, why2))
+                throw std::runtime_error("cannot store the fetched model: " + why2);
+        }
         fetchedBytes_ = 0;
         fetchTimer_.reset();
         spdlog::info("fetching model {} ({} bytes) from the server", expectedHash_, expectedSize_);
         requestChunk(sock);
+    }
+
+    // The model is loaded and verified: tell the server tile jobs may come.
+    void useModel(zmq::socket_t& sock, k10::Model model) {
+        model_ = std::move(model);
+        prepared_.clear();
+        haveModel_ = true;
+        k10::OutgoingMessage m;
+        m.body().initClientReady().setModelHash(model_.contentHash);
+        send(sock, m);
     }
 
     void requestChunk(zmq::socket_t& sock) {
@@ -226,40 +258,29 @@ class RaytracerClient {
     }
 
     std::optional<SessionEnd> onModelChunk(zmq::socket_t& sock, k10::proto::ModelChunk::Reader c) {
-        if (haveModel_ || fetched_.path.empty())
+        if (haveModel_ || !fetch_.active())
             throw k10::DecodeError("unrequested model chunk");
         auto data = c.getData();
         if (std::string(c.getHash().cStr()) != expectedHash_ || c.getOffset() != fetchedBytes_ ||
             c.getTotalSize() != expectedSize_ || data.size() == 0 ||
             fetchedBytes_ + data.size() > expectedSize_)
             throw k10::DecodeError("model chunk does not continue the transfer");
-        fetchStream_.write(reinterpret_cast<const char*>(data.begin()),
-                           std::streamsize(data.size()));
+        fetch_.append(data.begin(), data.size());
         fetchedBytes_ += data.size();
         if (fetchedBytes_ < expectedSize_) {
             requestChunk(sock);
             return std::nullopt;
         }
-        fetchStream_.close();
-        if (!fetchStream_)
-            throw std::runtime_error("cannot write the fetched model");
+        k10::Model fetched;
         try {
-            model_ = k10::readModel(fetched_.path); // verifies the content hash itself
+            fetched = fetch_.finish(); // recomputes the content hash, then renames into place
         } catch (const k10::InputError& e) {
             spdlog::error("fetched model is invalid: {}", e.what());
             return SessionEnd::Reconnect;
         }
-        if (model_.contentHash != expectedHash_) {
-            spdlog::error("fetched model has hash {}, expected {}", model_.contentHash,
-                          expectedHash_);
-            return SessionEnd::Reconnect;
-        }
-        haveModel_ = true;
-        spdlog::info("model fetched and verified in {:.0f} ms ({} levels)", fetchTimer_.elapsedMs(),
-                     model_.levelCount());
-        k10::OutgoingMessage m;
-        m.body().initClientReady().setModelHash(model_.contentHash);
-        send(sock, m);
+        spdlog::info("model fetched and verified in {:.0f} ms ({} levels), cached as {}",
+                     fetchTimer_.elapsedMs(), fetched.levelCount(), fetch_.path());
+        useModel(sock, std::move(fetched));
         return std::nullopt;
     }
 
@@ -295,6 +316,7 @@ class RaytracerClient {
         uint32_t tileId;
         k10::FrameSettings settings;
         k10::TileRect rect;
+        k10::TileEncoding encoding;
     };
 
     Job readJob(k10::proto::TileJob::Reader job) {
@@ -311,7 +333,10 @@ class RaytracerClient {
         if (r.width <= 0 || r.height <= 0 || r.x0 < 0 || r.y0 < 0 || r.x0 + r.width > s.width ||
             r.y0 + r.height > s.height || size_t(r.width) * size_t(r.height) > (size_t(1) << 20))
             throw k10::DecodeError("job rectangle outside the image");
-        return {job.getFrameId(), job.getTileId(), s, r};
+        k10::TileEncoding e = k10::fromProto(job.getEncoding());
+        if (std::find(opt_.encodings.begin(), opt_.encodings.end(), e) == opt_.encodings.end())
+            e = k10::TileEncoding::Rgb8; // not offered: raw stays for everyone
+        return {job.getFrameId(), job.getTileId(), s, r, e};
     }
 
     // Renders the jobs in hand in order; results go out together while tiles are quick
@@ -324,11 +349,21 @@ class RaytracerClient {
                 batchAge.reset();
             if (buffers_.size() <= results_.size())
                 buffers_.emplace_back();
+            if (encoded_.size() <= results_.size())
+                encoded_.emplace_back();
             k10::Pixels& pixels = buffers_[results_.size()]; // stays put until the batch is sent
             k10::Timer t;
             renderJob(job, pixels);
             double ms = t.elapsedMs();
-            results_.add(job.frameId, job.tileId, job.rect, pixels.data(), pixels.size(), ms);
+            const k10::Pixels* out = &pixels;
+            if (job.encoding != k10::TileEncoding::Rgb8) {
+                k10::Pixels& packed = encoded_[results_.size()];
+                k10::encodeTile(job.encoding, pixels.data(), job.rect.width, job.rect.height,
+                                packed);
+                out = &packed;
+            }
+            results_.add(job.frameId, job.tileId, job.rect, job.encoding, out->data(), out->size(),
+                         ms);
             if (!k10::holdResult(i + 1 < jobs_.size(), ms, batchAge.elapsedMs(), results_.size(),
                                  credits_))
                 k10::sendMessage(sock, results_.take());
@@ -368,11 +403,13 @@ class RaytracerClient {
     uint32_t credits_ = 1;
     std::vector<Job> jobs_;           // received, not rendered yet
     std::deque<k10::Pixels> buffers_; // pixels of the results not sent yet, one per tile
+    std::deque<k10::Pixels> encoded_; // the same, encoded, for jobs asking for an encoding
     k10::TileResultsBuilder results_;
     std::string expectedHash_;
     uint64_t expectedSize_ = 0, fetchedBytes_ = 0;
-    FetchedModelFile fetched_;
-    std::ofstream fetchStream_;
+    k10::ModelCache cache_;
+    k10::ModelCache::Fetch fetch_;
+    ScratchDir scratch_;
     k10::Timer fetchTimer_;
     int exitCode_ = 0;
 };
@@ -388,6 +425,10 @@ int main(int argc, char** argv) {
     app.add_option("--threads", opt.threads, "render threads inside this client")
         ->capture_default_str();
     app.add_option("--in-flight", opt.inFlight, "tiles to hold at once (1-3)")
+        ->capture_default_str();
+    std::string encodings = "lz4,rgb8";
+    app.add_option("--encodings", encodings,
+                   "tile encodings to offer the server (rgb8 is always among them)")
         ->capture_default_str();
     app.add_flag("--quiet", quiet, "only warnings and errors");
     app.add_flag("--verbose", verbose, "debug log");
@@ -406,6 +447,7 @@ int main(int argc, char** argv) {
             throw k10::InputError("--threads", "must be in [1, 256]");
         if (opt.inFlight < 1 || opt.inFlight > 3)
             throw k10::InputError("--in-flight", "must be in [1, 3]");
+        opt.encodings = k10::parseEncodingList(encodings, "--encodings");
         RaytracerClient client(opt);
         return client.run();
     } catch (const k10::InputError& e) {

@@ -224,4 +224,40 @@ RenderMode fromProto(proto::RenderMode mode) {
     throw DecodeError("unknown render mode " + std::to_string(unsigned(mode)));
 }
 
+proto::PixelEncoding toProto(TileEncoding encoding) {
+    return encoding == TileEncoding::Lz4 ? proto::PixelEncoding::LZ4 : proto::PixelEncoding::RGB8;
+}
+
+TileEncoding fromProto(proto::PixelEncoding encoding) {
+    switch (encoding) {
+    case proto::PixelEncoding::RGB8:
+        return TileEncoding::Rgb8;
+    case proto::PixelEncoding::LZ4:
+        return TileEncoding::Lz4;
+    }
+    throw DecodeError("unknown pixel encoding " + std::to_string(unsigned(encoding)));
+}
+
+std::vector<TileEncoding> readEncodings(capnp::List<proto::PixelEncoding>::Reader list) {
+    std::vector<TileEncoding> out;
+    // A peer of a later version may offer encodings this one does not know: skip them.
+    for (unsigned i = 0; i < list.size() && i < 8; ++i) {
+        try {
+            TileEncoding e = fromProto(list[i]);
+            if (std::find(out.begin(), out.end(), e) == out.end())
+                out.push_back(e);
+        } catch (const DecodeError&) {
+        }
+    }
+    if (out.empty())
+        out.push_back(TileEncoding::Rgb8);
+    return out;
+}
+
+void writeEncodings(capnp::List<proto::PixelEncoding>::Builder out,
+                    const std::vector<TileEncoding>& encodings) {
+    for (unsigned i = 0; i < out.size() && i < encodings.size(); ++i)
+        out.set(i, toProto(encodings[i]));
+}
+
 } // namespace k10

@@ -7,8 +7,9 @@
 namespace k10 {
 
 void TileResultsBuilder::add(uint64_t frameId, uint32_t tileId, const TileRect& rect,
-                             const uint8_t* pixels, size_t bytes, double renderMs) {
-    tiles_.push_back({frameId, tileId, rect, pixels, bytes, renderMs});
+                             TileEncoding encoding, const uint8_t* pixels, size_t bytes,
+                             double renderMs) {
+    tiles_.push_back({frameId, tileId, rect, encoding, pixels, bytes, renderMs});
     pixelBytes_ += bytes;
 }
 
@@ -24,7 +25,7 @@ zmq::message_t TileResultsBuilder::take() {
         r.setFrameId(t.frameId);
         r.setTileId(t.tileId);
         writeRect(r.initRect(), t.rect);
-        r.setEncoding(proto::PixelEncoding::RGB8);
+        r.setEncoding(toProto(t.encoding));
         r.setPixels(kj::arrayPtr(t.pixels, t.bytes));
         r.setRenderMs(t.renderMs);
     }

@@ -59,10 +59,11 @@ ImageServer::ImageServer(zmq::context_t& context, ImageServerOptions options)
     }
     // A client's results hold at most one tile of tile^2 RGB8 pixels per credit; allow headroom
     // for the envelope.
-    clientLimits_.maxBytes = std::max<size_t>(
-        size_t(options_.maxInFlight) * (size_t(3) * options_.tileSize * options_.tileSize + 256) +
-            4096,
-        64 * 1024);
+    size_t tileBytes =
+        std::max(maxEncodedBytes(TileEncoding::Rgb8, options_.tileSize, options_.tileSize),
+                 maxEncodedBytes(TileEncoding::Lz4, options_.tileSize, options_.tileSize));
+    clientLimits_.maxBytes =
+        std::max<size_t>(size_t(options_.maxInFlight) * (tileBytes + 256) + 4096, 64 * 1024);
     displayLimits_.maxBytes = 16 * 1024; // frame requests and hellos are tiny
     configureSocket(clients_, true);
     configureSocket(display_, true);
@@ -125,8 +126,10 @@ void ImageServer::run(const std::atomic<bool>& stop) {
             std::chrono::duration<double, std::milli>(options_.displayHoldMs));
         if (!toDisplay_.empty() && held >= hold)
             flushToDisplay();
-        if (toDisplay_.empty())
+        if (toDisplay_.empty()) {
             heldInputs_.clear(); // no tile refers to them any more
+            decoded_.clear();
+        }
         auto timeout = std::chrono::microseconds(50000);
         if (!toDisplay_.empty())
             timeout = std::min(timeout, std::chrono::ceil<std::chrono::microseconds>(hold - held));
@@ -146,7 +149,12 @@ void ImageServer::run(const std::atomic<bool>& stop) {
 void ImageServer::reject(zmq::socket_t& socket, const std::string& peer, const std::string& port,
                          const std::string& reason) {
     ++counters_.rejected;
-    spdlog::warn("rejected message from {} peer {}: {}", port, shortPeer(peer), reason);
+    // A hostile or broken peer can send bad messages as fast as it likes: the log is limited.
+    if (rejectLog_.allow()) {
+        if (rejectLog_.suppressed() > 0)
+            spdlog::warn("({} more rejections not logged)", rejectLog_.suppressed());
+        spdlog::warn("rejected message from {} peer {}: {}", port, shortPeer(peer), reason);
+    }
     OutgoingMessage out;
     out.body().initReject().setReason(reason);
     post(socket, peer, out.toZmq());
@@ -249,6 +257,8 @@ void ImageServer::handleHello(Client* existing, const std::string& peer,
     c.threads = std::max<uint32_t>(1, hello.getThreads());
     c.credits = std::clamp<uint32_t>(hello.getMaxInFlight(), 1, uint32_t(options_.maxInFlight));
     c.ready = !hash.empty();
+    c.encodings = readEncodings(hello.getEncodings());
+    c.jobEncoding = chooseEncoding(c);
     c.lastSeen = Clock::now();
     w.setAccepted(true);
     w.setMaxInFlight(c.credits);
@@ -326,14 +336,29 @@ bool ImageServer::acceptTileResult(Client& client, proto::TileResult::Reader res
     TileRect got = readRect(result.getRect());
     auto pixels = result.getPixels();
     std::string problem;
+    TileEncoding encoding = TileEncoding::Rgb8;
     if (got.x0 != expected.x0 || got.y0 != expected.y0 || got.width != expected.width ||
-        got.height != expected.height)
+        got.height != expected.height) {
         problem = "rectangle differs from the job's";
-    else if (result.getEncoding() != proto::PixelEncoding::RGB8)
-        problem = "unknown pixel encoding";
-    else if (pixels.size() != size_t(3) * expected.width * expected.height)
-        problem = "pixel data has " + std::to_string(pixels.size()) + " bytes, expected " +
-                  std::to_string(3 * expected.width * expected.height);
+    } else {
+        try {
+            encoding = fromProto(result.getEncoding());
+        } catch (const DecodeError& e) {
+            problem = e.what();
+        }
+    }
+    // Every tile is checked before it is forwarded: raw ones by size, encoded ones by decoding
+    // them (LZ4 decodes at several GB/s), so the display never gets a tile it cannot show.
+    if (problem.empty()) {
+        if (encoding == TileEncoding::Rgb8) {
+            if (pixels.size() != size_t(3) * expected.width * expected.height)
+                problem = "pixel data has " + std::to_string(pixels.size()) + " bytes, expected " +
+                          std::to_string(3 * expected.width * expected.height);
+        } else {
+            decodeTile(encoding, pixels.begin(), pixels.size(), got.width, got.height, scratch_,
+                       problem);
+        }
+    }
     if (!problem.empty()) {
         releaseTile(client, frameId, tileId, true); // another client will redo it
         throw DecodeError("tile " + std::to_string(tileId) + ": " + problem);
@@ -352,12 +377,26 @@ bool ImageServer::acceptTileResult(Client& client, proto::TileResult::Reader res
     frame_.doneCount++;
     frame_.contributors.insert(client.peer);
     counters_.tilesCompleted++;
-    if (toDisplay_.pixelBytes() + pixels.size() > kDisplayBatchBytes)
+    frame_.clientBytes += pixels.size();
+    frame_.pixelBytes += size_t(3) * got.width * got.height;
+    const uint8_t* data = pixels.begin();
+    size_t bytes = pixels.size();
+    const auto& accepted = frame_.displayEncodings;
+    if (std::find(accepted.begin(), accepted.end(), encoding) == accepted.end()) {
+        // The display does not take this encoding (every display takes rgb8): send it decoded.
+        decoded_.push_back(std::move(scratch_));
+        scratch_ = Pixels{};
+        encoding = TileEncoding::Rgb8;
+        data = decoded_.back().data();
+        bytes = decoded_.back().size();
+    }
+    if (toDisplay_.pixelBytes() + bytes > kDisplayBatchBytes)
         flushToDisplay();
     if (toDisplay_.empty())
         toDisplaySince_ = Clock::now();
-    // The pixels stay in heldInputs_ until the flush copies them into the display's message.
-    toDisplay_.add(frameId, tileId, got, pixels.begin(), pixels.size(),
+    // The pixels stay in heldInputs_ (or decoded_) until the flush copies them into the
+    // display's message.
+    toDisplay_.add(frameId, tileId, got, encoding, data, bytes,
                    std::isfinite(renderMs) ? renderMs : 0.0);
     return true;
 }
@@ -371,7 +410,9 @@ void ImageServer::flushToDisplay() {
     }
     if (frame_.firstTileMs < 0)
         frame_.firstTileMs = msSince(frame_.start);
-    if (!post(display_, frame_.display, toDisplay_.take())) {
+    zmq::message_t batch = toDisplay_.take();
+    frame_.wireBytes += batch.size();
+    if (!post(display_, frame_.display, std::move(batch))) {
         ++counters_.displaySendFailures;
         spdlog::warn("display gone: abandoning frame {}", frame_.id);
         frame_.active = false;
@@ -394,6 +435,9 @@ void ImageServer::finishFrame() {
     s.setFirstTileMs(frame_.firstTileMs);
     s.setDroppedTiles(counters_.lateTilesDropped);
     s.setRequeuedTiles(frame_.requeued);
+    s.setWireBytes(frame_.wireBytes);
+    s.setPixelBytes(frame_.pixelBytes);
+    s.setClientBytes(frame_.clientBytes);
     post(display_, frame_.display, out.toZmq());
     frame_.active = false;
     counters_.framesCompleted++;
@@ -412,12 +456,23 @@ void ImageServer::onDisplayMessage(Received& msg) {
         guardDecode([&] {
             auto body = in.envelope().getBody();
             switch (body.which()) {
-            case Body::DISPLAY_HELLO:
+            case Body::DISPLAY_HELLO: {
                 displayPeer_ = msg.peer;
                 displayLastSeen_ = Clock::now();
-                spdlog::info("display {} connected", body.getDisplayHello().getName().cStr());
+                helloPeer_ = msg.peer;
+                helloEncodings_ = readEncodings(body.getDisplayHello().getEncodings());
+                // Raw tiles stay for peers that ask for them, so every display takes them.
+                if (std::find(helloEncodings_.begin(), helloEncodings_.end(), TileEncoding::Rgb8) ==
+                    helloEncodings_.end())
+                    helloEncodings_.push_back(TileEncoding::Rgb8);
+                std::string names;
+                for (TileEncoding e : helloEncodings_)
+                    names += std::string(names.empty() ? "" : ",") + encodingName(e);
+                spdlog::info("display {} connected (tiles as {})",
+                             body.getDisplayHello().getName().cStr(), names);
                 sendServerInfo(msg.peer);
                 break;
+            }
             case Body::HEARTBEAT:
                 if (msg.peer == displayPeer_)
                     displayLastSeen_ = Clock::now();
@@ -435,6 +490,8 @@ void ImageServer::onDisplayMessage(Received& msg) {
                     frame_.queue.clear();
                     toDisplay_.clear();
                 }
+                if (msg.peer == helloPeer_)
+                    helloPeer_.clear();
                 break;
             default:
                 throw DecodeError(std::string("unexpected ") + bodyName(body.which()) +
@@ -491,6 +548,11 @@ void ImageServer::handleFrameRequest(const std::string& peer, proto::FrameReques
     for (uint32_t i = 0; i < frame_.tiles.size(); ++i)
         frame_.queue.push_back(i);
     frame_.start = Clock::now();
+    // A display that never said hello (it outlived a server restart) is sent rgb8.
+    if (peer == helloPeer_)
+        frame_.displayEncodings = helloEncodings_;
+    for (auto& [p, c] : clientMap_)
+        c.jobEncoding = chooseEncoding(c);
     counters_.framesRequested++;
     OutgoingMessage out;
     auto st = out.body().initFrameStarted();
@@ -504,7 +566,16 @@ void ImageServer::handleFrameRequest(const std::string& peer, proto::FrameReques
     dispatch();
 }
 
-void ImageServer::fillJob(proto::TileJob::Builder job, uint32_t tileId) const {
+TileEncoding ImageServer::chooseEncoding(const Client& client) const {
+    for (TileEncoding e : frame_.displayEncodings)
+        if (std::find(client.encodings.begin(), client.encodings.end(), e) !=
+            client.encodings.end())
+            return e;
+    return TileEncoding::Rgb8;
+}
+
+void ImageServer::fillJob(proto::TileJob::Builder job, uint32_t tileId,
+                          TileEncoding encoding) const {
     job.setFrameId(frame_.id);
     job.setTileId(tileId);
     writeView(job.initView(), frame_.settings.view);
@@ -514,6 +585,7 @@ void ImageServer::fillJob(proto::TileJob::Builder job, uint32_t tileId) const {
     job.setWidth(uint32_t(frame_.settings.width));
     job.setHeight(uint32_t(frame_.settings.height));
     writeRect(job.initRect(), frame_.tiles[tileId]);
+    job.setEncoding(toProto(encoding));
 }
 
 void ImageServer::dispatch() {
@@ -548,7 +620,7 @@ void ImageServer::dispatch() {
         OutgoingMessage out{unsigned(32 + 24 * tiles.size())};
         auto jobs = out.body().initTileJobs().initJobs(unsigned(tiles.size()));
         for (unsigned i = 0; i < tiles.size(); ++i)
-            fillJob(jobs[i], tiles[i]);
+            fillJob(jobs[i], tiles[i], c.jobEncoding);
         if (!post(clients_, c.peer, out.toZmq())) {
             for (auto t = tiles.rbegin(); t != tiles.rend(); ++t)
                 frame_.queue.push_front(*t); // central tiles stay early

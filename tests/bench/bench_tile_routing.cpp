@@ -49,8 +49,8 @@ void answer(zmq::socket_t& s, const std::vector<Job>& jobs, std::deque<Pixels>& 
         Timer t;
         pixels.resize(size_t(3) * jobs[i].rect.width * jobs[i].rect.height);
         double ms = t.elapsedMs();
-        results.add(jobs[i].frameId, jobs[i].tileId, jobs[i].rect, pixels.data(), pixels.size(),
-                    ms);
+        results.add(jobs[i].frameId, jobs[i].tileId, jobs[i].rect, TileEncoding::Rgb8,
+                    pixels.data(), pixels.size(), ms);
         if (!holdResult(i + 1 < jobs.size(), ms, batchAge.elapsedMs(), results.size(), credits))
             sendMessage(s, results.take());
         answered++;

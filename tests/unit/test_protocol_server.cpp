@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <deque>
+#include <map>
 #include <thread>
 
 #include "k10/messaging.hpp"
@@ -133,7 +134,8 @@ void answerAll(Peer& c, const std::vector<Job>& jobs, size_t bytes = 0) {
     for (const Job& j : jobs) {
         pixels.emplace_back(bytes ? bytes : size_t(3) * j.rect.width * j.rect.height,
                             uint8_t(j.tile));
-        results.add(j.frame, j.tile, j.rect, pixels.back().data(), pixels.back().size(), 0.0);
+        results.add(j.frame, j.tile, j.rect, TileEncoding::Rgb8, pixels.back().data(),
+                    pixels.back().size(), 0.0);
     }
     REQUIRE(sendMessage(c.s, results.take()));
 }
@@ -465,4 +467,215 @@ TEST_CASE(
     REQUIRE(stats);
     CHECK(stats->which() == Body::FRAME_STATS);
     CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(100));
+}
+
+namespace {
+
+void helloWithEncodings(Peer& c, const std::vector<TileEncoding>& encodings) {
+    OutgoingMessage m;
+    auto h = m.body().initClientHello();
+    h.setThreads(1);
+    h.setMaxInFlight(3);
+    h.setModelHash("abc");
+    h.setName("test");
+    writeEncodings(h.initEncodings(unsigned(encodings.size())), encodings);
+    c.send(m);
+}
+
+void displayHello(Peer& d, const std::vector<TileEncoding>& encodings) {
+    OutgoingMessage m;
+    auto h = m.body().initDisplayHello();
+    h.setName("test-display");
+    writeEncodings(h.initEncodings(unsigned(encodings.size())), encodings);
+    d.send(m);
+    auto info = d.next();
+    REQUIRE(info);
+    REQUIRE(info->which() == Body::SERVER_INFO);
+}
+
+// A tile with shading-like content: a gradient plus a flat background band.
+std::vector<uint8_t> tilePixels(const TileRect& r, uint32_t seed) {
+    std::vector<uint8_t> px(size_t(3) * r.width * r.height);
+    for (int y = 0; y < r.height; ++y)
+        for (int x = 0; x < r.width; ++x)
+            for (int c = 0; c < 3; ++c)
+                px[(size_t(y) * r.width + x) * 3 + c] =
+                    y < r.height / 3 ? uint8_t(40) : uint8_t(seed + x * (c + 1) + y);
+    return px;
+}
+
+struct JobWithEncoding {
+    Job job;
+    proto::PixelEncoding encoding;
+};
+
+std::vector<JobWithEncoding> takeJobsWithEncoding(Peer& c) {
+    auto in = c.next();
+    REQUIRE(in);
+    REQUIRE(in->which() == Body::TILE_JOBS);
+    std::vector<JobWithEncoding> jobs;
+    for (auto j : in->envelope().getBody().getTileJobs().getJobs())
+        jobs.push_back({{j.getFrameId(), j.getTileId(), readRect(j.getRect())}, j.getEncoding()});
+    return jobs;
+}
+
+// Sends one tile with the given encoding and bytes.
+void sendTile(Peer& c, const Job& j, TileEncoding encoding, const std::vector<uint8_t>& bytes) {
+    TileResultsBuilder results;
+    results.add(j.frame, j.tile, j.rect, encoding, bytes.data(), bytes.size(), 0.0);
+    REQUIRE(sendMessage(c.s, results.take()));
+}
+
+} // namespace
+
+TEST_CASE(
+    "server: lz4 is negotiated from the hellos, checked, forwarded and counted in the stats") {
+    Harness h;
+    Peer display(h.ctx, h.displayEp), client(h.ctx, h.clientsEp);
+    displayHello(display, {TileEncoding::Lz4, TileEncoding::Rgb8});
+    helloWithEncodings(client, {TileEncoding::Lz4, TileEncoding::Rgb8});
+    expectWelcome(client, true);
+    requestFrame(display, 1, 64, 32); // two tiles
+    std::map<uint32_t, std::vector<uint8_t>> sent;
+    size_t encodedBytes = 0;
+    for (int received = 0; received < 2;) {
+        for (const JobWithEncoding& je : takeJobsWithEncoding(client)) {
+            CHECK(je.encoding == proto::PixelEncoding::LZ4);
+            sent[je.job.tile] = tilePixels(je.job.rect, je.job.tile);
+            std::vector<uint8_t> packed;
+            encodeTile(TileEncoding::Lz4, sent[je.job.tile].data(), je.job.rect.width,
+                       je.job.rect.height, packed);
+            encodedBytes += packed.size();
+            sendTile(client, je.job, TileEncoding::Lz4, packed);
+            ++received;
+        }
+    }
+    size_t tiles = 0;
+    for (;;) {
+        auto in = display.next();
+        REQUIRE(in);
+        auto body = in->envelope().getBody();
+        if (in->which() == Body::TILE_RESULTS) {
+            for (auto t : body.getTileResults().getResults()) {
+                REQUIRE(t.getEncoding() == proto::PixelEncoding::LZ4);
+                TileRect r = readRect(t.getRect());
+                std::vector<uint8_t> out;
+                std::string problem;
+                REQUIRE(decodeTile(TileEncoding::Lz4, t.getPixels().begin(), t.getPixels().size(),
+                                   r.width, r.height, out, problem));
+                CHECK(out == sent.at(t.getTileId()));
+                ++tiles;
+            }
+        } else if (in->which() == Body::FRAME_STATS) {
+            auto st = body.getFrameStats();
+            CHECK(st.getPixelBytes() == 3u * 64 * 32);
+            CHECK(st.getClientBytes() == encodedBytes);
+            CHECK(st.getClientBytes() < st.getPixelBytes());
+            CHECK(st.getWireBytes() > st.getClientBytes()); // pixels plus the envelopes
+            break;
+        }
+    }
+    CHECK(tiles == 2);
+}
+
+TEST_CASE("server: raw for clients that offer nothing else and for displays that ask for it") {
+    SUBCASE("a client without encodings is asked for rgb8") {
+        Harness h;
+        Peer display(h.ctx, h.displayEp), client(h.ctx, h.clientsEp);
+        displayHello(display, {TileEncoding::Lz4});
+        hello(client, "abc", 1); // no encodings: an rgb8-only peer
+        expectWelcome(client, true);
+        requestFrame(display, 1, 32, 32);
+        auto jobs = takeJobsWithEncoding(client);
+        REQUIRE(jobs.size() == 1);
+        CHECK(jobs[0].encoding == proto::PixelEncoding::RGB8);
+    }
+    SUBCASE("lz4 from a client is decoded for a display that takes rgb8 only") {
+        Harness h;
+        Peer display(h.ctx, h.displayEp), client(h.ctx, h.clientsEp);
+        displayHello(display, {TileEncoding::Rgb8});
+        helloWithEncodings(client, {TileEncoding::Lz4, TileEncoding::Rgb8});
+        expectWelcome(client, true);
+        requestFrame(display, 1, 32, 32);
+        auto jobs = takeJobsWithEncoding(client);
+        REQUIRE(jobs.size() == 1);
+        CHECK(jobs[0].encoding == proto::PixelEncoding::RGB8);
+        // A client may still send lz4 (e.g. jobs of an older frame): the display gets raw.
+        std::vector<uint8_t> raw = tilePixels(jobs[0].job.rect, 7), packed;
+        encodeTile(TileEncoding::Lz4, raw.data(), 32, 32, packed);
+        sendTile(client, jobs[0].job, TileEncoding::Lz4, packed);
+        bool seen = false;
+        for (;;) {
+            auto in = display.next();
+            REQUIRE(in);
+            if (in->which() == Body::TILE_RESULTS) {
+                auto t = in->envelope().getBody().getTileResults().getResults()[0];
+                CHECK(t.getEncoding() == proto::PixelEncoding::RGB8);
+                auto px = t.getPixels();
+                CHECK(std::vector<uint8_t>(px.begin(), px.end()) == raw);
+                seen = true;
+            } else if (in->which() == Body::FRAME_STATS) {
+                break;
+            }
+        }
+        CHECK(seen);
+    }
+}
+
+TEST_CASE("server: an lz4 tile that does not decode to its rectangle is rejected and re-queued") {
+    Harness h;
+    Peer display(h.ctx, h.displayEp), client(h.ctx, h.clientsEp);
+    displayHello(display, {TileEncoding::Lz4, TileEncoding::Rgb8});
+    helloWithEncodings(client, {TileEncoding::Lz4, TileEncoding::Rgb8});
+    expectWelcome(client, true);
+    requestFrame(display, 1, 32, 32); // one tile
+    auto expectRejectThenJob = [&](const Job& j) {
+        auto r = client.next();
+        REQUIRE(r);
+        CHECK(r->which() == Body::REJECT);
+        auto again = takeJobsWithEncoding(client);
+        REQUIRE(again.size() == 1);
+        CHECK(again[0].job.tile == j.tile);
+        return again[0].job;
+    };
+    Job j = takeJobsWithEncoding(client)[0].job;
+    std::vector<uint8_t> raw = tilePixels(j.rect, 3), packed;
+    SUBCASE("garbage") {
+        std::vector<uint8_t> garbage(200);
+        for (size_t i = 0; i < garbage.size(); ++i)
+            garbage[i] = uint8_t(i * 91 + 5);
+        sendTile(client, j, TileEncoding::Lz4, garbage);
+    }
+    SUBCASE("truncated stream") {
+        encodeTile(TileEncoding::Lz4, raw.data(), 32, 32, packed);
+        packed.resize(packed.size() / 2);
+        sendTile(client, j, TileEncoding::Lz4, packed);
+    }
+    SUBCASE("a valid stream of another size") {
+        encodeTile(TileEncoding::Lz4, raw.data(), 32, 31, packed); // 31 rows, not 32
+        sendTile(client, j, TileEncoding::Lz4, packed);
+    }
+    SUBCASE("empty") {
+        sendTile(client, j, TileEncoding::Lz4, {});
+    }
+    j = expectRejectThenJob(j);
+    encodeTile(TileEncoding::Lz4, raw.data(), 32, 32, packed);
+    sendTile(client, j, TileEncoding::Lz4, packed);
+    bool complete = false;
+    while (auto in = display.next(1000)) {
+        if (in->which() == Body::TILE_RESULTS) {
+            auto t = in->envelope().getBody().getTileResults().getResults()[0];
+            std::vector<uint8_t> out;
+            std::string problem;
+            REQUIRE(decodeTile(TileEncoding::Lz4, t.getPixels().begin(), t.getPixels().size(), 32,
+                               32, out, problem));
+            CHECK(out == raw); // only the good copy ever reached the display
+        }
+        if (in->which() == Body::FRAME_STATS) {
+            complete = true;
+            break;
+        }
+    }
+    CHECK(complete);
+    CHECK(h.finish().tilesRequeued == 1);
 }

@@ -14,6 +14,7 @@
 
 #include "k10/proto/messages.capnp.h"
 #include "k10/render_types.hpp"
+#include "k10/tile_codec.hpp"
 
 namespace k10 {
 
@@ -98,6 +99,12 @@ void writeRect(proto::Rect::Builder out, const TileRect& rect);
 TileRect readRect(proto::Rect::Reader in);
 proto::RenderMode toProto(RenderMode mode);
 RenderMode fromProto(proto::RenderMode mode); // DecodeError on an unknown enumerant
+proto::PixelEncoding toProto(TileEncoding encoding);
+TileEncoding fromProto(proto::PixelEncoding encoding); // DecodeError on an unknown enumerant
+// A hello's encodings (unknown enumerants skipped, at most 8 read); empty list: rgb8 only.
+std::vector<TileEncoding> readEncodings(capnp::List<proto::PixelEncoding>::Reader list);
+void writeEncodings(capnp::List<proto::PixelEncoding>::Builder out,
+                    const std::vector<TileEncoding>& encodings);
 
 template <class Fn> auto guardDecode(Fn&& fn) -> decltype(fn()) {
     try {

@@ -9,6 +9,7 @@
 #include <zmq.hpp>
 
 #include "k10/render_types.hpp"
+#include "k10/tile_codec.hpp"
 
 namespace k10 {
 
@@ -25,9 +26,10 @@ inline bool holdResult(bool moreJobsInHand, double lastTileMs, double batchAgeMs
 
 class TileResultsBuilder {
   public:
-    // The pixels are referenced, not copied: they must stay valid until take() or clear().
-    void add(uint64_t frameId, uint32_t tileId, const TileRect& rect, const uint8_t* pixels,
-             size_t bytes, double renderMs);
+    // The pixels (encoded as `encoding`) are referenced, not copied: they must stay valid until
+    // take() or clear().
+    void add(uint64_t frameId, uint32_t tileId, const TileRect& rect, TileEncoding encoding,
+             const uint8_t* pixels, size_t bytes, double renderMs);
     bool empty() const { return tiles_.empty(); }
     size_t size() const { return tiles_.size(); }
     size_t pixelBytes() const { return pixelBytes_; }
@@ -40,6 +42,7 @@ class TileResultsBuilder {
         uint64_t frameId;
         uint32_t tileId;
         TileRect rect;
+        TileEncoding encoding;
         const uint8_t* pixels;
         size_t bytes;
         double renderMs;

@@ -13,6 +13,7 @@
 #include <vector>
 #include <zmq.hpp>
 
+#include "k10/log_limiter.hpp"
 #include "k10/message_codec.hpp"
 #include "k10/messaging.hpp"
 #include "k10/model.hpp"
@@ -66,6 +67,8 @@ class ImageServer {
         std::string peer, name;
         uint32_t threads = 1, credits = 1;
         bool ready = false;
+        std::vector<TileEncoding> encodings{TileEncoding::Rgb8}; // what it offered
+        TileEncoding jobEncoding = TileEncoding::Rgb8; // asked for in its jobs (set per frame)
         std::vector<std::pair<uint64_t, uint32_t>> inFlight; // (frame, tile)
         Clock::time_point lastSeen;
         uint64_t tiles = 0, tilesSinceLog = 0;
@@ -83,6 +86,8 @@ class ImageServer {
         std::set<std::string> contributors;
         Clock::time_point start;
         double firstTileMs = -1;
+        std::vector<TileEncoding> displayEncodings{TileEncoding::Rgb8}; // preferred first
+        uint64_t wireBytes = 0, pixelBytes = 0, clientBytes = 0;        // FrameStats
     };
 
     void onClientMessage(Received& msg);
@@ -98,7 +103,9 @@ class ImageServer {
     void handleModelRequest(const std::string& peer, proto::ModelRequest::Reader request);
     void handleFrameRequest(const std::string& peer, proto::FrameRequest::Reader request);
     void dispatch();
-    void fillJob(proto::TileJob::Builder job, uint32_t tileId) const;
+    void fillJob(proto::TileJob::Builder job, uint32_t tileId, TileEncoding encoding) const;
+    // The display's most preferred encoding that the client can produce (rgb8 at worst).
+    TileEncoding chooseEncoding(const Client& client) const;
     void tick();
     void dropClient(const std::string& peer, const std::string& why);
     void finishFrame();
@@ -124,6 +131,8 @@ class ImageServer {
     Frame frame_;
     uint64_t nextFrameId_ = 1;
     std::string displayPeer_;
+    std::string helloPeer_; // the display that sent the last hello, and what it accepts
+    std::vector<TileEncoding> helloEncodings_{TileEncoding::Rgb8};
     Clock::time_point displayLastSeen_;
     Clock::time_point nextHeartbeat_, nextThroughputLog_;
     DecodeLimits clientLimits_, displayLimits_;
@@ -131,6 +140,9 @@ class ImageServer {
     // Client messages of the current drain: accepted tiles' pixels are read from them in place
     // until they are flushed to the display.
     std::deque<IncomingMessage> heldInputs_;
+    std::deque<Pixels> decoded_; // tiles decoded for a display that does not take their encoding
+    Pixels scratch_;             // where encoded tiles are decoded to be checked
+    LogLimiter rejectLog_;
     TileResultsBuilder toDisplay_;
     Clock::time_point toDisplaySince_;         // when the oldest tile in toDisplay_ was validated
     std::vector<std::vector<uint32_t>> dealt_; // dispatch(): tiles per client of roundRobin_
