@@ -170,7 +170,6 @@ class RaytracerClient {
                 return SessionEnd::Stop;
             }
             welcomed = true;
-            credits_ = std::clamp<uint32_t>(w.getMaxInFlight(), 1, kMaxJobsPerMessage);
             spdlog::info("welcomed by the server ({} credits)", w.getMaxInFlight());
             if (!haveModel_) {
                 expectedHash_ = w.getModelHash();
@@ -300,7 +299,7 @@ class RaytracerClient {
         if (!haveModel_)
             throw k10::DecodeError("tile jobs before the model is loaded");
         auto list = message.getJobs();
-        if (list.size() == 0 || list.size() > kMaxJobsPerMessage)
+        if (list.size() == 0 || list.size() > k10::kMaxTilesInFlight)
             throw k10::DecodeError(std::to_string(list.size()) + " tile jobs in one message");
         for (auto job : list) {
             try {
@@ -365,7 +364,7 @@ class RaytracerClient {
             results_.add(job.frameId, job.tileId, job.rect, job.encoding, out->data(), out->size(),
                          ms);
             if (!k10::holdResult(i + 1 < jobs_.size(), ms, batchAge.elapsedMs(), results_.size(),
-                                 credits_))
+                                 jobs_.size()))
                 k10::sendMessage(sock, results_.take());
         }
         jobs_.clear();
@@ -393,14 +392,11 @@ class RaytracerClient {
         }
     }
 
-    static constexpr uint32_t kMaxJobsPerMessage = 64; // the server grants at most 64 credits
-
     Options opt_;
     zmq::context_t context_;
     k10::Model model_;
     bool haveModel_ = false;
     std::map<int, std::shared_ptr<const k10::PreparedLevel>> prepared_;
-    uint32_t credits_ = 1;
     std::vector<Job> jobs_;           // received, not rendered yet
     std::deque<k10::Pixels> buffers_; // pixels of the results not sent yet, one per tile
     std::deque<k10::Pixels> encoded_; // the same, encoded, for jobs asking for an encoding

@@ -44,8 +44,10 @@ ImageServer::ImageServer(zmq::context_t& context, ImageServerOptions options)
       display_(context, zmq::socket_type::router) {
     if (options_.tileSize < 4 || options_.tileSize > 512)
         throw InputError("--tile", "tile size must be in [4, 512]");
-    if (options_.maxInFlight < 1 || options_.maxInFlight > 64)
+    if (options_.maxInFlight < 1 || options_.maxInFlight > int(kMaxTilesInFlight))
         throw InputError("--max-in-flight", "must be in [1, 64]");
+    if (options_.maxTilesPerCredit < 1 || options_.maxTilesPerCredit > int(kMaxTilesInFlight))
+        throw InputError("--tiles-per-credit", "must be in [1, 64]");
     checkLocalEndpoint(options_.clientsEndpoint, "--clients");
     checkLocalEndpoint(options_.displayEndpoint, "--display");
     if (!options_.modelPath.empty()) {
@@ -62,8 +64,10 @@ ImageServer::ImageServer(zmq::context_t& context, ImageServerOptions options)
     size_t tileBytes =
         std::max(maxEncodedBytes(TileEncoding::Rgb8, options_.tileSize, options_.tileSize),
                  maxEncodedBytes(TileEncoding::Lz4, options_.tileSize, options_.tileSize));
-    clientLimits_.maxBytes =
-        std::max<size_t>(size_t(options_.maxInFlight) * (tileBytes + 256) + 4096, 64 * 1024);
+    // A client's results hold at most the tiles it was given: kMaxTilesInFlight.
+    size_t maxTiles = std::min<size_t>(kMaxTilesInFlight, size_t(options_.maxInFlight) *
+                                                              size_t(options_.maxTilesPerCredit));
+    clientLimits_.maxBytes = std::max<size_t>(maxTiles * (tileBytes + 256) + 4096, 64 * 1024);
     displayLimits_.maxBytes = 16 * 1024; // frame requests and hellos are tiny
     configureSocket(clients_, true);
     configureSocket(display_, true);
@@ -300,12 +304,27 @@ void ImageServer::releaseTile(Client& client, uint64_t frameId, uint32_t tileId,
     }
 }
 
+void ImageServer::noteRenderTime(Client& client, double renderMs) {
+    if (!std::isfinite(renderMs) || renderMs < 0)
+        return;
+    renderMs = std::min(renderMs, 1e4);
+    client.renderEwmaMs =
+        client.renderEwmaMs < 0 ? renderMs : 0.8 * client.renderEwmaMs + 0.2 * renderMs;
+    double fit = options_.creditWorkMs / std::max(client.renderEwmaMs, 1e-3);
+    client.tilesPerCredit =
+        uint32_t(std::clamp(std::floor(fit), 1.0, double(options_.maxTilesPerCredit)));
+}
+
+size_t ImageServer::capacity(const Client& client) const {
+    return std::min<size_t>(kMaxTilesInFlight, size_t(client.credits) * client.tilesPerCredit);
+}
+
 void ImageServer::handleTileResults(Client& client, proto::TileResults::Reader results) {
     auto list = results.getResults();
-    // A client holds at most its credits, so it cannot have more results than that.
-    if (list.size() == 0 || list.size() > client.credits)
+    // A client cannot have more results than the tiles it holds.
+    if (list.size() == 0 || list.size() > client.inFlight.size())
         throw DecodeError(std::to_string(list.size()) + " tile results in one message from a " +
-                          "client with " + std::to_string(client.credits) + " credits");
+                          "client holding " + std::to_string(client.inFlight.size()) + " tiles");
     for (auto result : list) {
         try {
             guardDecode([&] { return acceptTileResult(client, result); });
@@ -327,6 +346,7 @@ bool ImageServer::acceptTileResult(Client& client, proto::TileResult::Reader res
     if (!assigned)
         throw DecodeError("tile " + std::to_string(tileId) + " of frame " +
                           std::to_string(frameId) + " was not assigned to this client");
+    noteRenderTime(client, result.getRenderMs());
     if (frameId != frame_.id || !frame_.active) {
         releaseTile(client, frameId, tileId, false);
         ++counters_.lateTilesDropped; // superseded: never painted over a newer view
@@ -602,7 +622,7 @@ void ImageServer::dispatch() {
         for (size_t k = 0; k < roundRobin_.size() && !frame_.queue.empty(); ++k) {
             rrCursor_ = (rrCursor_ + 1) % roundRobin_.size();
             Client& c = clientMap_.at(roundRobin_[rrCursor_]);
-            if (!c.ready || c.inFlight.size() + dealt_[rrCursor_].size() >= c.credits)
+            if (!c.ready || c.inFlight.size() + dealt_[rrCursor_].size() >= capacity(c))
                 continue;
             uint32_t tileId = frame_.queue.front();
             frame_.queue.pop_front();

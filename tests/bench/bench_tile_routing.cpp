@@ -1,12 +1,16 @@
 // k10-bench-tile-routing: the image server's own cost. Scripted clients answer every tile job at
 // once (pixels of the right size, no rendering) and a display asks for frame after frame, so the
 // measured time is routing only: tiles per second through the server and time per frame.
-// Targets (issue 5): >= 50,000 tiles/s, < 2 ms per 64-tile frame. Besides wall time it prints the
+// Targets (issue 5): >= 50,000 tiles/s, < 2 ms per 64-tile frame; issue 17: >= 60,000 tiles/s
+// over tcp and ipc at 64 tiles per frame, camera change -> first tile <= 10 ms (median). Each
+// configuration runs with one tile per credit (the routing before issue 17) and with credits that
+// carry several quick tiles, side by side in the same run. Besides wall time it prints the
 // server thread's CPU time and the whole process's (server, ZeroMQ I/O threads, scripted clients
 // and display) per frame: on a loaded machine those vary far less than wall time. Over ipc/tcp
 // most of the process's CPU goes to ZeroMQ's I/O threads and system calls, not to the server.
-//   k10-bench-tile-routing [--transport ipc|tcp|inproc] [--clients N] [--credits C]
-//                          [--frames F] [--quick (only the 64-tile 512x512 case)]
+//   k10-bench-tile-routing [--transport ipc,tcp,inproc] [--clients N] [--credits C]
+//                          [--tiles-per-credit 1,16] [--render-us U] [--frames F]
+//                          [--quick (only the 64-tile 512x512 case)]
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
@@ -35,10 +39,19 @@ struct Job {
     TileRect rect;
 };
 
+// Busy for us microseconds (a stand-in for rendering: sleeping would hand the core away).
+void spin(double us) {
+    if (us <= 0)
+        return;
+    Timer t;
+    while (t.elapsedMs() * 1000 < us) {
+    }
+}
+
 // Pixels of the right size for each job in hand, sent back at once, grouped into messages by
-// the rule k10-raytracer follows (k10::holdResult): here every tile is quick.
+// the rule k10-raytracer follows (k10::holdResult): here every tile is quick unless --render-us.
 void answer(zmq::socket_t& s, const std::vector<Job>& jobs, std::deque<Pixels>& buffers,
-            TileResultsBuilder& results, uint32_t credits, std::atomic<uint64_t>& answered) {
+            TileResultsBuilder& results, double renderUs, std::atomic<uint64_t>& answered) {
     Timer batchAge;
     for (size_t i = 0; i < jobs.size(); ++i) {
         if (results.empty())
@@ -48,17 +61,18 @@ void answer(zmq::socket_t& s, const std::vector<Job>& jobs, std::deque<Pixels>& 
         Pixels& pixels = buffers[results.size()];
         Timer t;
         pixels.resize(size_t(3) * jobs[i].rect.width * jobs[i].rect.height);
+        spin(renderUs);
         double ms = t.elapsedMs();
         results.add(jobs[i].frameId, jobs[i].tileId, jobs[i].rect, TileEncoding::Rgb8,
                     pixels.data(), pixels.size(), ms);
-        if (!holdResult(i + 1 < jobs.size(), ms, batchAge.elapsedMs(), results.size(), credits))
+        if (!holdResult(i + 1 < jobs.size(), ms, batchAge.elapsedMs(), results.size(), jobs.size()))
             sendMessage(s, results.take());
         answered++;
     }
 }
 
 void fakeClient(zmq::context_t& ctx, const std::string& ep, const std::atomic<bool>& stop,
-                int credits, std::atomic<uint64_t>& answered) {
+                int credits, double renderUs, std::atomic<uint64_t>& answered) {
     pthread_setname_np(pthread_self(), "bench-client"); // per-thread figures in perf/top
     zmq::socket_t s(ctx, zmq::socket_type::dealer);
     configureSocket(s, false);
@@ -72,7 +86,6 @@ void fakeClient(zmq::context_t& ctx, const std::string& ep, const std::atomic<bo
     std::vector<Job> jobs;
     std::deque<Pixels> buffers;
     TileResultsBuilder results;
-    uint32_t granted = 1;
     SocketWaiter waiter; // the same event loop as k10-raytracer
     waiter.add(s, false);
     DecodeLimits limits;
@@ -83,14 +96,12 @@ void fakeClient(zmq::context_t& ctx, const std::string& ep, const std::atomic<bo
         while (auto r = waiter.receive(0)) {
             IncomingMessage in(r->body, limits);
             auto body = in.envelope().getBody();
-            if (in.which() == Body::WELCOME)
-                granted = std::max<uint32_t>(1, body.getWelcome().getMaxInFlight());
             if (in.which() == Body::TILE_JOBS)
                 for (auto j : body.getTileJobs().getJobs())
                     jobs.push_back({j.getFrameId(), j.getTileId(), readRect(j.getRect())});
         }
         if (!jobs.empty()) {
-            answer(s, jobs, buffers, results, granted, answered);
+            answer(s, jobs, buffers, results, renderUs, answered);
             jobs.clear();
             waiter.touched(0);
         }
@@ -106,6 +117,7 @@ void fakeClient(zmq::context_t& ctx, const std::string& ep, const std::atomic<bo
 
 struct Result {
     double tilesPerS, msPerFrame, medianMs, p95Ms;
+    double firstTileMedianMs; // camera change (request sent) -> first tile of the new frame
     uint64_t tiles;
 };
 
@@ -129,7 +141,7 @@ double processCpuMs() {
 }
 
 Result runFrames(zmq::socket_t& display, SocketWaiter& waiter, int frames, int size) {
-    std::vector<double> times;
+    std::vector<double> times, firsts;
     uint64_t tiles = 0;
     DecodeLimits limits;
     limits.maxBytes = size_t(16) << 20;
@@ -145,22 +157,29 @@ Result runFrames(zmq::socket_t& display, SocketWaiter& waiter, int frames, int s
         sendMessage(display, m.toZmq());
         waiter.touched(0);
         bool done = false;
+        double first = -1;
         while (!done) {
             waiter.wait(1000);
             while (auto msg = waiter.receive(0)) {
                 IncomingMessage in(msg->body, limits);
-                if (in.which() == Body::TILE_RESULTS)
+                if (in.which() == Body::TILE_RESULTS) {
+                    if (first < 0)
+                        first = t.elapsedMs();
                     tiles += in.envelope().getBody().getTileResults().getResults().size();
+                }
                 if (in.which() == Body::FRAME_STATS)
                     done = true;
             }
         }
         times.push_back(t.elapsedMs());
+        firsts.push_back(first);
     }
     double ms = total.elapsedMs();
     std::sort(times.begin(), times.end());
-    return {tiles / (ms / 1000.0), ms / frames, times[times.size() / 2],
-            times[size_t(times.size() * 0.95)], tiles};
+    std::sort(firsts.begin(), firsts.end());
+    return {tiles / (ms / 1000.0),     ms / frames,
+            times[times.size() / 2],   times[size_t(times.size() * 0.95)],
+            firsts[firsts.size() / 2], tiles};
 }
 
 } // namespace
@@ -168,8 +187,9 @@ Result runFrames(zmq::socket_t& display, SocketWaiter& waiter, int frames, int s
 int main(int argc, char** argv) {
     CLI::App app{"Tile routing through k10's image server with clients that answer at once"};
     int clients = 2, frames = 2000, credits = 3, ioThreads = 2;
-    double displayHoldMs = ImageServerOptions{}.displayHoldMs;
-    std::string transport = "ipc";
+    double displayHoldMs = ImageServerOptions{}.displayHoldMs, renderUs = 0;
+    std::string transports = "ipc",
+                perCredit = "1," + std::to_string(ImageServerOptions{}.maxTilesPerCredit);
     app.add_option("--clients", clients)->capture_default_str();
     app.add_option("--frames", frames)->capture_default_str();
     app.add_option("--credits", credits)->capture_default_str();
@@ -177,75 +197,102 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--display-hold-ms", displayHoldMs, "the server's --display-hold-ms")
         ->capture_default_str();
-    app.add_option("--transport", transport, "inproc, ipc or tcp")->capture_default_str();
+    app.add_option("--transport", transports, "inproc, ipc or tcp, or a list: ipc,tcp")
+        ->capture_default_str();
+    app.add_option("--tiles-per-credit", perCredit,
+                   "the server's maxTilesPerCredit values to compare side by side (1: one tile "
+                   "per credit, the routing before issue 17)")
+        ->capture_default_str();
+    app.add_option("--render-us", renderUs, "busy time per tile in the scripted clients")
+        ->capture_default_str();
     bool quick = false;
     app.add_flag("--quick", quick, "only the 64-tile 512x512 configuration");
     CLI11_PARSE(app, argc, argv);
     pthread_setname_np(pthread_self(), "bench-display");
     keepFreedMessageMemory(); // as k10-image-server, k10-raytracer and k10-display do
     spdlog::set_level(spdlog::level::warn);
+    auto split = [](const std::string& text) {
+        std::vector<std::string> out;
+        for (size_t p = 0; p <= text.size();) {
+            size_t q = std::min(text.find(',', p), text.size());
+            out.push_back(text.substr(p, q - p));
+            p = q + 1;
+        }
+        return out;
+    };
 
     std::string base = "/tmp/k10-bench-" + std::to_string(getpid());
     for (auto [tile, size, label] : {std::tuple{64, 512, "64 tiles of 64x64 (512x512)"},
                                      {32, 512, "256 tiles of 32x32 (512x512)"},
                                      {16, 128, "64 tiles of 16x16 (128x128)"}}) {
-        zmq::context_t ctx(ioThreads);
-        ImageServerOptions o;
-        if (transport == "inproc") {
-            o.clientsEndpoint = "inproc://bench-clients";
-            o.displayEndpoint = "inproc://bench-display";
-        } else if (transport == "tcp") {
-            o.clientsEndpoint = "tcp://127.0.0.1:47811";
-            o.displayEndpoint = "tcp://127.0.0.1:47812";
-        } else {
-            o.clientsEndpoint = "ipc://" + base + "-c.sock";
-            o.displayEndpoint = "ipc://" + base + "-d.sock";
-        }
-        o.tileSize = tile;
-        o.maxInFlight = credits;
-        o.displayHoldMs = displayHoldMs;
-        o.throughputLogSeconds = 1e9;
-        ImageServer server(ctx, o);
-        std::atomic<bool> stop{false}, stopClients{false};
-        std::thread serverThread([&] {
-            pthread_setname_np(pthread_self(), "bench-server");
-            server.run(stop);
-        });
-        std::atomic<uint64_t> answered{0};
-        std::vector<std::thread> workers;
-        for (int c = 0; c < clients; ++c)
-            workers.emplace_back(fakeClient, std::ref(ctx), o.clientsEndpoint,
-                                 std::cref(stopClients), credits, std::ref(answered));
-        zmq::socket_t display(ctx, zmq::socket_type::dealer);
-        configureSocket(display, false);
-        display.connect(o.displayEndpoint);
-        SocketWaiter displayWaiter;
-        displayWaiter.add(display, false);
-        std::this_thread::sleep_for(std::chrono::milliseconds(300));       // clients say hello
-        runFrames(display, displayWaiter, std::max(1, frames / 20), size); // warm-up
-        double cpu0 = threadCpuMs(serverThread), all0 = processCpuMs();
-        Result r = runFrames(display, displayWaiter, frames, size);
-        double serverCpuMs = threadCpuMs(serverThread) - cpu0;
-        double allCpuMs = processCpuMs() - all0;
-        stopClients = true;
-        for (auto& w : workers)
-            w.join();
-        stop = true;
-        serverThread.join();
-        // Over the warm-up and the measured frames (the counters are read once the server stopped).
-        const ImageServerCounters& c = server.counters();
-        double perFrame = 1.0 / double(c.framesCompleted);
-        std::printf("%-30s %s, %d clients x %d credits: %8.0f tiles/s, %.3f ms/frame wall "
-                    "(median %.3f, p95 %.3f); server CPU %.3f ms/frame = %.0f tiles per "
-                    "server CPU second; all threads CPU %.3f ms/frame\n",
-                    label, transport.c_str(), clients, credits, r.tilesPerS, r.msPerFrame,
-                    r.medianMs, r.p95Ms, serverCpuMs / frames, r.tiles / (serverCpuMs / 1000.0),
-                    allCpuMs / frames);
-        std::printf("%-30s messages per frame: clients -> server %.1f, server -> clients %.1f, "
+        for (const std::string& transport : split(transports)) {
+            for (const std::string& tpc : split(perCredit)) {
+                zmq::context_t ctx(ioThreads);
+                ImageServerOptions o;
+                if (transport == "inproc") {
+                    o.clientsEndpoint = "inproc://bench-clients";
+                    o.displayEndpoint = "inproc://bench-display";
+                } else if (transport == "tcp") {
+                    o.clientsEndpoint = "tcp://127.0.0.1:47811";
+                    o.displayEndpoint = "tcp://127.0.0.1:47812";
+                } else {
+                    o.clientsEndpoint = "ipc://" + base + "-c.sock";
+                    o.displayEndpoint = "ipc://" + base + "-d.sock";
+                }
+                o.tileSize = tile;
+                o.maxInFlight = credits;
+                o.maxTilesPerCredit = std::stoi(tpc);
+                o.displayHoldMs = displayHoldMs;
+                o.throughputLogSeconds = 1e9;
+                ImageServer server(ctx, o);
+                std::atomic<bool> stop{false}, stopClients{false};
+                std::thread serverThread([&] {
+                    pthread_setname_np(pthread_self(), "bench-server");
+                    server.run(stop);
+                });
+                std::atomic<uint64_t> answered{0};
+                std::vector<std::thread> workers;
+                for (int c = 0; c < clients; ++c)
+                    workers.emplace_back(fakeClient, std::ref(ctx), o.clientsEndpoint,
+                                         std::cref(stopClients), credits, renderUs,
+                                         std::ref(answered));
+                zmq::socket_t display(ctx, zmq::socket_type::dealer);
+                configureSocket(display, false);
+                display.connect(o.displayEndpoint);
+                SocketWaiter displayWaiter;
+                displayWaiter.add(display, false);
+                std::this_thread::sleep_for(std::chrono::milliseconds(300)); // clients say hello
+                runFrames(display, displayWaiter, std::max(1, frames / 20), size); // warm-up
+                double cpu0 = threadCpuMs(serverThread), all0 = processCpuMs();
+                Result r = runFrames(display, displayWaiter, frames, size);
+                double serverCpuMs = threadCpuMs(serverThread) - cpu0;
+                double allCpuMs = processCpuMs() - all0;
+                stopClients = true;
+                for (auto& w : workers)
+                    w.join();
+                stop = true;
+                serverThread.join();
+                // Over the warm-up and the measured frames (the counters are read once the server
+                // stopped).
+                const ImageServerCounters& c = server.counters();
+                double perFrame = 1.0 / double(c.framesCompleted);
+                std::printf(
+                    "%-28s %-4s %d clients x %d credits x <=%2s tiles: %7.0f tiles/s, %.3f "
+                    "ms/frame "
+                    "wall (median %.3f, p95 %.3f), camera change -> first tile %.3f ms (median); "
+                    "server CPU %.3f ms/frame = %.0f tiles per server CPU second; all threads "
+                    "CPU %.3f ms/frame\n",
+                    label, transport.c_str(), clients, credits, tpc.c_str(), r.tilesPerS,
+                    r.msPerFrame, r.medianMs, r.p95Ms, r.firstTileMedianMs, serverCpuMs / frames,
+                    r.tiles / (serverCpuMs / 1000.0), allCpuMs / frames);
+                std::printf(
+                    "%-28s messages per frame: clients -> server %.1f, server -> clients %.1f, "
                     "server -> display %.1f\n",
                     "", c.clientMessagesIn * perFrame, c.clientMessagesOut * perFrame,
                     c.displayMessagesOut * perFrame);
-        std::fflush(stdout);
+                std::fflush(stdout);
+            }
+        }
         if (quick)
             break;
     }

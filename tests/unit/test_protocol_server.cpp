@@ -128,14 +128,16 @@ Job takeJob(Peer& c, int timeoutMs = 2000) {
 }
 
 // Results for the jobs in one TileResults message; bytes != 0 gives every tile that many bytes.
-void answerAll(Peer& c, const std::vector<Job>& jobs, size_t bytes = 0) {
+// renderMs: the render time reported; the default, slower than a credit's work, keeps one tile
+// per credit (what most tests here count on).
+void answerAll(Peer& c, const std::vector<Job>& jobs, size_t bytes = 0, double renderMs = 2.0) {
     std::vector<std::vector<uint8_t>> pixels; // alive until the message is built
     TileResultsBuilder results;
     for (const Job& j : jobs) {
         pixels.emplace_back(bytes ? bytes : size_t(3) * j.rect.width * j.rect.height,
                             uint8_t(j.tile));
         results.add(j.frame, j.tile, j.rect, TileEncoding::Rgb8, pixels.back().data(),
-                    pixels.back().size(), 0.0);
+                    pixels.back().size(), renderMs);
     }
     REQUIRE(sendMessage(c.s, results.take()));
 }
@@ -387,6 +389,7 @@ TEST_CASE("server: jobs for all free credits come in one message and a results b
         writeRect(r.initRect(), j.rect);
         px.emplace_back(i == 1 ? 5 : size_t(3) * j.rect.width * j.rect.height, uint8_t(i));
         r.setPixels(kj::arrayPtr(px.back().data(), px.back().size()));
+        r.setRenderMs(2.0);
     }
     client.send(m);
     std::vector<Job> next;
@@ -410,7 +413,7 @@ TEST_CASE("server: jobs for all free credits come in one message and a results b
     CHECK(rejected);
     CHECK(std::any_of(next.begin(), next.end(),
                       [&](const Job& j) { return j.tile == first[1].tile; }));
-    // More results in one message than the client has credits: the whole message is refused.
+    // More results in one message than the client holds tiles: the whole message is refused.
     std::vector<Job> four(next.begin(), next.end());
     four.push_back(next.front());
     answerAll(client, four);
@@ -418,7 +421,7 @@ TEST_CASE("server: jobs for all free credits come in one message and a results b
     REQUIRE(refusal);
     REQUIRE(refusal->which() == Body::REJECT);
     CHECK(
-        std::string(refusal->envelope().getBody().getReject().getReason().cStr()).find("credits") !=
+        std::string(refusal->envelope().getBody().getReject().getReason().cStr()).find("holding") !=
         std::string::npos);
     // Now finish the frame properly, answering each batch as one message.
     answerAll(client, next);
@@ -522,7 +525,7 @@ std::vector<JobWithEncoding> takeJobsWithEncoding(Peer& c) {
 // Sends one tile with the given encoding and bytes.
 void sendTile(Peer& c, const Job& j, TileEncoding encoding, const std::vector<uint8_t>& bytes) {
     TileResultsBuilder results;
-    results.add(j.frame, j.tile, j.rect, encoding, bytes.data(), bytes.size(), 0.0);
+    results.add(j.frame, j.tile, j.rect, encoding, bytes.data(), bytes.size(), 2.0);
     REQUIRE(sendMessage(c.s, results.take()));
 }
 
@@ -678,4 +681,29 @@ TEST_CASE("server: an lz4 tile that does not decode to its rectangle is rejected
     }
     CHECK(complete);
     CHECK(h.finish().tilesRequeued == 1);
+}
+
+TEST_CASE("server: a credit carries several tiles once the client's tiles prove quick") {
+    Harness h; // 3 credits
+    Peer display(h.ctx, h.displayEp), client(h.ctx, h.clientsEp);
+    hello(client, "abc", 3);
+    expectWelcome(client, true);
+    requestFrame(display, 1, 512, 512); // 256 tiles of 32x32
+    std::vector<Job> jobs = takeJobMessage(client);
+    CHECK(jobs.size() == 3);          // speed unknown: one tile per credit
+    answerAll(client, jobs, 0, 0.05); // 0.05 ms per tile: 20 fit in a credit's 1 ms, cap 16
+    jobs = takeJobMessage(client);
+    CHECK(jobs.size() == 48);        // 3 credits x 16 tiles, in one message
+    answerAll(client, jobs, 0, 0.4); // slower now: the average moves towards 2 tiles per credit
+    size_t last = 0;
+    for (int i = 0; i < 20; ++i) {
+        jobs = takeJobMessage(client);
+        last = jobs.size();
+        answerAll(client, jobs, 0, 0.4);
+    }
+    CHECK(last == 6);         // 1 ms / 0.4 ms: 2 tiles per credit
+    answerAll(client, {}, 0); // an empty results message is refused, not a crash
+    auto r = client.next();
+    REQUIRE(r);
+    CHECK(r->which() == Body::REJECT);
 }

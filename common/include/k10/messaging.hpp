@@ -17,6 +17,8 @@ namespace k10 {
 constexpr int64_t kZmqMaxMessageBytes = int64_t(64) << 20;
 constexpr int kHeartbeatMs = 1000;
 constexpr int kMissedHeartbeats = 3; // this many intervals without a message: the peer is dead
+// Tiles a client may hold at once (credits times tiles per credit), so jobs in one message.
+constexpr uint32_t kMaxTilesInFlight = 64;
 
 // K10 traffic stays on this machine: tcp://127.0.0.1:PORT, tcp://localhost:PORT, ipc://PATH or
 // inproc://NAME. Throws InputError naming `what` (e.g. "--server") otherwise.

@@ -16,12 +16,13 @@ namespace k10 {
 // When a ray-tracer client (and the routing bench's scripted clients) sends the results it has
 // rendered back to back. A result is held for the next one only while tiles render faster than
 // a message costs to route (so holding it delays it by about one more quick tile), while the
-// batch is young, and while the client still has jobs in hand and the batch is below its credits.
+// batch is young, and while the client still has jobs in hand and the batch is below maxBatch
+// (the jobs the client was given together: the server takes no more results than tiles given).
 constexpr double kQuickTileMs = 0.25, kMaxResultHoldMs = 0.5;
 inline bool holdResult(bool moreJobsInHand, double lastTileMs, double batchAgeMs, size_t batchSize,
-                       size_t credits) {
+                       size_t maxBatch) {
     return moreJobsInHand && lastTileMs < kQuickTileMs && batchAgeMs < kMaxResultHoldMs &&
-           batchSize < credits;
+           batchSize < maxBatch;
 }
 
 class TileResultsBuilder {

@@ -28,6 +28,12 @@ struct ImageServerOptions {
     std::string modelPath; // empty: adopt the hash of the first client
     int tileSize = 32;
     int maxInFlight = 3; // credits per client (clients may ask for fewer)
+    // A credit carries several tiles when a client's tiles are quick: as many as render in about
+    // creditWorkMs by the client's recent render times, at most maxTilesPerCredit (1: one tile
+    // per credit, as before). Messages, not bytes, are what routing costs; bounding the work
+    // behind each credit in time keeps a camera change from waiting behind stale tiles.
+    int maxTilesPerCredit = 16;
+    double creditWorkMs = 1.0;
     int heartbeatMs = 1000;
     int missedHeartbeats = 3;
     size_t modelChunkBytes = size_t(1) << 20;
@@ -70,6 +76,8 @@ class ImageServer {
         std::vector<TileEncoding> encodings{TileEncoding::Rgb8}; // what it offered
         TileEncoding jobEncoding = TileEncoding::Rgb8; // asked for in its jobs (set per frame)
         std::vector<std::pair<uint64_t, uint32_t>> inFlight; // (frame, tile)
+        double renderEwmaMs = -1;    // recent render time per tile (-1: none reported yet)
+        uint32_t tilesPerCredit = 1; // from renderEwmaMs; tiles in flight: credits * this
         Clock::time_point lastSeen;
         uint64_t tiles = 0, tilesSinceLog = 0;
         double renderMs = 0, renderMsSinceLog = 0;
@@ -113,6 +121,8 @@ class ImageServer {
     void reject(zmq::socket_t& socket, const std::string& peer, const std::string& port,
                 const std::string& reason);
     void releaseTile(Client& client, uint64_t frameId, uint32_t tileId, bool requeue);
+    void noteRenderTime(Client& client, double renderMs);
+    size_t capacity(const Client& client) const; // tiles the client may hold
     // Every send goes through here so the waiter knows the port was touched.
     bool post(zmq::socket_t& socket, const std::string& peer, zmq::message_t&& body);
 
