@@ -310,21 +310,31 @@ void ImageServer::noteRenderTime(Client& client, double renderMs) {
     renderMs = std::min(renderMs, 1e4);
     client.renderEwmaMs =
         client.renderEwmaMs < 0 ? renderMs : 0.8 * client.renderEwmaMs + 0.2 * renderMs;
-    double fit = options_.creditWorkMs / std::max(client.renderEwmaMs, 1e-3);
-    client.tilesPerCredit =
-        uint32_t(std::clamp(std::floor(fit), 1.0, double(options_.maxTilesPerCredit)));
 }
 
-size_t ImageServer::capacity(const Client& client) const {
-    return std::min<size_t>(kMaxTilesInFlight, size_t(client.credits) * client.tilesPerCredit);
+double ImageServer::estimateMs(const Client& client, uint64_t frameId, uint32_t tileId) const {
+    if (frameId == frame_.id && tileId < tileCostMs_.size() && tileCostMs_[tileId] >= 0)
+        return tileCostMs_[tileId];
+    return client.renderEwmaMs >= 0 ? client.renderEwmaMs : options_.creditWorkMs;
+}
+
+bool ImageServer::mayTake(const Client& client, size_t held, double workMs, double nextMs) const {
+    if (held < client.credits)
+        return true; // one tile per credit, whatever it costs
+    size_t most = std::min<size_t>(kMaxTilesInFlight,
+                                   size_t(client.credits) * size_t(options_.maxTilesPerCredit));
+    return held < most && workMs + nextMs <= client.credits * options_.creditWorkMs;
 }
 
 void ImageServer::handleTileResults(Client& client, proto::TileResults::Reader results) {
     auto list = results.getResults();
-    // A client cannot have more results than the tiles it holds.
-    if (list.size() == 0 || list.size() > client.inFlight.size())
+    // A client cannot have more results than the tiles it holds (or, holding fewer, than its
+    // credits: each result of those is then judged, and refused with its own reason, alone).
+    size_t most = std::max<size_t>(client.inFlight.size(), client.credits);
+    if (list.size() == 0 || list.size() > most)
         throw DecodeError(std::to_string(list.size()) + " tile results in one message from a " +
-                          "client holding " + std::to_string(client.inFlight.size()) + " tiles");
+                          "client holding " + std::to_string(client.inFlight.size()) +
+                          " tiles with " + std::to_string(client.credits) + " credits");
     for (auto result : list) {
         try {
             guardDecode([&] { return acceptTileResult(client, result); });
@@ -398,6 +408,8 @@ bool ImageServer::acceptTileResult(Client& client, proto::TileResult::Reader res
     frame_.contributors.insert(client.peer);
     counters_.tilesCompleted++;
     frame_.clientBytes += pixels.size();
+    if (std::isfinite(renderMs) && renderMs >= 0 && tileId < tileCostMs_.size())
+        tileCostMs_[tileId] = float(std::min(renderMs, 1e4));
     frame_.pixelBytes += size_t(3) * got.width * got.height;
     const uint8_t* data = pixels.begin();
     size_t bytes = pixels.size();
@@ -565,6 +577,12 @@ void ImageServer::handleFrameRequest(const std::string& peer, proto::FrameReques
     frame_.settings = s;
     frame_.tiles = planTiles(s.width, s.height, options_.tileSize);
     frame_.done.assign(frame_.tiles.size(), 0);
+    if (s.width != costWidth_ || s.height != costHeight_ ||
+        tileCostMs_.size() != frame_.tiles.size()) {
+        tileCostMs_.assign(frame_.tiles.size(), -1.0f); // another tiling: costs unknown
+        costWidth_ = s.width;
+        costHeight_ = s.height;
+    }
     for (uint32_t i = 0; i < frame_.tiles.size(); ++i)
         frame_.queue.push_back(i);
     frame_.start = Clock::now();
@@ -614,21 +632,30 @@ void ImageServer::dispatch() {
     // Deal one tile per client per pass, so credits spread the work (fast clients come back
     // sooner and therefore get more tiles), then send each client its share in one message.
     dealt_.resize(roundRobin_.size());
-    for (auto& d : dealt_)
-        d.clear();
+    dealtWorkMs_.assign(roundRobin_.size(), 0.0);
+    for (size_t k = 0; k < roundRobin_.size(); ++k) {
+        dealt_[k].clear();
+        const Client& c = clientMap_.at(roundRobin_[k]);
+        for (auto [f, t] : c.inFlight)
+            dealtWorkMs_[k] += estimateMs(c, f, t); // work the client already holds
+    }
     bool progress = true;
     while (!frame_.queue.empty() && progress) {
         progress = false;
         for (size_t k = 0; k < roundRobin_.size() && !frame_.queue.empty(); ++k) {
             rrCursor_ = (rrCursor_ + 1) % roundRobin_.size();
             Client& c = clientMap_.at(roundRobin_[rrCursor_]);
-            if (!c.ready || c.inFlight.size() + dealt_[rrCursor_].size() >= capacity(c))
-                continue;
             uint32_t tileId = frame_.queue.front();
+            double ms = estimateMs(c, frame_.id, tileId);
+            if (!c.ready || !mayTake(c, c.inFlight.size() + dealt_[rrCursor_].size(),
+                                     dealtWorkMs_[rrCursor_], ms))
+                continue;
             frame_.queue.pop_front();
             progress = true;
-            if (!frame_.done[tileId])
+            if (!frame_.done[tileId]) {
                 dealt_[rrCursor_].push_back(tileId);
+                dealtWorkMs_[rrCursor_] += ms;
+            }
         }
     }
     std::vector<std::string> unreachable;

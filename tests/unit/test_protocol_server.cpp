@@ -691,19 +691,60 @@ TEST_CASE("server: a credit carries several tiles once the client's tiles prove 
     requestFrame(display, 1, 512, 512); // 256 tiles of 32x32
     std::vector<Job> jobs = takeJobMessage(client);
     CHECK(jobs.size() == 3);          // speed unknown: one tile per credit
-    answerAll(client, jobs, 0, 0.05); // 0.05 ms per tile: 20 fit in a credit's 1 ms, cap 16
+    answerAll(client, jobs, 0, 0.05); // 0.05 ms a tile: 60 fit in 3 credits' 1 ms, cap 16 each
     jobs = takeJobMessage(client);
     CHECK(jobs.size() == 48);        // 3 credits x 16 tiles, in one message
-    answerAll(client, jobs, 0, 0.4); // slower now: the average moves towards 2 tiles per credit
+    answerAll(client, jobs, 0, 0.4); // slower now: the client's average moves to 0.4 ms
     size_t last = 0;
     for (int i = 0; i < 20; ++i) {
         jobs = takeJobMessage(client);
         last = jobs.size();
         answerAll(client, jobs, 0, 0.4);
     }
-    CHECK(last == 6);         // 1 ms / 0.4 ms: 2 tiles per credit
+    CHECK(last == 7);         // 3 ms of expected work in hand at 0.4 ms a tile
     answerAll(client, {}, 0); // an empty results message is refused, not a crash
     auto r = client.next();
     REQUIRE(r);
     CHECK(r->which() == Body::REJECT);
+}
+
+TEST_CASE("server: the next frame of the same size expects each tile to cost what it did") {
+    Harness h; // 3 credits
+    Peer display(h.ctx, h.displayEp), client(h.ctx, h.clientsEp);
+    hello(client, "abc", 3);
+    expectWelcome(client, true);
+    // Frame 1: the 8 central tiles (ids 0-7, centre first) are slow, the rest quick, so the
+    // client's average ends up quick.
+    auto cost = [](const Job& j) { return j.tile < 8 ? 1.5 : 0.01; };
+    auto answerByCost = [&](const std::vector<Job>& jobs) {
+        std::vector<Job> slow, quick;
+        for (const Job& j : jobs)
+            (cost(j) > 1 ? slow : quick).push_back(j);
+        if (!slow.empty())
+            answerAll(client, slow, 0, 1.5);
+        if (!quick.empty())
+            answerAll(client, quick, 0, 0.01);
+    };
+    requestFrame(display, 1, 512, 512); // 256 tiles
+    while (auto in = client.next(300)) {
+        if (in->which() != Body::TILE_JOBS)
+            continue;
+        std::vector<Job> jobs;
+        for (auto j : in->envelope().getBody().getTileJobs().getJobs())
+            jobs.push_back({j.getFrameId(), j.getTileId(), readRect(j.getRect())});
+        answerByCost(jobs);
+    }
+    tilesUntilStats(display);
+    // Frame 2: the slow centre is expected slow again (one per credit, not 48 by the average),
+    // and once it is done the quick tiles come 48 to a message.
+    requestFrame(display, 2, 512, 512, 40);
+    std::vector<Job> jobs = takeJobMessage(client);
+    CHECK(jobs.size() == 3);
+    size_t biggest = 0;
+    for (int i = 0; i < 8 && !jobs.empty(); ++i) {
+        answerByCost(jobs);
+        jobs = takeJobMessage(client);
+        biggest = std::max(biggest, jobs.size());
+    }
+    CHECK(biggest >= 40); // 48 but for a quick result that may come in its own message
 }

@@ -28,10 +28,12 @@ struct ImageServerOptions {
     std::string modelPath; // empty: adopt the hash of the first client
     int tileSize = 32;
     int maxInFlight = 3; // credits per client (clients may ask for fewer)
-    // A credit carries several tiles when a client's tiles are quick: as many as render in about
-    // creditWorkMs by the client's recent render times, at most maxTilesPerCredit (1: one tile
-    // per credit, as before). Messages, not bytes, are what routing costs; bounding the work
-    // behind each credit in time keeps a camera change from waiting behind stale tiles.
+    // A credit carries several tiles when they are quick: a client is given tiles while the
+    // render time they are expected to take stays within credits * creditWorkMs (each tile's
+    // time in the previous frame of the same size, else the client's recent average), always
+    // at least one per credit and at most maxTilesPerCredit per credit (1: one tile per credit,
+    // as before). Messages, not bytes, are what routing costs; bounding the work a client holds
+    // in time keeps a camera change from waiting behind stale tiles.
     int maxTilesPerCredit = 16;
     double creditWorkMs = 1.0;
     int heartbeatMs = 1000;
@@ -76,8 +78,7 @@ class ImageServer {
         std::vector<TileEncoding> encodings{TileEncoding::Rgb8}; // what it offered
         TileEncoding jobEncoding = TileEncoding::Rgb8; // asked for in its jobs (set per frame)
         std::vector<std::pair<uint64_t, uint32_t>> inFlight; // (frame, tile)
-        double renderEwmaMs = -1;    // recent render time per tile (-1: none reported yet)
-        uint32_t tilesPerCredit = 1; // from renderEwmaMs; tiles in flight: credits * this
+        double renderEwmaMs = -1; // recent render time per tile (-1: none reported yet)
         Clock::time_point lastSeen;
         uint64_t tiles = 0, tilesSinceLog = 0;
         double renderMs = 0, renderMsSinceLog = 0;
@@ -122,7 +123,10 @@ class ImageServer {
                 const std::string& reason);
     void releaseTile(Client& client, uint64_t frameId, uint32_t tileId, bool requeue);
     void noteRenderTime(Client& client, double renderMs);
-    size_t capacity(const Client& client) const; // tiles the client may hold
+    // Expected render time of a tile for this client (see ImageServerOptions::creditWorkMs).
+    double estimateMs(const Client& client, uint64_t frameId, uint32_t tileId) const;
+    // Whether a client holding `held` tiles expected to take workMs may take one of nextMs more.
+    bool mayTake(const Client& client, size_t held, double workMs, double nextMs) const;
     // Every send goes through here so the waiter knows the port was touched.
     bool post(zmq::socket_t& socket, const std::string& peer, zmq::message_t&& body);
 
@@ -156,6 +160,10 @@ class ImageServer {
     TileResultsBuilder toDisplay_;
     Clock::time_point toDisplaySince_;         // when the oldest tile in toDisplay_ was validated
     std::vector<std::vector<uint32_t>> dealt_; // dispatch(): tiles per client of roundRobin_
+    std::vector<double> dealtWorkMs_;          // dispatch(): expected work per client
+    // Render time of each tile of the last frame of this size (-1: not known), for estimateMs.
+    std::vector<float> tileCostMs_;
+    int costWidth_ = 0, costHeight_ = 0;
     ImageServerCounters counters_;
 };
 
