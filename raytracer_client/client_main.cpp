@@ -163,6 +163,18 @@ class RaytracerClient {
         case Body::WELCOME: {
             auto w = body.getWelcome();
             if (!w.getAccepted()) {
+                std::string other = w.getModelHash();
+                // A model that came from a server is not the user's choice: when the server
+                // (restarted) renders and serves another one, take that one instead.
+                if (haveModel_ && opt_.modelPath.empty() && w.getModelSize() > 0 &&
+                    !other.empty() && other != model_.contentHash) {
+                    spdlog::info("the server now renders model {}: dropping {}", other,
+                                 model_.contentHash);
+                    haveModel_ = false;
+                    model_ = k10::Model{};
+                    prepared_.clear();
+                    return SessionEnd::Reconnect;
+                }
                 std::fprintf(stderr, "k10-raytracer: refused by the server: %s\n",
                              w.getReason().cStr());
                 exitCode_ = 2;

@@ -39,6 +39,22 @@ cmp -s "${cached[0]}" "$WORK/torus.k10" || fail "the cache was not repaired by t
 note "corrupt cache: $(grep corrupt "$LOGS/client3.log" | head -1 | sed 's/.*\] //')"
 kill -TERM "$LAST_PID"; wait "$LAST_PID" 2>/dev/null
 
+# The server comes back with another model: a client whose model came from a server follows it.
+start_client 5
+C5=$LAST_PID
+wait_for_log client5 "cached at" 20
+kill -9 "$SERVER_PID"
+mv "$LOGS/server.log" "$LOGS/server-torus.log"
+make_model sphere sphere 24
+start_server --model "$WORK/sphere.k10" --tile 32
+wait_for_log client5 "now renders model" 20
+wait_for_log client5 "model fetched and verified" 20
+headless "$WORK/out-sphere" --frames 2 --size 128x128
+check_identical "$WORK/sphere.k10" "$WORK/out-sphere"
+[ "$(ls "$CACHE"/*.k10 | wc -l)" = 2 ] || fail "both models should now be in the cache"
+note "client followed the restarted server to its new model"
+kill -TERM "$C5"; wait "$C5" 2>/dev/null
+
 # Without XDG_CACHE_HOME the cache is ~/.cache/k10.
 unset XDG_CACHE_HOME
 start_client 4
