@@ -37,7 +37,23 @@ struct Job {
     uint64_t frameId;
     uint32_t tileId;
     TileRect rect;
+    TileEncoding encoding;
 };
+
+// Stand-in pixels that compress like rendered ones (a flat background, a shaded disc), so lz4
+// tiles cost the server a real decode when it checks them.
+void fillPixels(Pixels& px, const TileRect& r) {
+    px.resize(size_t(3) * r.width * r.height);
+    for (int y = 0; y < r.height; ++y)
+        for (int x = 0; x < r.width; ++x) {
+            int dx = x - r.width / 2, dy = y - r.height / 2;
+            bool in = dx * dx + dy * dy < r.width * r.height / 5;
+            uint8_t* p = &px[(size_t(y) * r.width + x) * 3];
+            p[0] = in ? uint8_t(90 + ((x * 7 + y * 3) >> 2)) : 25;
+            p[1] = in ? uint8_t(80 + ((x * 5 + y * 5) >> 2)) : 25;
+            p[2] = in ? uint8_t(70 + ((x * 3 + y * 7) >> 2)) : 30;
+        }
+}
 
 // Busy for us microseconds (a stand-in for rendering: sleeping would hand the core away).
 void spin(double us) {
@@ -51,20 +67,30 @@ void spin(double us) {
 // Pixels of the right size for each job in hand, sent back at once, grouped into messages by
 // the rule k10-raytracer follows (k10::holdResult): here every tile is quick unless --render-us.
 void answer(zmq::socket_t& s, const std::vector<Job>& jobs, std::deque<Pixels>& buffers,
-            TileResultsBuilder& results, double renderUs, std::atomic<uint64_t>& answered) {
+            std::deque<Pixels>& encoded, TileResultsBuilder& results, double renderUs,
+            std::atomic<uint64_t>& answered) {
     Timer batchAge;
     for (size_t i = 0; i < jobs.size(); ++i) {
         if (results.empty())
             batchAge.reset();
         if (buffers.size() <= results.size())
             buffers.emplace_back();
+        if (encoded.size() <= results.size())
+            encoded.emplace_back();
         Pixels& pixels = buffers[results.size()];
         Timer t;
-        pixels.resize(size_t(3) * jobs[i].rect.width * jobs[i].rect.height);
+        const TileRect& r = jobs[i].rect;
+        if (pixels.size() != size_t(3) * r.width * r.height)
+            fillPixels(pixels, r);
         spin(renderUs);
+        const Pixels* out = &pixels;
+        if (jobs[i].encoding != TileEncoding::Rgb8) {
+            encodeTile(jobs[i].encoding, pixels.data(), r.width, r.height, encoded[results.size()]);
+            out = &encoded[results.size()];
+        }
         double ms = t.elapsedMs();
-        results.add(jobs[i].frameId, jobs[i].tileId, jobs[i].rect, TileEncoding::Rgb8,
-                    pixels.data(), pixels.size(), ms);
+        results.add(jobs[i].frameId, jobs[i].tileId, r, jobs[i].encoding, out->data(), out->size(),
+                    ms);
         if (!holdResult(i + 1 < jobs.size(), ms, batchAge.elapsedMs(), results.size(), jobs.size()))
             sendMessage(s, results.take());
         answered++;
@@ -72,7 +98,8 @@ void answer(zmq::socket_t& s, const std::vector<Job>& jobs, std::deque<Pixels>& 
 }
 
 void fakeClient(zmq::context_t& ctx, const std::string& ep, const std::atomic<bool>& stop,
-                int credits, double renderUs, std::atomic<uint64_t>& answered) {
+                int credits, double renderUs, TileEncoding encoding,
+                std::atomic<uint64_t>& answered) {
     pthread_setname_np(pthread_self(), "bench-client"); // per-thread figures in perf/top
     zmq::socket_t s(ctx, zmq::socket_type::dealer);
     configureSocket(s, false);
@@ -82,9 +109,11 @@ void fakeClient(zmq::context_t& ctx, const std::string& ep, const std::atomic<bo
     h.setModelHash("bench");
     h.setMaxInFlight(uint32_t(credits));
     h.setName("bench-client");
+    std::vector<TileEncoding> offered{encoding};
+    writeEncodings(h.initEncodings(1), offered);
     sendMessage(s, hello.toZmq());
     std::vector<Job> jobs;
-    std::deque<Pixels> buffers;
+    std::deque<Pixels> buffers, encoded;
     TileResultsBuilder results;
     SocketWaiter waiter; // the same event loop as k10-raytracer
     waiter.add(s, false);
@@ -98,10 +127,11 @@ void fakeClient(zmq::context_t& ctx, const std::string& ep, const std::atomic<bo
             auto body = in.envelope().getBody();
             if (in.which() == Body::TILE_JOBS)
                 for (auto j : body.getTileJobs().getJobs())
-                    jobs.push_back({j.getFrameId(), j.getTileId(), readRect(j.getRect())});
+                    jobs.push_back({j.getFrameId(), j.getTileId(), readRect(j.getRect()),
+                                    fromProto(j.getEncoding())});
         }
         if (!jobs.empty()) {
-            answer(s, jobs, buffers, results, renderUs, answered);
+            answer(s, jobs, buffers, encoded, results, renderUs, answered);
             jobs.clear();
             waiter.touched(0);
         }
@@ -162,6 +192,8 @@ Result runFrames(zmq::socket_t& display, SocketWaiter& waiter, int frames, int s
             waiter.wait(1000);
             while (auto msg = waiter.receive(0)) {
                 IncomingMessage in(msg->body, limits);
+                if (in.which() == Body::SERVER_INFO)
+                    continue; // the answer to the hello
                 if (in.which() == Body::TILE_RESULTS) {
                     if (first < 0)
                         first = t.elapsedMs();
@@ -205,9 +237,20 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--render-us", renderUs, "busy time per tile in the scripted clients")
         ->capture_default_str();
+    std::string encodingName = "rgb8";
+    app.add_option("--encoding", encodingName,
+                   "tile encoding of the scripted clients and display: rgb8 or lz4 (the server "
+                   "then decodes every tile to check it)")
+        ->capture_default_str();
     bool quick = false;
     app.add_flag("--quick", quick, "only the 64-tile 512x512 configuration");
     CLI11_PARSE(app, argc, argv);
+    auto parsedEncoding = parseEncoding(encodingName);
+    if (!parsedEncoding) {
+        std::fprintf(stderr, "k10-bench-tile-routing: --encoding: expected rgb8 or lz4\n");
+        return 2;
+    }
+    TileEncoding encoding = *parsedEncoding;
     pthread_setname_np(pthread_self(), "bench-display");
     keepFreedMessageMemory(); // as k10-image-server, k10-raytracer and k10-display do
     spdlog::set_level(spdlog::level::warn);
@@ -254,11 +297,16 @@ int main(int argc, char** argv) {
                 std::vector<std::thread> workers;
                 for (int c = 0; c < clients; ++c)
                     workers.emplace_back(fakeClient, std::ref(ctx), o.clientsEndpoint,
-                                         std::cref(stopClients), credits, renderUs,
+                                         std::cref(stopClients), credits, renderUs, encoding,
                                          std::ref(answered));
                 zmq::socket_t display(ctx, zmq::socket_type::dealer);
                 configureSocket(display, false);
                 display.connect(o.displayEndpoint);
+                OutgoingMessage dh; // the display's encodings, as k10-display says them
+                auto dhb = dh.body().initDisplayHello();
+                dhb.setName("bench-display");
+                writeEncodings(dhb.initEncodings(2), {encoding, TileEncoding::Rgb8});
+                sendMessage(display, dh.toZmq());
                 SocketWaiter displayWaiter;
                 displayWaiter.add(display, false);
                 std::this_thread::sleep_for(std::chrono::milliseconds(300)); // clients say hello
@@ -277,14 +325,14 @@ int main(int argc, char** argv) {
                 const ImageServerCounters& c = server.counters();
                 double perFrame = 1.0 / double(c.framesCompleted);
                 std::printf(
-                    "%-28s %-4s %d clients x %d credits x <=%2s tiles: %7.0f tiles/s, %.3f "
-                    "ms/frame "
-                    "wall (median %.3f, p95 %.3f), camera change -> first tile %.3f ms (median); "
+                    "%-28s %-4s %-4s %d clients x %d credits x <=%2s tiles: %7.0f tiles/s, %.3f "
+                    "ms/frame wall (median %.3f, p95 %.3f), camera change -> first tile %.3f ms "
+                    "(median); "
                     "server CPU %.3f ms/frame = %.0f tiles per server CPU second; all threads "
                     "CPU %.3f ms/frame\n",
-                    label, transport.c_str(), clients, credits, tpc.c_str(), r.tilesPerS,
-                    r.msPerFrame, r.medianMs, r.p95Ms, r.firstTileMedianMs, serverCpuMs / frames,
-                    r.tiles / (serverCpuMs / 1000.0), allCpuMs / frames);
+                    label, transport.c_str(), encodingName.c_str(), clients, credits, tpc.c_str(),
+                    r.tilesPerS, r.msPerFrame, r.medianMs, r.p95Ms, r.firstTileMedianMs,
+                    serverCpuMs / frames, r.tiles / (serverCpuMs / 1000.0), allCpuMs / frames);
                 std::printf(
                     "%-28s messages per frame: clients -> server %.1f, server -> clients %.1f, "
                     "server -> display %.1f\n",
