@@ -26,7 +26,11 @@ int main(int argc, char** argv) {
         ->required();
     app.add_option("--model", opt.modelPath, "model to serve to clients started without --model");
     app.add_option("--tile", opt.tileSize, "tile side in pixels")->capture_default_str();
-    app.add_option("--max-in-flight", opt.maxInFlight, "tiles a client may hold at once")
+    app.add_option("--max-in-flight", opt.maxInFlight,
+                   "credits per client (each carries one tile or several quick ones)")
+        ->capture_default_str();
+    app.add_option("--tiles-per-credit", opt.maxTilesPerCredit,
+                   "most tiles one credit carries (1: one tile per credit)")
         ->capture_default_str();
     app.add_option("--heartbeat-ms", opt.heartbeatMs, "heartbeat interval")->capture_default_str();
     app.add_option("--display-hold-ms", opt.displayHoldMs,
