@@ -28,6 +28,10 @@ int main(int argc, char** argv) {
                    "tiles");
     bool insecure = false;
     app.add_flag("--insecure", insecure, "allow a server beyond loopback, unencrypted");
+    std::string encoding = "lz4";
+    app.add_option("--encoding", encoding,
+                   "tile encoding to ask for: lz4 or rgb8 (raw; always accepted too)")
+        ->capture_default_str();
     k10::addLogFlags(app, log);
     return k10::runMain("k10-display", app, argc, argv, log, [&] {
         k10::keepFreedMessageMemory();
@@ -40,6 +44,7 @@ int main(int argc, char** argv) {
             throw k10::InputError("--mode", "expected blend or union");
         if (opt.level < 0)
             throw k10::InputError("--level", "must be >= 0");
+        opt.encodings = k10::parseEncodingList(encoding, "--encoding");
         k10::checkEndpoint(opt.server, "--server", {.bind = false, .allowRemote = insecure});
         return opt.headless ? k10::runHeadless(opt) : k10::runWindow(opt);
     });

@@ -21,6 +21,7 @@
 #include "k10/util/logging.hpp"
 #include "k10/util/parallel_for.hpp"
 #include "k10/util/timer.hpp"
+#include "model_cache.hpp"
 
 namespace {
 
@@ -28,12 +29,13 @@ using Body = k10::proto::Envelope::Body;
 using Clock = std::chrono::steady_clock;
 using Options = k10::RaytracerClientOptions;
 
-// The model fetched from the server, in a private temporary file removed at exit.
-struct FetchedModelFile {
+// A private folder for fetches when the model cache cannot be used; removed at exit.
+struct ScratchDir {
     std::string path;
-    ~FetchedModelFile() {
+    ~ScratchDir() {
+        std::error_code ec;
         if (!path.empty())
-            std::filesystem::remove(path);
+            std::filesystem::remove_all(path, ec);
     }
 };
 
@@ -43,7 +45,8 @@ enum class SessionEnd { Stop, Reconnect };
 class ClientLoop {
   public:
     ClientLoop(zmq::context_t& context, Options opt, const std::atomic<bool>& stop)
-        : opt_(std::move(opt)), context_(context), stop_(stop) {
+        : opt_(std::move(opt)), context_(context), stop_(stop),
+          cache_(opt_.cacheDir.empty() ? k10::ModelCache::defaultDir() : opt_.cacheDir) {
         if (!opt_.modelPath.empty()) {
             model_ = k10::readModel(opt_.modelPath);
             haveModel_ = true;
@@ -86,6 +89,7 @@ class ClientLoop {
         caps.set(2, "mask");
         caps.set(3, "rgb8");
         h.setName(k10::processName());
+        k10::writeEncodings(h.initEncodings(unsigned(opt_.encodings.size())), opt_.encodings);
         send(s, m);
     }
 
@@ -149,6 +153,18 @@ class ClientLoop {
         case Body::WELCOME: {
             auto w = body.getWelcome();
             if (!w.getAccepted()) {
+                std::string other = w.getModelHash();
+                // A model that came from a server is not the user's choice: when the server
+                // (restarted) renders and serves another one, take that one instead.
+                if (haveModel_ && opt_.modelPath.empty() && w.getModelSize() > 0 &&
+                    !other.empty() && other != model_.contentHash) {
+                    spdlog::info("the server now renders model {}: dropping {}", other,
+                                 model_.contentHash);
+                    haveModel_ = false;
+                    model_ = k10::Model{};
+                    prepared_.clear();
+                    return SessionEnd::Reconnect;
+                }
                 std::fprintf(stderr, "k10-raytracer: refused by the server: %s\n",
                              w.getReason().cStr());
                 exitCode_ = 2;
@@ -156,11 +172,19 @@ class ClientLoop {
                 return SessionEnd::Stop;
             }
             welcomed = true;
-            credits_ = std::clamp<uint32_t>(w.getMaxInFlight(), 1, kMaxJobsPerMessage);
             spdlog::info("welcomed by the server ({} credits)", w.getMaxInFlight());
             if (!haveModel_) {
                 expectedHash_ = w.getModelHash();
                 expectedSize_ = w.getModelSize();
+                if (!k10::ModelCache::validHash(expectedHash_))
+                    throw k10::DecodeError("welcome names model hash '" +
+                                           expectedHash_.substr(0, 80) + "', not a hex digest");
+                if (auto cached = cache_.load(expectedHash_)) {
+                    useModel(sock, std::move(*cached));
+                    spdlog::info("model {} cached at {} ({} levels): not fetched", expectedHash_,
+                                 cache_.pathFor(expectedHash_), model_.levelCount());
+                    return std::nullopt;
+                }
                 if (expectedSize_ == 0 || expectedSize_ > (uint64_t(8) << 30))
                     throw k10::DecodeError("welcome announces a model of size " +
                                            std::to_string(expectedSize_));
@@ -192,20 +216,38 @@ class ClientLoop {
     }
 
     void startModelFetch(zmq::socket_t& sock) {
-        const char* tmp = std::getenv("TMPDIR");
-        std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/k10-model-XXXXXX";
-        std::vector<char> name(pattern.begin(), pattern.end());
-        name.push_back('\0');
-        int fd = mkstemp(name.data());
-        if (fd < 0)
-            throw std::runtime_error("cannot create a temporary model file");
-        ::close(fd);
-        fetched_.path = name.data();
-        fetchStream_ = std::ofstream(fetched_.path, std::ios::binary | std::ios::trunc);
+        std::string why;
+        if (!fetch_.start(cache_, expectedHash_, why)) {
+            // No usable cache (read-only home, no HOME): fetch into a private folder instead.
+            if (scratch_.path.empty()) {
+                const char* tmp = std::getenv("TMPDIR");
+                std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/k10-model-XXXXXX";
+                std::vector<char> name(pattern.begin(), pattern.end());
+                name.push_back('\0');
+                if (!mkdtemp(name.data()))
+                    throw std::runtime_error("cannot create a temporary model folder");
+                scratch_.path = name.data();
+            }
+            spdlog::warn("model cache {} unusable ({}): fetching into {} without caching",
+                         cache_.dir(), why, scratch_.path);
+            std::string why2;
+            if (!fetch_.start(k10::ModelCache(scratch_.path), expectedHash_, why2))
+                throw std::runtime_error("cannot store the fetched model: " + why2);
+        }
         fetchedBytes_ = 0;
         fetchTimer_.reset();
         spdlog::info("fetching model {} ({} bytes) from the server", expectedHash_, expectedSize_);
         requestChunk(sock);
+    }
+
+    // The model is loaded and verified: tell the server tile jobs may come.
+    void useModel(zmq::socket_t& sock, k10::Model model) {
+        model_ = std::move(model);
+        prepared_.clear();
+        haveModel_ = true;
+        k10::OutgoingMessage m;
+        m.body().initClientReady().setModelHash(model_.contentHash);
+        send(sock, m);
     }
 
     void requestChunk(zmq::socket_t& sock) {
@@ -217,40 +259,29 @@ class ClientLoop {
     }
 
     std::optional<SessionEnd> onModelChunk(zmq::socket_t& sock, k10::proto::ModelChunk::Reader c) {
-        if (haveModel_ || fetched_.path.empty())
+        if (haveModel_ || !fetch_.active())
             throw k10::DecodeError("unrequested model chunk");
         auto data = c.getData();
         if (std::string(c.getHash().cStr()) != expectedHash_ || c.getOffset() != fetchedBytes_ ||
             c.getTotalSize() != expectedSize_ || data.size() == 0 ||
             fetchedBytes_ + data.size() > expectedSize_)
             throw k10::DecodeError("model chunk does not continue the transfer");
-        fetchStream_.write(reinterpret_cast<const char*>(data.begin()),
-                           std::streamsize(data.size()));
+        fetch_.append(data.begin(), data.size());
         fetchedBytes_ += data.size();
         if (fetchedBytes_ < expectedSize_) {
             requestChunk(sock);
             return std::nullopt;
         }
-        fetchStream_.close();
-        if (!fetchStream_)
-            throw std::runtime_error("cannot write the fetched model");
+        k10::Model fetched;
         try {
-            model_ = k10::readModel(fetched_.path); // verifies the content hash itself
+            fetched = fetch_.finish(); // recomputes the content hash, then renames into place
         } catch (const k10::InputError& e) {
             spdlog::error("fetched model is invalid: {}", e.what());
             return SessionEnd::Reconnect;
         }
-        if (model_.contentHash != expectedHash_) {
-            spdlog::error("fetched model has hash {}, expected {}", model_.contentHash,
-                          expectedHash_);
-            return SessionEnd::Reconnect;
-        }
-        haveModel_ = true;
-        spdlog::info("model fetched and verified in {:.0f} ms ({} levels)", fetchTimer_.elapsedMs(),
-                     model_.levelCount());
-        k10::OutgoingMessage m;
-        m.body().initClientReady().setModelHash(model_.contentHash);
-        send(sock, m);
+        spdlog::info("model fetched and verified in {:.0f} ms ({} levels), cached as {}",
+                     fetchTimer_.elapsedMs(), fetched.levelCount(), fetch_.path());
+        useModel(sock, std::move(fetched));
         return std::nullopt;
     }
 
@@ -270,7 +301,7 @@ class ClientLoop {
         if (!haveModel_)
             throw k10::DecodeError("tile jobs before the model is loaded");
         auto list = message.getJobs();
-        if (list.size() == 0 || list.size() > kMaxJobsPerMessage)
+        if (list.size() == 0 || list.size() > k10::kMaxTilesInFlight)
             throw k10::DecodeError(std::to_string(list.size()) + " tile jobs in one message");
         for (auto job : list) {
             try {
@@ -286,6 +317,7 @@ class ClientLoop {
         uint32_t tileId;
         k10::FrameSettings settings;
         k10::TileRect rect;
+        k10::TileEncoding encoding;
     };
 
     Job readJob(k10::proto::TileJob::Reader job) {
@@ -302,7 +334,10 @@ class ClientLoop {
         if (r.width <= 0 || r.height <= 0 || r.x0 < 0 || r.y0 < 0 || r.x0 + r.width > s.width ||
             r.y0 + r.height > s.height || size_t(r.width) * size_t(r.height) > (size_t(1) << 20))
             throw k10::DecodeError("job rectangle outside the image");
-        return {job.getFrameId(), job.getTileId(), s, r};
+        k10::TileEncoding e = k10::fromProto(job.getEncoding());
+        if (std::find(opt_.encodings.begin(), opt_.encodings.end(), e) == opt_.encodings.end())
+            e = k10::TileEncoding::Rgb8; // not offered: raw stays for everyone
+        return {job.getFrameId(), job.getTileId(), s, r, e};
     }
 
     // Renders the jobs in hand in order; results go out together while tiles are quick
@@ -315,13 +350,23 @@ class ClientLoop {
                 batchAge.reset();
             if (buffers_.size() <= results_.size())
                 buffers_.emplace_back();
+            if (encoded_.size() <= results_.size())
+                encoded_.emplace_back();
             k10::Pixels& pixels = buffers_[results_.size()]; // stays put until the batch is sent
             k10::Timer t;
             renderJob(job, pixels);
             double ms = t.elapsedMs();
-            results_.add(job.frameId, job.tileId, job.rect, pixels.data(), pixels.size(), ms);
+            const k10::Pixels* out = &pixels;
+            if (job.encoding != k10::TileEncoding::Rgb8) {
+                k10::Pixels& packed = encoded_[results_.size()];
+                k10::encodeTile(job.encoding, pixels.data(), job.rect.width, job.rect.height,
+                                packed);
+                out = &packed;
+            }
+            results_.add(job.frameId, job.tileId, job.rect, job.encoding, out->data(), out->size(),
+                         ms);
             if (!k10::holdResult(i + 1 < jobs_.size(), ms, batchAge.elapsedMs(), results_.size(),
-                                 credits_))
+                                 jobs_.size()))
                 k10::sendMessage(sock, results_.take());
         }
         jobs_.clear();
@@ -349,8 +394,6 @@ class ClientLoop {
         }
     }
 
-    static constexpr uint32_t kMaxJobsPerMessage = 64; // the server grants at most 64 credits
-
     bool stopping() const { return stop_ || refused_; }
 
     Options opt_;
@@ -360,14 +403,15 @@ class ClientLoop {
     k10::Model model_;
     bool haveModel_ = false;
     std::map<int, std::shared_ptr<const k10::PreparedLevel>> prepared_;
-    uint32_t credits_ = 1;
     std::vector<Job> jobs_;           // received, not rendered yet
     std::deque<k10::Pixels> buffers_; // pixels of the results not sent yet, one per tile
+    std::deque<k10::Pixels> encoded_; // the same, encoded, for jobs asking for an encoding
     k10::TileResultsBuilder results_;
     std::string expectedHash_;
     uint64_t expectedSize_ = 0, fetchedBytes_ = 0;
-    FetchedModelFile fetched_;
-    std::ofstream fetchStream_;
+    k10::ModelCache cache_;
+    k10::ModelCache::Fetch fetch_;
+    ScratchDir scratch_;
     k10::Timer fetchTimer_;
     int exitCode_ = 0;
 };

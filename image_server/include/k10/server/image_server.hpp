@@ -17,6 +17,7 @@
 #include "k10/net/message_codec.hpp"
 #include "k10/net/messaging.hpp"
 #include "k10/net/tile_results.hpp"
+#include "k10/util/log_limiter.hpp"
 #include "k10/view/render_types.hpp"
 
 namespace k10 {
@@ -28,6 +29,14 @@ struct ImageServerOptions {
     std::string modelPath; // empty: adopt the hash of the first client
     int tileSize = 32;
     int maxInFlight = 3; // credits per client (clients may ask for fewer)
+    // A credit carries several tiles when they are quick: a client is given tiles while the
+    // render time they are expected to take stays within credits * creditWorkMs (each tile's
+    // time in the previous frame of the same size, else the client's recent average), always
+    // at least one per credit and at most maxTilesPerCredit per credit (1: one tile per credit,
+    // as before). Messages, not bytes, are what routing costs; bounding the work a client holds
+    // in time keeps a camera change from waiting behind stale tiles.
+    int maxTilesPerCredit = 16;
+    double creditWorkMs = 1.0;
     int heartbeatMs = 1000;
     int missedHeartbeats = 3;
     size_t modelChunkBytes = size_t(1) << 20;
@@ -67,7 +76,10 @@ class ImageServer {
         std::string peer, name;
         uint32_t threads = 1, credits = 1;
         bool ready = false;
+        std::vector<TileEncoding> encodings{TileEncoding::Rgb8}; // what it offered
+        TileEncoding jobEncoding = TileEncoding::Rgb8; // asked for in its jobs (set per frame)
         std::vector<std::pair<uint64_t, uint32_t>> inFlight; // (frame, tile)
+        double renderEwmaMs = -1; // recent render time per tile (-1: none reported yet)
         Clock::time_point lastSeen;
         uint64_t tiles = 0, tilesSinceLog = 0;
         double renderMs = 0, renderMsSinceLog = 0;
@@ -84,6 +96,8 @@ class ImageServer {
         std::set<std::string> contributors;
         Clock::time_point start;
         double firstTileMs = -1;
+        std::vector<TileEncoding> displayEncodings{TileEncoding::Rgb8}; // preferred first
+        uint64_t wireBytes = 0, pixelBytes = 0, clientBytes = 0;        // FrameStats
     };
 
     void onClientMessage(Received& msg);
@@ -99,7 +113,9 @@ class ImageServer {
     void handleModelRequest(const std::string& peer, proto::ModelRequest::Reader request);
     void handleFrameRequest(const std::string& peer, proto::FrameRequest::Reader request);
     void dispatch();
-    void fillJob(proto::TileJob::Builder job, uint32_t tileId) const;
+    void fillJob(proto::TileJob::Builder job, uint32_t tileId, TileEncoding encoding) const;
+    // The display's most preferred encoding that the client can produce (rgb8 at worst).
+    TileEncoding chooseEncoding(const Client& client) const;
     void tick();
     void dropClient(const std::string& peer, const std::string& why);
     void finishFrame();
@@ -107,6 +123,11 @@ class ImageServer {
     void reject(zmq::socket_t& socket, const std::string& peer, const std::string& port,
                 const std::string& reason);
     void releaseTile(Client& client, uint64_t frameId, uint32_t tileId, bool requeue);
+    void noteRenderTime(Client& client, double renderMs);
+    // Expected render time of a tile for this client (see ImageServerOptions::creditWorkMs).
+    double estimateMs(const Client& client, uint64_t frameId, uint32_t tileId) const;
+    // Whether a client holding `held` tiles expected to take workMs may take one of nextMs more.
+    bool mayTake(const Client& client, size_t held, double workMs, double nextMs) const;
     // Every send goes through here so the waiter knows the port was touched.
     bool post(zmq::socket_t& socket, const std::string& peer, zmq::message_t&& body);
 
@@ -125,6 +146,8 @@ class ImageServer {
     Frame frame_;
     uint64_t nextFrameId_ = 1;
     std::string displayPeer_;
+    std::string helloPeer_; // the display that sent the last hello, and what it accepts
+    std::vector<TileEncoding> helloEncodings_{TileEncoding::Rgb8};
     Clock::time_point displayLastSeen_;
     Clock::time_point nextHeartbeat_, nextThroughputLog_;
     DecodeLimits clientLimits_, displayLimits_;
@@ -132,9 +155,16 @@ class ImageServer {
     // Client messages of the current drain: accepted tiles' pixels are read from them in place
     // until they are flushed to the display.
     std::deque<IncomingMessage> heldInputs_;
+    std::deque<Pixels> decoded_; // tiles decoded for a display that does not take their encoding
+    Pixels scratch_;             // where encoded tiles are decoded to be checked
+    LogLimiter rejectLog_;
     TileResultsBuilder toDisplay_;
     Clock::time_point toDisplaySince_;         // when the oldest tile in toDisplay_ was validated
     std::vector<std::vector<uint32_t>> dealt_; // dispatch(): tiles per client of roundRobin_
+    std::vector<double> dealtWorkMs_;          // dispatch(): expected work per client
+    // Render time of each tile of the last frame of this size (-1: not known), for estimateMs.
+    std::vector<float> tileCostMs_;
+    int costWidth_ = 0, costHeight_ = 0;
     ImageServerCounters counters_;
 };
 

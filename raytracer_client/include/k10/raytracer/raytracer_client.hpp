@@ -6,9 +6,11 @@
 #include <atomic>
 #include <memory>
 #include <string>
+#include <vector>
 #include <zmq.hpp>
 
 #include "k10/net/messaging.hpp"
+#include "k10/net/tile_codec.hpp"
 
 namespace k10 {
 
@@ -18,6 +20,8 @@ struct RaytracerClientOptions {
     int threads = 1;       // render threads inside this client
     int inFlight = 2;      // tiles to hold at once
     int heartbeatMs = kHeartbeatMs;
+    std::string cacheDir; // fetched models by hash; empty: $XDG_CACHE_HOME/k10 or ~/.cache/k10
+    std::vector<TileEncoding> encodings{TileEncoding::Lz4, TileEncoding::Rgb8}; // offered
 };
 
 class RaytracerClient {

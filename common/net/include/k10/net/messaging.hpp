@@ -17,6 +17,8 @@ namespace k10 {
 constexpr int64_t kZmqMaxMessageBytes = int64_t(64) << 20;
 constexpr int kHeartbeatMs = 1000;
 constexpr int kMissedHeartbeats = 3; // this many intervals without a message: the peer is dead
+// Tiles a client may hold at once (credits times tiles per credit), so jobs in one message.
+constexpr uint32_t kMaxTilesInFlight = 64;
 
 // linger 0, ZMQ_MAXMSGSIZE, and for ROUTER sockets ROUTER_MANDATORY (unroutable sends raise
 // instead of vanishing) and a high send watermark (credits bound the queues, not the HWM).
