@@ -69,7 +69,7 @@ TEST_CASE("RaytracerClient renders a frame through the server, identical to rend
     settings.level = model.levelCount() - 1; // the coarsest level: its balls are changed ones too
     bool complete = false;
     {
-        DisplayLink display(serverOptions.displayEndpoint);
+        DisplayLink display(serverOptions.displayEndpoint, {TileEncoding::Lz4, TileEncoding::Rgb8});
         display.request(settings);
         const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
         while (!complete && std::chrono::steady_clock::now() < deadline)
