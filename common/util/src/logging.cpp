@@ -6,7 +6,10 @@
 namespace k10 {
 
 void setupLogging(const char* programName, bool quiet, bool verbose) {
-    auto logger = spdlog::stderr_color_mt(programName);
+    // A second call (a test running several mains in one process) reuses the logger.
+    auto logger = spdlog::get(programName);
+    if (!logger)
+        logger = spdlog::stderr_color_mt(programName);
     spdlog::set_default_logger(logger);
     spdlog::set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
     spdlog::level::level_enum level =
