@@ -67,51 +67,61 @@ for i in 1 2; do
     start "client$i" $(on_host "client$i") "$BIN/k10-raytracer" --server "tcp://$srv:5599" \
         --insecure --threads 1 --quiet
 done
-display() {
+display() { # display OUT_DIR ENCODING
     in_host display timeout 1200 "$BIN/k10-display" --server "tcp://$srv:5600" --insecure \
         --headless --frames "$frames" --size "$size" --level "$level" --out "$1" --quiet \
-        > "$LOGS/display.log" 2>&1 || fail "the display failed"
+        --encoding "$2" > "$LOGS/display.log" 2>&1 || fail "the display failed"
 }
-display "$WORK/warm" # the clients fetch the model and prepare the level
+display "$WORK/warm" lz4 # the clients fetch the model and prepare the level
+# One orbit per tile encoding, the compressed one and raw RGB8, in the same run.
 declare -A before after
-for h in server client1 client2 display; do before[$h]=$(netns_bytes $h); done
-t0=$(date +%s.%N)
-display "$WORK/out"
-t1=$(date +%s.%N)
-for h in server client1 client2 display; do after[$h]=$(netns_bytes $h); done
-trace_after_ms=$(render_orbit)
-identical=0
-for ((i = 0; i < frames; i++)); do
-    f=$(printf "%s/out/frame_%04d.png" "$WORK" $i)
-    [ "$(compare -metric AE "$f" "$WORK/r$i.png" null: 2>&1)" = 0 ] && identical=$((identical + 1))
+results=()
+for enc in lz4 rgb8; do
+    for h in server client1 client2 display; do before[$h]=$(netns_bytes $h); done
+    t0=$(date +%s.%N)
+    display "$WORK/out-$enc" "$enc"
+    t1=$(date +%s.%N)
+    for h in server client1 client2 display; do after[$h]=$(netns_bytes $h); done
+    identical=0
+    for ((i = 0; i < frames; i++)); do
+        f=$(printf "%s/out-%s/frame_%04d.png" "$WORK" "$enc" $i)
+        [ -f "$WORK/r$i.png" ] || continue
+        [ "$(compare -metric AE "$f" "$WORK/r$i.png" null: 2>&1)" = 0 ] && identical=$((identical + 1))
+    done
+    results+=("$enc:$WORK/out-$enc/frames.json:$(awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }'):$identical:$((after[server] - before[server])):$((after[client1] - before[client1])):$((after[client2] - before[client2])):$((after[display] - before[display]))")
 done
-"$PY" - "$WORK/out/frames.json" "$trace_ms,$trace_after_ms" "$frames" "$identical" "$size" "$what" \
-    "$(awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }')" "$NETNS_RATE" \
-    "$((after[server] - before[server]))" "$((after[client1] - before[client1]))" \
-    "$((after[client2] - before[client2]))" "$((after[display] - before[display]))" << 'PYEOF'
+trace_after_ms=$(render_orbit)
+"$PY" - "$trace_ms,$trace_after_ms" "$frames" "$size" "$what" "$NETNS_RATE" "${results[@]}" << 'PYEOF'
 import json, statistics, sys
-d = json.load(open(sys.argv[1]))
-traces = [float(t) for t in sys.argv[2].split(",")]
+traces = [float(t) for t in sys.argv[1].split(",")]
 trace_ms = sum(traces) / len(traces)
-n, identical, size, what, wall = int(sys.argv[3]), int(sys.argv[4]), sys.argv[5], sys.argv[6], float(sys.argv[7])
-rate = sys.argv[8]
-links = dict(zip(["server", "client1", "client2", "display"], map(int, sys.argv[9:13])))
+n, size, what, rate = int(sys.argv[2]), sys.argv[3], sys.argv[4], sys.argv[5]
 bps = {"1gbit": 1e9}.get(rate, None)
-fr = d["frames"]
-full = [f["display_ms"] for f in fr]
-single_fps = 1000.0 * n / trace_ms
-cluster_fps = 1000.0 * n / sum(full)
 w, h = map(int, size.split("x"))
+single_fps = 1000.0 * n / trace_ms
 print(f"{what}, {size}, {n} orbit frames, links {rate} (tbf), 2 clients x 1 thread")
 print(f"k10-render --threads 2:        {single_fps:7.3f} frames/s (before the cluster {1000.0 * n / traces[0]:.3f}, after {1000.0 * n / traces[1]:.3f})")
-print(f"cluster over the namespaces:   {cluster_fps:7.3f} frames/s (camera change to complete frame, median {statistics.median(full):.0f} ms)")
-print(f"cluster / k10-render:          {100 * cluster_fps / single_fps:6.1f} %")
 print(f"raw RGB8 pixels per frame:     {3 * w * h:,} bytes")
-for name, b in links.items():
-    util = f", {100 * 8 * b / wall / bps:5.1f} % of the link over {wall:.1f} s" if bps else ""
-    print(f"link {name:8s} bytes/frame:  {b / n:12,.0f} (both directions){util}")
-print(f"frames identical to k10-render: {identical}/{n}")
+raw_display = None
+rows = []
+for r in sys.argv[6:]:
+    enc, path, wall, identical, *link_bytes = r.split(":")
+    wall, identical = float(wall), int(identical)
+    links = dict(zip(["server", "client1", "client2", "display"], map(int, link_bytes)))
+    fr = json.load(open(path))["frames"]
+    full = [f["display_ms"] for f in fr]
+    cluster_fps = 1000.0 * n / sum(full)
+    wire = statistics.mean(f.get("wire_bytes", 0) for f in fr)
+    print(f"--- tile encoding {enc}")
+    print(f"cluster over the namespaces:   {cluster_fps:7.3f} frames/s (camera change to complete frame, median {statistics.median(full):.0f} ms)")
+    print(f"cluster / k10-render:          {100 * cluster_fps / single_fps:6.1f} %")
+    print(f"tile bytes to the display per frame (FrameStats): {wire:12,.0f}")
+    for name, b in links.items():
+        util = f", {100 * 8 * b / wall / bps:5.1f} % of the link over {wall:.1f} s" if bps else ""
+        print(f"link {name:8s} bytes/frame:  {b / n:12,.0f} (both directions){util}")
+    print(f"frames identical to k10-render: {identical}/{n}")
+    rows.append((enc, links["display"] / n))
+d = dict(rows)
+if "lz4" in d and "rgb8" in d and d["rgb8"] > 0:
+    print(f"display link, compressed / raw: {d['lz4'] / d['rgb8']:.3f} (target <= 1/3)")
 PYEOF
-if ! "$BIN/k10-display" --help 2>&1 | grep -qi 'encoding'; then
-    note "raw only: the compressed tile encoding (issue 17 item 6, branch cluster-wire) is not in this build, so there are no raw-vs-compressed columns"
-fi
