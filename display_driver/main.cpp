@@ -2,6 +2,7 @@
 // --headless to render an orbit into PNG files.
 #include "k10/cli/run_main.hpp"
 #include "k10/display/display_options.hpp"
+#include "k10/net/endpoint.hpp"
 #include "k10/net/messaging.hpp"
 #include "k10/util/input_error.hpp"
 #include "k10/view/view_parse.hpp"
@@ -25,6 +26,12 @@ int main(int argc, char** argv) {
     app.add_option("--supersede-after", opt.supersedeAfter,
                    "headless test aid: request a decoy view first and replace it after this many "
                    "tiles");
+    bool insecure = false;
+    app.add_flag("--insecure", insecure, "allow a server beyond loopback, unencrypted");
+    std::string encoding = "lz4";
+    app.add_option("--encoding", encoding,
+                   "tile encoding to ask for: lz4 or rgb8 (raw; always accepted too)")
+        ->capture_default_str();
     k10::addLogFlags(app, log);
     return k10::runMain("k10-display", app, argc, argv, log, [&] {
         k10::keepFreedMessageMemory();
@@ -37,7 +44,8 @@ int main(int argc, char** argv) {
             throw k10::InputError("--mode", "expected blend or union");
         if (opt.level < 0)
             throw k10::InputError("--level", "must be >= 0");
-        k10::checkLocalEndpoint(opt.server, "--server");
+        opt.encodings = k10::parseEncodingList(encoding, "--encoding");
+        k10::checkEndpoint(opt.server, "--server", {.bind = false, .allowRemote = insecure});
         return opt.headless ? k10::runHeadless(opt) : k10::runWindow(opt);
     });
 }

@@ -8,19 +8,26 @@ int main(int argc, char** argv) {
                  "display"};
     k10::ImageServerOptions opt;
     k10::LogFlags log;
-    app.add_option("--clients", opt.clientsEndpoint, "endpoint the ray-tracer clients connect to")
+    app.add_option("--clients", opt.clientsEndpoint,
+                   "endpoint the ray-tracer clients connect to (or a bare PORT: all interfaces)")
         ->required();
-    app.add_option("--display", opt.displayEndpoint, "endpoint the display connects to")
+    app.add_option("--display", opt.displayEndpoint, "endpoint the display connects to (or PORT)")
         ->required();
     app.add_option("--model", opt.modelPath, "model to serve to clients started without --model");
     app.add_option("--tile", opt.tileSize, "tile side in pixels")->capture_default_str();
-    app.add_option("--max-in-flight", opt.maxInFlight, "tiles a client may hold at once")
+    app.add_option("--max-in-flight", opt.maxInFlight,
+                   "credits per client (each carries one tile or several quick ones)")
+        ->capture_default_str();
+    app.add_option("--tiles-per-credit", opt.maxTilesPerCredit,
+                   "most tiles one credit carries (1: one tile per credit)")
         ->capture_default_str();
     app.add_option("--heartbeat-ms", opt.heartbeatMs, "heartbeat interval")->capture_default_str();
     app.add_option("--display-hold-ms", opt.displayHoldMs,
                    "longest a finished tile may wait to share a message to the display (0: "
                    "until the server's input is drained)")
         ->capture_default_str();
+    app.add_flag("--insecure", opt.insecure,
+                 "allow endpoints beyond loopback (a bare port, tcp://*:PORT), unencrypted");
     k10::addLogFlags(app, log);
     return k10::runMain("k10-image-server", app, argc, argv, log, [&] {
         k10::keepFreedMessageMemory();

@@ -1,6 +1,6 @@
 # raytracer_client: the network client (library k10_raytracer + k10-raytracer) and the
 # single-process k10-render, both on the renderer core in common/render.
-add_library(k10_raytracer STATIC src/raytracer_client.cpp)
+add_library(k10_raytracer STATIC src/model_cache.cpp src/raytracer_client.cpp)
 target_include_directories(k10_raytracer PUBLIC include)
 target_link_libraries(k10_raytracer PUBLIC k10_net PRIVATE k10_render k10_model)
 

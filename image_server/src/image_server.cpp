@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include "k10/model/model_reader.hpp"
+#include "k10/net/endpoint.hpp"
 #include "k10/server/tile_plan.hpp"
 #include "k10/util/input_error.hpp"
 
@@ -44,10 +45,15 @@ ImageServer::ImageServer(zmq::context_t& context, ImageServerOptions options)
       display_(context, zmq::socket_type::router) {
     if (options_.tileSize < 4 || options_.tileSize > 512)
         throw InputError("--tile", "tile size must be in [4, 512]");
-    if (options_.maxInFlight < 1 || options_.maxInFlight > 64)
+    if (options_.maxInFlight < 1 || options_.maxInFlight > int(kMaxTilesInFlight))
         throw InputError("--max-in-flight", "must be in [1, 64]");
-    checkLocalEndpoint(options_.clientsEndpoint, "--clients");
-    checkLocalEndpoint(options_.displayEndpoint, "--display");
+    if (options_.maxTilesPerCredit < 1 || options_.maxTilesPerCredit > int(kMaxTilesInFlight))
+        throw InputError("--tiles-per-credit", "must be in [1, 64]");
+    EndpointPolicy policy{.bind = true, .allowRemote = options_.insecure};
+    Endpoint clientsAt = checkEndpoint(options_.clientsEndpoint, "--clients", policy);
+    Endpoint displayAt = checkEndpoint(options_.displayEndpoint, "--display", policy);
+    options_.clientsEndpoint = clientsAt.zmq; // what is bound (a bare port is tcp://*:PORT)
+    options_.displayEndpoint = displayAt.zmq;
     if (!options_.modelPath.empty()) {
         Model model = readModel(options_.modelPath);
         modelHash_ = model.contentHash;
@@ -59,19 +65,18 @@ ImageServer::ImageServer(zmq::context_t& context, ImageServerOptions options)
     }
     // A client's results hold at most one tile of tile^2 RGB8 pixels per credit; allow headroom
     // for the envelope.
-    clientLimits_.maxBytes = std::max<size_t>(
-        size_t(options_.maxInFlight) * (size_t(3) * options_.tileSize * options_.tileSize + 256) +
-            4096,
-        64 * 1024);
+    size_t tileBytes =
+        std::max(maxEncodedBytes(TileEncoding::Rgb8, options_.tileSize, options_.tileSize),
+                 maxEncodedBytes(TileEncoding::Lz4, options_.tileSize, options_.tileSize));
+    // A client's results hold at most the tiles it was given: kMaxTilesInFlight.
+    size_t maxTiles = std::min<size_t>(kMaxTilesInFlight, size_t(options_.maxInFlight) *
+                                                              size_t(options_.maxTilesPerCredit));
+    clientLimits_.maxBytes = std::max<size_t>(maxTiles * (tileBytes + 256) + 4096, 64 * 1024);
     displayLimits_.maxBytes = 16 * 1024; // frame requests and hellos are tiny
     configureSocket(clients_, true);
     configureSocket(display_, true);
-    try {
-        clients_.bind(options_.clientsEndpoint);
-        display_.bind(options_.displayEndpoint);
-    } catch (const zmq::error_t& e) {
-        throw InputError("--clients/--display", std::string("cannot bind: ") + e.what());
-    }
+    bindEndpoint(clients_, clientsAt, "--clients");
+    bindEndpoint(display_, displayAt, "--display");
     waiter_.add(clients_, true); // kClientPort
     waiter_.add(display_, true); // kDisplayPort
     spdlog::info("serving clients on {} and the display on {} (tile {}, {} in flight per client)",
@@ -125,8 +130,10 @@ void ImageServer::run(const std::atomic<bool>& stop) {
             std::chrono::duration<double, std::milli>(options_.displayHoldMs));
         if (!toDisplay_.empty() && held >= hold)
             flushToDisplay();
-        if (toDisplay_.empty())
+        if (toDisplay_.empty()) {
             heldInputs_.clear(); // no tile refers to them any more
+            decoded_.clear();
+        }
         auto timeout = std::chrono::microseconds(50000);
         if (!toDisplay_.empty())
             timeout = std::min(timeout, std::chrono::ceil<std::chrono::microseconds>(hold - held));
@@ -148,21 +155,16 @@ void ImageServer::run(const std::atomic<bool>& stop) {
 void ImageServer::reject(zmq::socket_t& socket, const std::string& peer, const std::string& port,
                          const std::string& reason) {
     ++counters_.rejected;
-    const auto now = Clock::now();
-    if (rejectLog_.allow(now))
+    // A hostile or broken peer can send bad messages as fast as it likes: the log is limited,
+    // and so are the replies (each one costs a send), the held back ones counted.
+    if (rejectLog_.allow()) {
+        if (rejectLog_.suppressed() > 0)
+            spdlog::warn("({} more rejections not logged)", rejectLog_.suppressed());
         spdlog::warn("rejected message from {} peer {}: {}", port, shortPeer(peer), reason);
-    else
+    } else {
         ++counters_.rejectLogsSuppressed;
-    if (now >= nextRejectSummary_) {
-        nextRejectSummary_ = now + std::chrono::seconds(1);
-        const uint64_t logs = rejectLog_.takeSuppressed(), replies = rejectReply_.takeSuppressed();
-        if (logs + replies > 0)
-            spdlog::warn("rejects over the rate limit: {} log lines and {} replies held back "
-                         "(totals: {} rejected, {} lines, {} replies held back)",
-                         logs, replies, counters_.rejected, counters_.rejectLogsSuppressed,
-                         counters_.rejectRepliesSuppressed);
     }
-    if (!rejectReply_.allow(now)) {
+    if (!rejectReply_.allow(Clock::now())) {
         ++counters_.rejectRepliesSuppressed;
         return;
     }
@@ -272,6 +274,8 @@ void ImageServer::handleHello(Client* existing, const std::string& peer,
     c.credits = std::clamp<uint32_t>(hello.getMaxInFlight(), 1, uint32_t(options_.maxInFlight));
     c.ready = !hash.empty();
     c.modelServedEnd = modelServedEnd;
+    c.encodings = readEncodings(hello.getEncodings());
+    c.jobEncoding = chooseEncoding(c);
     c.lastSeen = Clock::now();
     w.setAccepted(true);
     w.setMaxInFlight(c.credits);
@@ -326,12 +330,37 @@ void ImageServer::releaseTile(Client& client, uint64_t frameId, uint32_t tileId,
     }
 }
 
+void ImageServer::noteRenderTime(Client& client, double renderMs) {
+    if (!std::isfinite(renderMs) || renderMs < 0)
+        return;
+    renderMs = std::min(renderMs, 1e4);
+    client.renderEwmaMs =
+        client.renderEwmaMs < 0 ? renderMs : 0.8 * client.renderEwmaMs + 0.2 * renderMs;
+}
+
+double ImageServer::estimateMs(const Client& client, uint64_t frameId, uint32_t tileId) const {
+    if (frameId == frame_.id && tileId < tileCostMs_.size() && tileCostMs_[tileId] >= 0)
+        return tileCostMs_[tileId];
+    return client.renderEwmaMs >= 0 ? client.renderEwmaMs : options_.creditWorkMs;
+}
+
+bool ImageServer::mayTake(const Client& client, size_t held, double workMs, double nextMs) const {
+    if (held < client.credits)
+        return true; // one tile per credit, whatever it costs
+    size_t most = std::min<size_t>(kMaxTilesInFlight,
+                                   size_t(client.credits) * size_t(options_.maxTilesPerCredit));
+    return held < most && workMs + nextMs <= client.credits * options_.creditWorkMs;
+}
+
 void ImageServer::handleTileResults(Client& client, proto::TileResults::Reader results) {
     auto list = results.getResults();
-    // A client holds at most its credits, so it cannot have more results than that.
-    if (list.size() == 0 || list.size() > client.credits)
+    // A client cannot have more results than the tiles it holds (or, holding fewer, than its
+    // credits: each result of those is then judged, and refused with its own reason, alone).
+    size_t most = std::max<size_t>(client.inFlight.size(), client.credits);
+    if (list.size() == 0 || list.size() > most)
         throw DecodeError(std::to_string(list.size()) + " tile results in one message from a " +
-                          "client with " + std::to_string(client.credits) + " credits");
+                          "client holding " + std::to_string(client.inFlight.size()) +
+                          " tiles with " + std::to_string(client.credits) + " credits");
     for (auto result : list) {
         try {
             guardDecode([&] { return acceptTileResult(client, result); });
@@ -353,6 +382,7 @@ bool ImageServer::acceptTileResult(Client& client, proto::TileResult::Reader res
     if (!assigned)
         throw DecodeError("tile " + std::to_string(tileId) + " of frame " +
                           std::to_string(frameId) + " was not assigned to this client");
+    noteRenderTime(client, result.getRenderMs());
     if (frameId != frame_.id || !frame_.active) {
         releaseTile(client, frameId, tileId, false);
         ++counters_.lateTilesDropped; // superseded: never painted over a newer view
@@ -362,14 +392,29 @@ bool ImageServer::acceptTileResult(Client& client, proto::TileResult::Reader res
     TileRect got = readRect(result.getRect());
     auto pixels = result.getPixels();
     std::string problem;
+    TileEncoding encoding = TileEncoding::Rgb8;
     if (got.x0 != expected.x0 || got.y0 != expected.y0 || got.width != expected.width ||
-        got.height != expected.height)
+        got.height != expected.height) {
         problem = "rectangle differs from the job's";
-    else if (result.getEncoding() != proto::PixelEncoding::RGB8)
-        problem = "unknown pixel encoding";
-    else if (pixels.size() != size_t(3) * expected.width * expected.height)
-        problem = "pixel data has " + std::to_string(pixels.size()) + " bytes, expected " +
-                  std::to_string(3 * expected.width * expected.height);
+    } else {
+        try {
+            encoding = fromProto(result.getEncoding());
+        } catch (const DecodeError& e) {
+            problem = e.what();
+        }
+    }
+    // Every tile is checked before it is forwarded: raw ones by size, encoded ones by decoding
+    // them (LZ4 decodes at several GB/s), so the display never gets a tile it cannot show.
+    if (problem.empty()) {
+        if (encoding == TileEncoding::Rgb8) {
+            if (pixels.size() != size_t(3) * expected.width * expected.height)
+                problem = "pixel data has " + std::to_string(pixels.size()) + " bytes, expected " +
+                          std::to_string(3 * expected.width * expected.height);
+        } else {
+            decodeTile(encoding, pixels.begin(), pixels.size(), got.width, got.height, scratch_,
+                       problem);
+        }
+    }
     if (!problem.empty()) {
         releaseTile(client, frameId, tileId, true); // another client will redo it
         throw DecodeError("tile " + std::to_string(tileId) + ": " + problem);
@@ -388,12 +433,28 @@ bool ImageServer::acceptTileResult(Client& client, proto::TileResult::Reader res
     frame_.doneCount++;
     frame_.contributors.insert(client.peer);
     counters_.tilesCompleted++;
-    if (toDisplay_.pixelBytes() + pixels.size() > kDisplayBatchBytes)
+    frame_.clientBytes += pixels.size();
+    if (std::isfinite(renderMs) && renderMs >= 0 && tileId < tileCostMs_.size())
+        tileCostMs_[tileId] = float(std::min(renderMs, 1e4));
+    frame_.pixelBytes += size_t(3) * got.width * got.height;
+    const uint8_t* data = pixels.begin();
+    size_t bytes = pixels.size();
+    const auto& accepted = frame_.displayEncodings;
+    if (std::find(accepted.begin(), accepted.end(), encoding) == accepted.end()) {
+        // The display does not take this encoding (every display takes rgb8): send it decoded.
+        decoded_.push_back(std::move(scratch_));
+        scratch_ = Pixels{};
+        encoding = TileEncoding::Rgb8;
+        data = decoded_.back().data();
+        bytes = decoded_.back().size();
+    }
+    if (toDisplay_.pixelBytes() + bytes > kDisplayBatchBytes)
         flushToDisplay();
     if (toDisplay_.empty())
         toDisplaySince_ = Clock::now();
-    // The pixels stay in heldInputs_ until the flush copies them into the display's message.
-    toDisplay_.add(frameId, tileId, got, pixels.begin(), pixels.size(),
+    // The pixels stay in heldInputs_ (or decoded_) until the flush copies them into the
+    // display's message.
+    toDisplay_.add(frameId, tileId, got, encoding, data, bytes,
                    std::isfinite(renderMs) ? renderMs : 0.0);
     return true;
 }
@@ -407,7 +468,9 @@ void ImageServer::flushToDisplay() {
     }
     if (frame_.firstTileMs < 0)
         frame_.firstTileMs = msSince(frame_.start);
-    if (!post(display_, frame_.display, toDisplay_.take())) {
+    zmq::message_t batch = toDisplay_.take();
+    frame_.wireBytes += batch.size();
+    if (!post(display_, frame_.display, std::move(batch))) {
         ++counters_.displaySendFailures;
         spdlog::warn("display gone: abandoning frame {}", frame_.id);
         frame_.active = false;
@@ -430,6 +493,9 @@ void ImageServer::finishFrame() {
     s.setFirstTileMs(frame_.firstTileMs);
     s.setDroppedTiles(counters_.lateTilesDropped);
     s.setRequeuedTiles(frame_.requeued);
+    s.setWireBytes(frame_.wireBytes);
+    s.setPixelBytes(frame_.pixelBytes);
+    s.setClientBytes(frame_.clientBytes);
     post(display_, frame_.display, out.toZmq());
     frame_.active = false;
     counters_.framesCompleted++;
@@ -448,12 +514,23 @@ void ImageServer::onDisplayMessage(Received& msg) {
         guardDecode([&] {
             auto body = in.envelope().getBody();
             switch (body.which()) {
-            case Body::DISPLAY_HELLO:
+            case Body::DISPLAY_HELLO: {
                 displayPeer_ = msg.peer;
                 displayLastSeen_ = Clock::now();
-                spdlog::info("display {} connected", body.getDisplayHello().getName().cStr());
+                helloPeer_ = msg.peer;
+                helloEncodings_ = readEncodings(body.getDisplayHello().getEncodings());
+                // Raw tiles stay for peers that ask for them, so every display takes them.
+                if (std::find(helloEncodings_.begin(), helloEncodings_.end(), TileEncoding::Rgb8) ==
+                    helloEncodings_.end())
+                    helloEncodings_.push_back(TileEncoding::Rgb8);
+                std::string names;
+                for (TileEncoding e : helloEncodings_)
+                    names += std::string(names.empty() ? "" : ",") + encodingName(e);
+                spdlog::info("display {} connected (tiles as {})",
+                             body.getDisplayHello().getName().cStr(), names);
                 sendServerInfo(msg.peer);
                 break;
+            }
             case Body::HEARTBEAT:
                 if (msg.peer == displayPeer_)
                     displayLastSeen_ = Clock::now();
@@ -471,6 +548,8 @@ void ImageServer::onDisplayMessage(Received& msg) {
                     frame_.queue.clear();
                     toDisplay_.clear();
                 }
+                if (msg.peer == helloPeer_)
+                    helloPeer_.clear();
                 break;
             default:
                 throw DecodeError(std::string("unexpected ") + bodyName(body.which()) +
@@ -524,9 +603,20 @@ void ImageServer::handleFrameRequest(const std::string& peer, proto::FrameReques
     frame_.settings = s;
     frame_.tiles = planTiles(s.width, s.height, options_.tileSize);
     frame_.done.assign(frame_.tiles.size(), 0);
+    if (s.width != costWidth_ || s.height != costHeight_ ||
+        tileCostMs_.size() != frame_.tiles.size()) {
+        tileCostMs_.assign(frame_.tiles.size(), -1.0f); // another tiling: costs unknown
+        costWidth_ = s.width;
+        costHeight_ = s.height;
+    }
     for (uint32_t i = 0; i < frame_.tiles.size(); ++i)
         frame_.queue.push_back(i);
     frame_.start = Clock::now();
+    // A display that never said hello (it outlived a server restart) is sent rgb8.
+    if (peer == helloPeer_)
+        frame_.displayEncodings = helloEncodings_;
+    for (auto& [p, c] : clientMap_)
+        c.jobEncoding = chooseEncoding(c);
     counters_.framesRequested++;
     OutgoingMessage out;
     auto st = out.body().initFrameStarted();
@@ -540,7 +630,16 @@ void ImageServer::handleFrameRequest(const std::string& peer, proto::FrameReques
     dispatch();
 }
 
-void ImageServer::fillJob(proto::TileJob::Builder job, uint32_t tileId) const {
+TileEncoding ImageServer::chooseEncoding(const Client& client) const {
+    for (TileEncoding e : frame_.displayEncodings)
+        if (std::find(client.encodings.begin(), client.encodings.end(), e) !=
+            client.encodings.end())
+            return e;
+    return TileEncoding::Rgb8;
+}
+
+void ImageServer::fillJob(proto::TileJob::Builder job, uint32_t tileId,
+                          TileEncoding encoding) const {
     job.setFrameId(frame_.id);
     job.setTileId(tileId);
     writeView(job.initView(), frame_.settings.view);
@@ -550,6 +649,7 @@ void ImageServer::fillJob(proto::TileJob::Builder job, uint32_t tileId) const {
     job.setWidth(uint32_t(frame_.settings.width));
     job.setHeight(uint32_t(frame_.settings.height));
     writeRect(job.initRect(), frame_.tiles[tileId]);
+    job.setEncoding(toProto(encoding));
 }
 
 void ImageServer::dispatch() {
@@ -558,21 +658,30 @@ void ImageServer::dispatch() {
     // Deal one tile per client per pass, so credits spread the work (fast clients come back
     // sooner and therefore get more tiles), then send each client its share in one message.
     dealt_.resize(roundRobin_.size());
-    for (auto& d : dealt_)
-        d.clear();
+    dealtWorkMs_.assign(roundRobin_.size(), 0.0);
+    for (size_t k = 0; k < roundRobin_.size(); ++k) {
+        dealt_[k].clear();
+        const Client& c = clientMap_.at(roundRobin_[k]);
+        for (auto [f, t] : c.inFlight)
+            dealtWorkMs_[k] += estimateMs(c, f, t); // work the client already holds
+    }
     bool progress = true;
     while (!frame_.queue.empty() && progress) {
         progress = false;
         for (size_t k = 0; k < roundRobin_.size() && !frame_.queue.empty(); ++k) {
             rrCursor_ = (rrCursor_ + 1) % roundRobin_.size();
             Client& c = clientMap_.at(roundRobin_[rrCursor_]);
-            if (!c.ready || c.inFlight.size() + dealt_[rrCursor_].size() >= c.credits)
-                continue;
             uint32_t tileId = frame_.queue.front();
+            double ms = estimateMs(c, frame_.id, tileId);
+            if (!c.ready || !mayTake(c, c.inFlight.size() + dealt_[rrCursor_].size(),
+                                     dealtWorkMs_[rrCursor_], ms))
+                continue;
             frame_.queue.pop_front();
             progress = true;
-            if (!frame_.done[tileId])
+            if (!frame_.done[tileId]) {
                 dealt_[rrCursor_].push_back(tileId);
+                dealtWorkMs_[rrCursor_] += ms;
+            }
         }
     }
     std::vector<std::string> unreachable;
@@ -584,7 +693,7 @@ void ImageServer::dispatch() {
         OutgoingMessage out{unsigned(32 + 24 * tiles.size())};
         auto jobs = out.body().initTileJobs().initJobs(unsigned(tiles.size()));
         for (unsigned i = 0; i < tiles.size(); ++i)
-            fillJob(jobs[i], tiles[i]);
+            fillJob(jobs[i], tiles[i], c.jobEncoding);
         if (!post(clients_, c.peer, out.toZmq())) {
             for (auto t = tiles.rbegin(); t != tiles.rend(); ++t)
                 frame_.queue.push_front(*t); // central tiles stay early

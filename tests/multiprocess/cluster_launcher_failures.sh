@@ -12,7 +12,7 @@ for opt in --clients --logs --threads --tile; do
     rc=0
     K10_BIN=$BIN timeout 10 "$launcher" "$WORK/torus.k10" $opt > "$LOGS/novalue.log" 2>&1 || rc=$?
     [ "$rc" = 2 ] || fail "k10-cluster MODEL $opt exited $rc, expected 2: $(cat "$LOGS/novalue.log")"
-    grep -q -- "$opt: needs a value" "$LOGS/novalue.log" || fail "$opt: no clear line: $(cat "$LOGS/novalue.log")"
+    grep -q -- "$opt: expected a value" "$LOGS/novalue.log" || fail "$opt: no clear line: $(cat "$LOGS/novalue.log")"
 done
 
 # A corrupt model: the server and the clients refuse it at once; the launcher must not wait for
@@ -26,7 +26,7 @@ TMPDIR=$WORK/tmp1 K10_BIN=$BIN timeout 30 "$launcher" "$WORK/corrupt.k10" --clie
 took=$("$PY" -c "import time; print(round(time.time() - $start_s, 1))")
 [ "$rc" = 2 ] || fail "corrupt model: k10-cluster exited $rc, expected 2: $(cat "$LOGS/corrupt.log")"
 "$PY" -c "import sys; sys.exit(0 if $took < 10 else 1)" || fail "corrupt model: took $took s"
-grep -q "exited with 2: .*corrupt.k10" "$LOGS/corrupt.log" \
+grep -q "k10-cluster: .*corrupt.k10" "$LOGS/corrupt.log" \
     || fail "corrupt model: no last log line naming the model: $(cat "$LOGS/corrupt.log")"
 for p in $(cat "$WORK/run1/pids"); do kill -0 "$p" 2>/dev/null && fail "process $p survived"; done
 [ -z "$(ls -A "$WORK/tmp1")" ] || fail "socket folder left behind: $(ls "$WORK/tmp1")"

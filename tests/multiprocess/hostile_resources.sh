@@ -32,7 +32,7 @@ log_growth=$(( $(stat -c %s "$LOGS/server.log") - log_before ))
 lines=$(grep -c "rejected message from" "$LOGS/server.log")
 note "flood of 20000: ${lines} reject lines in the log, ${log_growth} bytes of log"
 [ "$log_growth" -lt 100000 ] || fail "the flood wrote ${log_growth} bytes of log"
-grep -q "held back" "$LOGS/server.log" || fail "no rate-limit counters in the log"
+grep -q "more rejections not logged" "$LOGS/server.log" || fail "no rate-limit counts in the log"
 kill -0 "$SERVER_PID" || fail "the server died"
 headless "$WORK/out" --frames 2 --size 128x128
 check_identical "$WORK/torus.k10" "$WORK/out"

@@ -8,6 +8,7 @@
 #include <vector>
 #include <zmq.hpp>
 
+#include "k10/net/tile_codec.hpp"
 #include "k10/view/render_types.hpp"
 
 namespace k10 {
@@ -15,19 +16,21 @@ namespace k10 {
 // When a ray-tracer client (and the routing bench's scripted clients) sends the results it has
 // rendered back to back. A result is held for the next one only while tiles render faster than
 // a message costs to route (so holding it delays it by about one more quick tile), while the
-// batch is young, and while the client still has jobs in hand and the batch is below its credits.
+// batch is young, and while the client still has jobs in hand and the batch is below maxBatch
+// (the jobs the client was given together: the server takes no more results than tiles given).
 constexpr double kQuickTileMs = 0.25, kMaxResultHoldMs = 0.5;
 inline bool holdResult(bool moreJobsInHand, double lastTileMs, double batchAgeMs, size_t batchSize,
-                       size_t credits) {
+                       size_t maxBatch) {
     return moreJobsInHand && lastTileMs < kQuickTileMs && batchAgeMs < kMaxResultHoldMs &&
-           batchSize < credits;
+           batchSize < maxBatch;
 }
 
 class TileResultsBuilder {
   public:
-    // The pixels are referenced, not copied: they must stay valid until take() or clear().
-    void add(uint64_t frameId, uint32_t tileId, const TileRect& rect, const uint8_t* pixels,
-             size_t bytes, double renderMs);
+    // The pixels (encoded as `encoding`) are referenced, not copied: they must stay valid until
+    // take() or clear().
+    void add(uint64_t frameId, uint32_t tileId, const TileRect& rect, TileEncoding encoding,
+             const uint8_t* pixels, size_t bytes, double renderMs);
     bool empty() const { return tiles_.empty(); }
     size_t size() const { return tiles_.size(); }
     size_t pixelBytes() const { return pixelBytes_; }
@@ -40,6 +43,7 @@ class TileResultsBuilder {
         uint64_t frameId;
         uint32_t tileId;
         TileRect rect;
+        TileEncoding encoding;
         const uint8_t* pixels;
         size_t bytes;
         double renderMs;
