@@ -105,9 +105,7 @@ int runHeadless(const DisplayOptions& opt) {
             {"wire_bytes", r.wireBytes},
             {"pixel_bytes", r.pixelBytes},
             {"client_bytes", r.clientBytes}};
-        const std::string line = (entryCount++ ? ",
-    " : "
-    ") + entry.dump();
+        const std::string line = (entryCount++ ? ",\n    " : "\n    ") + entry.dump();
         if (std::fwrite(line.data(), 1, line.size(), entries) != line.size())
             throw std::runtime_error("cannot write the scratch file for frames.json");
         spdlog::info("frame {}: {} tiles from {} clients, {:.1f} ms (first tile {:.1f} ms), {} "
