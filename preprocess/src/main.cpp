@@ -1,5 +1,6 @@
 // k10-preprocess: the offline pipeline (build) and the tools around model files (info, export).
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <fmt/format.h>
 #include <iostream>
@@ -11,6 +12,7 @@
 #include "k10/logging.hpp"
 #include "k10/model_io.hpp"
 #include "k10/parallel_for.hpp"
+#include "k10/preprocess/blend_mesh.hpp"
 #include "k10/preprocess/error_plot.hpp"
 #include "k10/preprocess/input_loader.hpp"
 #include "k10/preprocess/level_figures.hpp"
@@ -19,6 +21,7 @@
 #include "k10/preprocess/pov_export.hpp"
 #include "k10/preprocess/pyramid_builder.hpp"
 #include "k10/preprocess/skeleton.hpp"
+#include "k10/preprocess/surface_mesh_io.hpp"
 #include "k10/preprocess/topology.hpp"
 #include "k10/timer.hpp"
 #include "k10/view_parse.hpp"
@@ -246,11 +249,15 @@ int runInfo(const std::string& path, bool asJson) {
 }
 
 struct ExportArgs {
-    std::string model, format, output, size = "512x512", view = "30,20,3";
+    std::string model, format, output, size = "512x512", view = "30,20,3", surface = "blend";
     int level = 0;
+    std::optional<double> meshResolution;
 };
 
 int runExport(const ExportArgs& a) {
+    if (a.meshResolution && !(*a.meshResolution > 0 && std::isfinite(*a.meshResolution)))
+        throw InputError("--mesh-resolution",
+                         fmt::format("{} is not a positive length", *a.meshResolution));
     const Model m = readModel(a.model);
     if (a.level < 0 || a.level >= m.levelCount())
         throw InputError("--level", fmt::format("{} is out of range: {} has levels 0 to {}",
@@ -259,9 +266,26 @@ int runExport(const ExportArgs& a) {
         exportBallsCsv(m, a.level, a.output);
     else if (a.format == "ply")
         exportBallsPly(m, a.level, a.output);
-    else if (a.format == "nrrd")
+    else if (a.format == "nrrd" && a.surface == "union")
         exportUnionNrrd(m, a.level, a.output);
-    else if (a.format == "pov" || a.format == "pov-mask") {
+    else if (a.format == "nrrd")
+        exportBlendNrrd(m, a.level, a.output);
+    else if (a.format == "obj" || a.format == "stl" || a.format == "ply-mesh") {
+        BlendMeshOptions options;
+        options.step = a.meshResolution.value_or(0.0);
+        Timer t;
+        const SurfaceMesh mesh = meshBlendLevel(m, a.level, options);
+        spdlog::info("level {}: {} vertices, {} triangles in {:.0f} ms", a.level,
+                     mesh.vertices.size(), mesh.triangles.size(), t.elapsedMs());
+        const std::string comment = fmt::format("K10 blend surface f = {:.9g} of level {} of {}",
+                                                m.kernel.threshold, a.level, m.source);
+        if (a.format == "obj")
+            writeMeshObj(mesh, comment, a.output);
+        else if (a.format == "stl")
+            writeMeshStl(mesh, comment, a.output);
+        else
+            writeMeshPly(mesh, comment, a.output);
+    } else if (a.format == "pov" || a.format == "pov-mask") {
         FrameSettings frame;
         parseSize(a.size, frame.width, frame.height);
         frame.view = parseView(a.view);
@@ -338,9 +362,21 @@ int main(int argc, char** argv) {
     auto* exportCmd = app.add_subcommand("export", "export one level of a model");
     exportCmd->add_option("MODEL", exp.model, "model file")->required();
     exportCmd->add_option("--level", exp.level, "level of detail")->capture_default_str();
-    exportCmd->add_option("--format", exp.format, "balls-csv | ply | nrrd | pov | pov-mask")
+    exportCmd
+        ->add_option("--format", exp.format,
+                     "balls-csv | ply (balls) | nrrd | pov | pov-mask | obj | stl | ply-mesh "
+                     "(triangulated blend surface)")
         ->required()
-        ->check(CLI::IsMember({"balls-csv", "ply", "nrrd", "pov", "pov-mask"}));
+        ->check(CLI::IsMember(
+            {"balls-csv", "ply", "nrrd", "pov", "pov-mask", "obj", "stl", "ply-mesh"}));
+    exportCmd
+        ->add_option("--surface", exp.surface,
+                     "nrrd: blend (f >= eps at voxel centres, as rendered) | union (of balls)")
+        ->check(CLI::IsMember({"blend", "union"}))
+        ->capture_default_str();
+    exportCmd->add_option("--mesh-resolution", exp.meshResolution,
+                          "obj, stl, ply-mesh: lattice step in model units (default: the "
+                          "model's voxel size)");
     exportCmd->add_option("--size", exp.size, "image size WxH (pov, pov-mask)")
         ->capture_default_str();
     exportCmd->add_option("--view", exp.view, "AZ,EL,DIST as in k10-render (pov, pov-mask)")

@@ -1,10 +1,13 @@
 #include "k10/preprocess/model_export.hpp"
 
+#include <algorithm>
 #include <fmt/format.h>
 #include <ostream>
 
 #include "k10/atomic_file.hpp"
+#include "k10/parallel_for.hpp"
 #include "k10/preprocess/ball_rasterizer.hpp"
+#include "k10/preprocess/blend_field.hpp"
 
 namespace k10 {
 
@@ -32,11 +35,12 @@ void exportBallsPly(const Model& model, int level, const std::string& path) {
     });
 }
 
-void exportUnionNrrd(const Model& model, int level, const std::string& path) {
-    const BinaryVolume v = rasterizeBallUnion(model.grid, model.levelBalls(level));
-    const auto& g = model.grid;
+namespace {
+
+void writeMaskNrrd(const BinaryVolume& v, const std::string& what, const std::string& path) {
+    const auto& g = v.grid;
     writeFileAtomically(path, [&](std::ostream& out) {
-        out << "NRRD0004\n# union of the balls of level " << level << " of " << model.source
+        out << "NRRD0004\n# " << what
             << " (K10)\ntype: uint8\ndimension: 3\nspace: 3D-right-handed\n"
             << fmt::format("sizes: {} {} {}\n", g.dims[0], g.dims[1], g.dims[2])
             << fmt::format("space directions: ({:.17g},0,0) (0,{:.17g},0) (0,0,{:.17g})\n",
@@ -46,6 +50,42 @@ void exportUnionNrrd(const Model& model, int level, const std::string& path) {
             << "encoding: raw\n\n";
         out.write(reinterpret_cast<const char*>(v.inside.data()), std::streamsize(v.inside.size()));
     });
+}
+
+} // namespace
+
+void exportUnionNrrd(const Model& model, int level, const std::string& path) {
+    writeMaskNrrd(rasterizeBallUnion(model.grid, model.levelBalls(level)),
+                  fmt::format("union of the balls of level {} of {}", level, model.source), path);
+}
+
+BinaryVolume revoxelizeBlend(const Model& model, int level) {
+    const GridGeometry& g = model.grid;
+    BinaryVolume v(g);
+    const BlendField field(model.levelBalls(level), model.kernel.radiusFactor,
+                           model.kernel.threshold);
+    const double eps = field.threshold();
+    const size_t slice = size_t(g.dims[0] * g.dims[1]);
+    parallelFor(size_t(g.dims[2]), [&](size_t k0, size_t k1) {
+        std::vector<double> f(slice);
+        for (size_t k = k0; k < k1; ++k) {
+            std::fill(f.begin(), f.end(), 0.0);
+            const Vec3 o = g.voxelCentre(0, 0, int64_t(k));
+            field.sampleSlice(o.z, o.x, o.y, g.spacing[0], g.spacing[1], g.dims[0], g.dims[1],
+                              f.data());
+            uint8_t* row = v.inside.data() + k * slice;
+            for (size_t s = 0; s < slice; ++s)
+                row[s] = f[s] >= eps;
+        }
+    });
+    return v;
+}
+
+void exportBlendNrrd(const Model& model, int level, const std::string& path) {
+    writeMaskNrrd(revoxelizeBlend(model, level),
+                  fmt::format("blend surface f >= {:.9g} of level {} of {}", model.kernel.threshold,
+                              level, model.source),
+                  path);
 }
 
 } // namespace k10

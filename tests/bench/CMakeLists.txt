@@ -22,3 +22,7 @@ target_link_libraries(k10-bench-tile-routing PRIVATE k10_image_server k10_common
 foreach(bench k10-bench-pyramid k10-bench-voxelize)
   target_compile_definitions(${bench} PRIVATE K10_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endforeach()
+
+# k10-bench-mesh MODEL [--levels 0,5] [--repeats 5]: triangulated blend export (mesh + writers).
+add_executable(k10-bench-mesh bench_mesh_export.cpp)
+target_link_libraries(k10-bench-mesh PRIVATE k10_preprocess k10_common CLI11::CLI11)
