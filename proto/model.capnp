@@ -52,6 +52,11 @@ struct LevelStats {
   b1             @6 :Int32;
   iouBeforeRelax @7 :Float64;
   measured       @8 :Bool;     # false while no error figures were computed for this level
+  # Surface figures (DESIGN.md ndev_mean, ndev_p95, area_ratio); absent in older files.
+  ndevMean        @9 :Float64;
+  ndevP95         @10 :Float64;
+  areaRatio       @11 :Float64;
+  surfaceMeasured @12 :Bool;
 }
 
 struct Level {

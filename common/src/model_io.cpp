@@ -180,6 +180,10 @@ void writeModel(Model& m, const std::string& path) {
         st.setB1(l.stats.b1);
         st.setIouBeforeRelax(l.stats.iouBeforeRelax);
         st.setMeasured(l.stats.measured);
+        st.setNdevMean(l.stats.ndevMean);
+        st.setNdevP95(l.stats.ndevP95);
+        st.setAreaRatio(l.stats.areaRatio);
+        st.setSurfaceMeasured(l.stats.surfaceMeasured);
         if (li == 0) {
             fillList(lb.initEdgeA(unsigned(l.edgeA.size())), l.edgeA);
             fillList(lb.initEdgeB(unsigned(l.edgeB.size())), l.edgeB);
@@ -278,6 +282,10 @@ Model readModel(const std::string& path) {
             l.stats.b1 = st.getB1();
             l.stats.iouBeforeRelax = st.getIouBeforeRelax();
             l.stats.measured = st.getMeasured();
+            l.stats.ndevMean = st.getNdevMean();
+            l.stats.ndevP95 = st.getNdevP95();
+            l.stats.areaRatio = st.getAreaRatio();
+            l.stats.surfaceMeasured = st.getSurfaceMeasured();
             l.edgeA = toVector<uint32_t>(lr.getEdgeA());
             l.edgeB = toVector<uint32_t>(lr.getEdgeB());
             std::vector<uint32_t> droppedA = toVector<uint32_t>(lr.getDroppedA()),

@@ -24,7 +24,9 @@ import matplotlib.pyplot as plt
 d = json.load(open(sys.argv[1]))
 L = d["levels"]
 n = [l["primitives"] for l in L]
-fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
+S = [l for l in L if "ndev_mean" in l]
+fig, axes = plt.subplots(1, 3 if S else 2, figsize=(16 if S else 11, 4.2))
+a, b = axes[0], axes[1]
 a.plot(n, [l["iou_before_relax"] for l in L], "o--", color="tab:gray", label="before relaxation")
 a.plot(n, [l["iou"] for l in L], "o-", color="tab:blue", label="after relaxation")
 a.set_xscale("log"); a.set_xlabel("primitives"); a.set_ylabel("IoU"); a.grid(True, alpha=.3)
@@ -38,6 +40,16 @@ for ax in (a, b):
     for l in L:
         ax.annotate(str(l["level"]), (l["primitives"], ax.get_lines()[-1].get_ydata()[l["level"]]),
                     fontsize=7, xytext=(3, 3), textcoords="offset points")
+if S:
+    c = axes[2]; m = [l["primitives"] for l in S]
+    c.plot(m, [l["ndev_mean"] for l in S], "o-", color="tab:green", label="normal deviation, mean")
+    c.plot(m, [l["ndev_p95"] for l in S], "o--", color="tab:olive", label="normal deviation, p95")
+    c.set_xscale("log"); c.set_xlabel("primitives"); c.set_ylabel("degrees"); c.grid(True, alpha=.3)
+    c3 = c.twinx(); c3.plot(m, [l["area_ratio"] for l in S], "^:", color="tab:purple",
+                            label="area ratio")
+    c3.set_ylabel("blend / reference area"); c.set_title("smoothness of the blend surface")
+    h1, l1 = c.get_legend_handles_labels(); h2, l2 = c3.get_legend_handles_labels()
+    c.legend(h1 + h2, l1 + l2, fontsize=8)
 fig.suptitle("%s  (k = %.3g, eps = %.3g)" % (d["source"], d["kernel"]["k"], d["kernel"]["eps"]))
 fig.tight_layout()
 fig.savefig(sys.argv[2], format=sys.argv[3])

@@ -20,12 +20,12 @@ LoadedInput loadInput(const std::string& input, const InputOptions& options) {
         out.voxelizeMs = t.elapsedMs();
     } else if (isMeshPath(input)) {
         out.kind = "mesh";
-        const TriangleMesh mesh = readMesh(input);
+        out.mesh = readMesh(input);
         out.loadMs = t.elapsedMs();
-        spdlog::info("{}: {} vertices, {} triangles", input, mesh.vertices.size(),
-                     mesh.triangles.size());
+        spdlog::info("{}: {} vertices, {} triangles", input, out.mesh.vertices.size(),
+                     out.mesh.triangles.size());
         t.reset();
-        out.object = voxelizeMesh(mesh, options.resolution, input);
+        out.object = voxelizeMesh(out.mesh, options.resolution, input);
         out.voxelizeMs = t.elapsedMs();
     } else if (isVolumePath(input)) {
         out.kind = "volume";

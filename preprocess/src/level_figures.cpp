@@ -15,6 +15,9 @@ nlohmann::json levelFigures(const Model& model) {
                           {"b0", s.b0},
                           {"b1", s.b1},
                           {"iou_before_relax", s.iouBeforeRelax}});
+        if (s.surfaceMeasured)
+            entry.update(
+                {{"ndev_mean", s.ndevMean}, {"ndev_p95", s.ndevP95}, {"area_ratio", s.areaRatio}});
         levels.push_back(entry);
     }
     return levels;

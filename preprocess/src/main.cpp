@@ -20,7 +20,9 @@
 #include "k10/preprocess/model_export.hpp"
 #include "k10/preprocess/pov_export.hpp"
 #include "k10/preprocess/pyramid_builder.hpp"
+#include "k10/preprocess/reference_surface.hpp"
 #include "k10/preprocess/skeleton.hpp"
+#include "k10/preprocess/surface_measures.hpp"
 #include "k10/preprocess/surface_mesh_io.hpp"
 #include "k10/preprocess/topology.hpp"
 #include "k10/timer.hpp"
@@ -146,6 +148,23 @@ int runBuild(const BuildArgs& a) {
     timings["graph"] = pyramid.graph;
     timings["pyramid"] = pyramid.pyramid;
     timings["relax"] = pyramid.relax;
+    // Surface figures of every level against the reference (reported; the model's geometry and
+    // content hash do not depend on them).
+    t.reset();
+    {
+        const ReferenceSurface reference = loaded.kind == "mesh"
+                                               ? ReferenceSurface::fromMesh(loaded.mesh)
+                                               : ReferenceSurface::fromVolume(object);
+        measureLevelSurfaces(model, reference);
+    }
+    timings["surface"] = t.elapsedMs();
+    if (!a.quiet)
+        for (int l = 0; l < model.levelCount(); ++l) {
+            const LevelStats& s = model.levels[size_t(l)].stats;
+            spdlog::info("level {}: {} balls, normal deviation {:.1f} deg mean, {:.1f} p95, area "
+                         "ratio {:.3f}",
+                         l, s.primitives, s.ndevMean, s.ndevP95, s.areaRatio);
+        }
     const size_t graphNodes = model.balls.size();
     const size_t graphEdges = model.levels[0].edgeA.size();
     const int64_t cycleRank =
@@ -243,6 +262,9 @@ int runInfo(const std::string& path, bool asJson) {
             std::cout << fmt::format("  iou {:.4f}  coverage {:.4f}  hausdorff {:.2f} vox "
                                      "({:.4f})  b0={} b1={}",
                                      s.iou, s.coverage, s.hausdorffVox, s.hausdorffRel, s.b0, s.b1);
+        if (s.surfaceMeasured)
+            std::cout << fmt::format("  ndev {:.1f}/{:.1f} deg  area {:.3f}", s.ndevMean, s.ndevP95,
+                                     s.areaRatio);
         std::cout << "\n";
     }
     return 0;

@@ -20,6 +20,10 @@ struct LevelStats {
     double coverage = 0, iou = 0, hausdorffVox = 0, hausdorffRel = 0, iouBeforeRelax = 0;
     int b0 = 0, b1 = 0;
     bool measured = false;
+    // Blend normal vs reference normal (degrees) and blend / reference area; reported only
+    // (not part of the content hash).
+    double ndevMean = 0, ndevP95 = 0, areaRatio = 0;
+    bool surfaceMeasured = false;
 };
 
 struct ChangedBall {

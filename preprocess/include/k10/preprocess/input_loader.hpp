@@ -4,6 +4,7 @@
 #include <string>
 
 #include "k10/binary_volume.hpp"
+#include "k10/preprocess/triangle_mesh.hpp"
 #include "k10/preprocess/volume_reader.hpp"
 
 namespace k10 {
@@ -16,7 +17,8 @@ struct InputOptions {
 
 struct LoadedInput {
     BinaryVolume object;
-    std::string kind; // "volume", "mesh" or "synth"
+    std::string kind;  // "volume", "mesh" or "synth"
+    TriangleMesh mesh; // mesh inputs: the mesh read (the reference of the surface figures)
     double loadMs = 0, voxelizeMs = 0;
 };
 

@@ -1,0 +1,44 @@
+#pragma once
+// The surface a level's blend is compared with (DESIGN.md ndev_*, area_ratio): the input mesh for
+// mesh inputs, else the iso-surface 0.5 of the object smoothed by a Gaussian of sigma = 1 voxel
+// (per axis, in voxels). Indexed on a uniform grid of cells for exact nearest-point queries.
+#include <cstdint>
+#include <vector>
+
+#include "k10/binary_volume.hpp"
+#include "k10/preprocess/triangle_mesh.hpp"
+
+namespace k10 {
+
+class ReferenceSurface {
+  public:
+    static ReferenceSurface fromMesh(const TriangleMesh& mesh);
+    static ReferenceSurface fromVolume(const BinaryVolume& object);
+
+    double area() const { return area_; }
+    size_t triangleCount() const { return tris_.size(); }
+    const TriangleMesh& mesh() const { return mesh_; }
+
+    // The nearest point of the surface to p: its triangle and the squared distance.
+    struct Nearest {
+        uint32_t triangle = 0;
+        double distance2 = 0;
+        Vec3 point;
+    };
+    Nearest nearest(const Vec3& p) const;
+    // Unit normal of a triangle (as the mesh orients it).
+    Vec3 normal(uint32_t triangle) const { return normals_[triangle]; }
+
+  private:
+    explicit ReferenceSurface(TriangleMesh mesh);
+    TriangleMesh mesh_;
+    std::vector<std::array<uint32_t, 3>> tris_; // non-degenerate triangles
+    std::vector<Vec3> normals_;
+    double area_ = 0;
+    Vec3 lo_;
+    double cell_ = 1;
+    std::array<int64_t, 3> cells_{1, 1, 1};
+    std::vector<uint32_t> cellStart_, cellTris_; // CSR: triangles overlapping each cell
+};
+
+} // namespace k10

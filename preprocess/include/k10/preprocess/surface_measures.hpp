@@ -1,0 +1,31 @@
+#pragma once
+// Surface figures of a level (DESIGN.md ndev_mean, ndev_p95, area_ratio): the blend surface is
+// meshed at the model's voxel size (blend_mesh.hpp), `samples` points are drawn area-uniformly
+// from it by stratified sampling of its cumulative area (deterministic: the centroid of the
+// triangle each stratum's midpoint falls in), and at each the angle between the blend's normal
+// (its analytic gradient) and the normal of the nearest point of the reference is taken, as the
+// angle between lines (0..90 degrees, so an input mesh's orientation does not matter).
+// area_ratio = area of the blend mesh / area of the reference.
+#include "k10/grid_geometry.hpp"
+#include "k10/model.hpp"
+#include "k10/preprocess/blend_field.hpp"
+#include "k10/preprocess/iso_surface.hpp"
+#include "k10/preprocess/reference_surface.hpp"
+
+namespace k10 {
+
+struct SurfaceFigures {
+    double ndevMean = 0, ndevP95 = 0, areaRatio = 0;
+    size_t samples = 0;
+};
+
+SurfaceFigures measureSurface(const SurfaceMesh& blendMesh, const BlendField& field,
+                              const ReferenceSurface& reference, size_t samples = 30000);
+SurfaceFigures measureSurface(const BlendField& field, const GridGeometry& grid,
+                              const ReferenceSurface& reference, size_t samples = 30000);
+
+// Fills the surface figures of every level of the model (stats only: the content hash and the
+// geometry do not change).
+void measureLevelSurfaces(Model& model, const ReferenceSurface& reference);
+
+} // namespace k10

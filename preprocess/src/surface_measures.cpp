@@ -1,0 +1,82 @@
+#include "k10/preprocess/surface_measures.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "k10/parallel_for.hpp"
+#include "k10/preprocess/blend_mesh.hpp"
+
+namespace k10 {
+
+SurfaceFigures measureSurface(const SurfaceMesh& mesh, const BlendField& field,
+                              const ReferenceSurface& reference, size_t samples) {
+    SurfaceFigures out;
+    if (mesh.triangles.empty() || reference.triangleCount() == 0)
+        return out;
+    std::vector<double> cumulative(mesh.triangles.size());
+    double area = 0;
+    for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+        const auto& tr = mesh.triangles[t];
+        area += 0.5 * length(cross(mesh.vertices[tr[1]] - mesh.vertices[tr[0]],
+                                   mesh.vertices[tr[2]] - mesh.vertices[tr[0]]));
+        cumulative[t] = area;
+    }
+    out.areaRatio = area / reference.area();
+    const size_t n = std::max<size_t>(1, std::min(samples, mesh.triangles.size()));
+    std::vector<double> angle(n);
+    parallelFor(
+        n,
+        [&](size_t b, size_t e) {
+            std::vector<uint32_t> ids;
+            for (size_t s = b; s < e; ++s) {
+                const double at = (double(s) + 0.5) / double(n) * area;
+                const size_t t = std::min<size_t>(
+                    size_t(std::lower_bound(cumulative.begin(), cumulative.end(), at) -
+                           cumulative.begin()),
+                    mesh.triangles.size() - 1);
+                const auto& tr = mesh.triangles[t];
+                const Vec3 p =
+                    (mesh.vertices[tr[0]] + mesh.vertices[tr[1]] + mesh.vertices[tr[2]]) / 3.0;
+                field.ballsNear(p, p, ids);
+                Vec3 g = field.gradientOf(p, ids);
+                if (!(length(g) > 0))
+                    g = -(mesh.normals[tr[0]] + mesh.normals[tr[1]] + mesh.normals[tr[2]]);
+                const Vec3 nb = normalize(-g);
+                const Vec3 nr = reference.normal(reference.nearest(p).triangle);
+                const double c = std::min(1.0, std::fabs(dot(nb, nr)));
+                angle[s] = std::acos(c) * 180.0 / std::numbers::pi;
+            }
+        },
+        64);
+    double sum = 0;
+    for (double a : angle)
+        sum += a;
+    out.ndevMean = sum / double(n);
+    const size_t rank = std::min(n - 1, size_t(std::ceil(0.95 * double(n))) - 1);
+    std::nth_element(angle.begin(), angle.begin() + std::ptrdiff_t(rank), angle.end());
+    out.ndevP95 = angle[rank];
+    out.samples = n;
+    return out;
+}
+
+SurfaceFigures measureSurface(const BlendField& field, const GridGeometry& grid,
+                              const ReferenceSurface& reference, size_t samples) {
+    const SurfaceMesh mesh = meshBlendSurface(field, grid, {}, "surface measures");
+    return measureSurface(mesh, field, reference, samples);
+}
+
+void measureLevelSurfaces(Model& model, const ReferenceSurface& reference) {
+    for (int l = 0; l < model.levelCount(); ++l) {
+        const BlendField field(model.levelBalls(l), model.kernel.radiusFactor,
+                               model.kernel.threshold);
+        const SurfaceFigures f = measureSurface(field, model.grid, reference);
+        LevelStats& s = model.levels[size_t(l)].stats;
+        s.ndevMean = f.ndevMean;
+        s.ndevP95 = f.ndevP95;
+        s.areaRatio = f.areaRatio;
+        s.surfaceMeasured = f.samples > 0;
+    }
+}
+
+} // namespace k10
