@@ -15,6 +15,7 @@ BlendField::BlendField(const BallSet& balls, double radiusFactor, double thresho
     cz_.resize(n);
     r2_.resize(n);
     s_.resize(n);
+    core2_.resize(n);
     std::vector<float> support(n);
     lo_ = {1e300, 1e300, 1e300};
     hi_ = {-1e300, -1e300, -1e300};
@@ -25,6 +26,9 @@ BlendField::BlendField(const BallSet& balls, double radiusFactor, double thresho
         const double R = radiusFactor * double(balls.radius[i]);
         r2_[i] = R * R;
         s_[i] = balls.strength.empty() ? 1.0 : double(balls.strength[i]);
+        // Core: where s (1 - d^2/R^2)^2 >= eps, shrunk by 1e-9 against rounding.
+        const double iso = isolatedBlobRadius(R, s_[i], threshold);
+        core2_[i] = iso * iso * (1 - 1e-9);
         // The hierarchy's spheres are padded slightly so float rounding never loses a support.
         support[i] = float(R * (1 + 1e-6));
         lo_ = vmin(lo_, Vec3{cx_[i] - R, cy_[i] - R, cz_[i] - R});
@@ -39,39 +43,137 @@ double BlendField::term(size_t i, const Vec3& p) const {
     return blobKernel(dx * dx + dy * dy + dz * dz, r2_[i], s_[i]);
 }
 
-void BlendField::sampleSlice(double z, double x0, double y0, double sx, double sy, int64_t nx,
-                             int64_t ny, double* out) const {
-    for (size_t b = 0; b < cx_.size(); ++b) {
-        const double dz = z - cz_[b];
-        const double rem = r2_[b] - dz * dz;
+namespace {
+
+// Calls span(b, j, i0, i1) for the samples [i0, i1] of row j inside ball b's sphere of squared
+// radius rad2[b] in slice z (rows and ends with one sample of slack: callers test exactly).
+template <class Span>
+void forEachSliceSpan(const std::vector<double>& cx, const std::vector<double>& cy,
+                      const std::vector<double>& cz, const std::vector<double>& rad2, double z,
+                      double x0, double y0, double sx, double sy, int64_t nx, int64_t ny,
+                      Span&& span) {
+    for (size_t b = 0; b < cx.size(); ++b) {
+        const double dz = z - cz[b];
+        const double rem = rad2[b] - dz * dz;
         if (!(rem > 0))
             continue;
         const double rho = std::sqrt(rem);
-        // Index ranges with one sample of slack; the kernel itself is 0 outside the support.
-        const int64_t j0 = std::max<int64_t>(0, int64_t(std::floor((cy_[b] - rho - y0) / sy)) - 1);
+        const int64_t j0 = std::max<int64_t>(0, int64_t(std::floor((cy[b] - rho - y0) / sy)) - 1);
         const int64_t j1 =
-            std::min<int64_t>(ny - 1, int64_t(std::ceil((cy_[b] + rho - y0) / sy)) + 1);
-        const int64_t i0 = std::max<int64_t>(0, int64_t(std::floor((cx_[b] - rho - x0) / sx)) - 1);
-        const int64_t i1 =
-            std::min<int64_t>(nx - 1, int64_t(std::ceil((cx_[b] + rho - x0) / sx)) + 1);
+            std::min<int64_t>(ny - 1, int64_t(std::ceil((cy[b] + rho - y0) / sy)) + 1);
         for (int64_t j = j0; j <= j1; ++j) {
-            const double py = y0 + double(j) * sy;
-            double* row = out + j * nx;
-            for (int64_t i = i0; i <= i1; ++i) {
-                const double px = x0 + double(i) * sx;
-                const double v = term(b, {px, py, z});
-                if (v != 0)
-                    row[i] += v;
-            }
+            const double dy = y0 + double(j) * sy - cy[b];
+            const double remY = rem - dy * dy;
+            if (!(remY > 0))
+                continue;
+            const double half = std::sqrt(remY);
+            const int64_t i0 =
+                std::max<int64_t>(0, int64_t(std::floor((cx[b] - half - x0) / sx)) - 1);
+            const int64_t i1 =
+                std::min<int64_t>(nx - 1, int64_t(std::ceil((cx[b] + half - x0) / sx)) + 1);
+            if (i0 <= i1)
+                span(b, j, i0, i1);
         }
     }
+}
+
+} // namespace
+
+void BlendField::sampleSlice(double z, double x0, double y0, double sx, double sy, int64_t nx,
+                             int64_t ny, double* out) const {
+    forEachSliceSpan(cx_, cy_, cz_, r2_, z, x0, y0, sx, sy, nx, ny,
+                     [&](size_t b, int64_t j, int64_t i0, int64_t i1) {
+                         const double py = y0 + double(j) * sy;
+                         double* row = out + j * nx;
+                         for (int64_t i = i0; i <= i1; ++i) {
+                             const double v = term(b, {x0 + double(i) * sx, py, z});
+                             if (v != 0)
+                                 row[i] += v;
+                         }
+                     });
+}
+
+void BlendField::sampleSliceSigns(double z, double x0, double y0, double sx, double sy, int64_t nx,
+                                  int64_t ny, double* g, uint8_t* core) const {
+    const size_t n = size_t(nx * ny);
+    std::fill(core, core + n, uint8_t(0));
+    // Inside some ball's core its own term alone reaches eps, and the others only add: the
+    // sample is inside whatever they are, so only the shells beyond the cores are summed.
+    auto inCore = [&](size_t b, int64_t i, double py) {
+        const double dx = x0 + double(i) * sx - cx_[b], dy = py - cy_[b], dz = z - cz_[b];
+        return dx * dx + dy * dy + dz * dz < core2_[b];
+    };
+    // The exact run of a span inside ball b's core (first > last when empty).
+    auto coreRun = [&](size_t b, int64_t i0, int64_t i1, double py, int64_t& first, int64_t& last) {
+        first = i0;
+        last = i1;
+        while (first <= last && !inCore(b, first, py))
+            ++first;
+        while (last >= first && !inCore(b, last, py))
+            --last;
+    };
+    forEachSliceSpan(cx_, cy_, cz_, core2_, z, x0, y0, sx, sy, nx, ny,
+                     [&](size_t b, int64_t j, int64_t i0, int64_t i1) {
+                         int64_t first, last;
+                         coreRun(b, i0, i1, y0 + double(j) * sy, first, last);
+                         if (first <= last)
+                             std::fill(core + j * nx + first, core + j * nx + last + 1, uint8_t(1));
+                     });
+    std::fill(g, g + n, 0.0);
+    auto add = [&](size_t b, double* row, const uint8_t* c, int64_t from, int64_t to, double py) {
+        for (int64_t i = from; i <= to; ++i)
+            if (!c[i])
+                row[i] += term(b, {x0 + double(i) * sx, py, z});
+    };
+    forEachSliceSpan(
+        cx_, cy_, cz_, r2_, z, x0, y0, sx, sy, nx, ny,
+        [&](size_t b, int64_t j, int64_t i0, int64_t i1) {
+            const double py = y0 + double(j) * sy;
+            double* row = g + j * nx;
+            const uint8_t* c = core + j * nx;
+            // The ball's own core run is all flagged: skip it.
+            int64_t first = 1, last = 0;
+            const double dy = py - cy_[b], dz = z - cz_[b];
+            const double rem = core2_[b] - dy * dy - dz * dz;
+            if (rem > 0) {
+                const double half = std::sqrt(rem);
+                coreRun(b,
+                        std::max<int64_t>(i0, int64_t(std::floor((cx_[b] - half - x0) / sx)) - 1),
+                        std::min<int64_t>(i1, int64_t(std::ceil((cx_[b] + half - x0) / sx)) + 1),
+                        py, first, last);
+            }
+            if (first > last) {
+                add(b, row, c, i0, i1, py);
+            } else {
+                add(b, row, c, i0, first - 1, py);
+                add(b, row, c, last + 1, i1, py);
+            }
+        });
+    for (size_t s = 0; s < n; ++s)
+        g[s] = core[s] ? 1.0 : g[s] - eps_;
+}
+
+bool BlendField::meets(uint32_t b, const Vec3& lo, const Vec3& hi) const {
+    const double dx = std::max({lo.x - cx_[b], 0.0, cx_[b] - hi.x}),
+                 dy = std::max({lo.y - cy_[b], 0.0, cy_[b] - hi.y}),
+                 dz = std::max({lo.z - cz_[b], 0.0, cz_[b] - hi.z});
+    return dx * dx + dy * dy + dz * dz < r2_[b];
+}
+
+void BlendField::keepNear(const std::vector<uint32_t>& ids, const Vec3& lo, const Vec3& hi,
+                          std::vector<uint32_t>& kept) const {
+    kept.clear();
+    for (uint32_t b : ids)
+        if (meets(b, lo, hi))
+            kept.push_back(b);
 }
 
 void BlendField::ballsNear(const Vec3& lo, const Vec3& hi, std::vector<uint32_t>& ids) const {
     ids.clear();
     if (bvh_.nodes.empty())
         return;
-    // Depth-first; the stack is per thread and grows with the tree's depth.
+    // Depth-first; the stack is per thread and grows with the tree's depth. The hierarchy's
+    // order is fixed, so the same query always lists the same balls in the same order.
     thread_local std::vector<uint32_t> stack;
     stack.assign(1, 0);
     while (!stack.empty()) {
@@ -81,14 +183,16 @@ void BlendField::ballsNear(const Vec3& lo, const Vec3& hi, std::vector<uint32_t>
             n.lo[2] > hi.z || n.hi[2] < lo.z)
             continue;
         if (n.count > 0) {
-            for (uint32_t s = n.first; s < n.first + n.count; ++s)
-                ids.push_back(bvh_.order[s]);
+            for (uint32_t s = n.first; s < n.first + n.count; ++s) {
+                const uint32_t b = bvh_.order[s];
+                if (meets(b, lo, hi))
+                    ids.push_back(b);
+            }
         } else {
             stack.push_back(n.first);
             stack.push_back(n.first + 1);
         }
     }
-    std::sort(ids.begin(), ids.end());
 }
 
 double BlendField::valueOf(const Vec3& p, const std::vector<uint32_t>& ids) const {

@@ -16,7 +16,8 @@ namespace {
 constexpr double kBytesPerTriangle = 3 * 8 * 2 + 12 + 0.5 * (8 + 48);
 
 // The point where f = eps on the segment in (f >= eps) -> out (f < eps): Illinois regula falsi on
-// the exact field, bracket kept, until the bracket is 1e-9 of the edge or f hits eps.
+// the exact field, bracket kept, until |f - eps| is within 1e-10 of the field's change along the
+// edge (or the bracket within 1e-12 of the edge); the best point seen otherwise.
 Vec3 edgeRoot(const BlendField& f, const std::vector<uint32_t>& ids, const Vec3& in,
               const Vec3& out) {
     const double eps = f.threshold();
@@ -27,30 +28,34 @@ Vec3 edgeRoot(const BlendField& f, const std::vector<uint32_t>& ids, const Vec3&
         return in;
     if (!(gb < 0))
         return out;
+    const double tol = 1e-10 * (ga - gb);
+    double bestT = ga <= -gb ? 0.0 : 1.0, bestG = std::min(ga, -gb);
+    double wa = ga, wb = gb; // Illinois weights: the kept end's value, halved when it sticks
     int side = 0;
-    for (int it = 0; it < 100 && b - a > 1e-9; ++it) {
-        double t = a + (b - a) * ga / (ga - gb);
+    for (int it = 0; it < 100 && bestG > tol && b - a > 1e-12; ++it) {
+        double t = a + (b - a) * wa / (wa - wb);
         if (!(t > a && t < b))
             t = 0.5 * (a + b);
         const double g = f.valueOf(in + (out - in) * t, ids) - eps;
-        if (g == 0)
-            return in + (out - in) * t;
-        if (g > 0) {
+        if (std::fabs(g) < bestG) {
+            bestG = std::fabs(g);
+            bestT = t;
+        }
+        if (g >= 0) {
             a = t;
-            ga = g;
+            wa = g;
             if (side == 1)
-                gb *= 0.5;
+                wb *= 0.5;
             side = 1;
         } else {
             b = t;
-            gb = g;
+            wb = g;
             if (side == -1)
-                ga *= 0.5;
+                wa *= 0.5;
             side = -1;
         }
     }
-    // The end nearer to the surface.
-    return std::fabs(ga) <= std::fabs(gb) ? in + (out - in) * a : in + (out - in) * b;
+    return in + (out - in) * bestT;
 }
 
 } // namespace
@@ -101,20 +106,28 @@ SampleLattice latticeFor(const BlendField& field, const GridGeometry& grid,
 }
 
 SurfaceMesh extractBlend(const BlendField& field, const SampleLattice& L, size_t maxTriangles) {
-    const double eps = field.threshold();
     IsoSurfaceSource src;
     src.sample = [&](int64_t k, double* g) {
-        const size_t n = size_t(L.dims[0] * L.dims[1]);
-        field.sampleSlice(L.origin.z + double(k) * L.step[2], L.origin.x, L.origin.y, L.step[0],
-                          L.step[1], L.dims[0], L.dims[1], g);
-        for (size_t s = 0; s < n; ++s)
-            g[s] -= eps;
+        thread_local std::vector<uint8_t> core;
+        core.resize(size_t(L.dims[0] * L.dims[1]));
+        field.sampleSliceSigns(L.origin.z + double(k) * L.step[2], L.origin.x, L.origin.y,
+                               L.step[0], L.step[1], L.dims[0], L.dims[1], g, core.data());
     };
+    const Vec3 cell{L.step[0], L.step[1], L.step[2]};
     src.place = [&](const Vec3& in, const Vec3& out, Vec3& position, Vec3& normal) {
+        // Vertices come in lattice-edge order, and the (up to 7) edges of a lattice point lie
+        // in the cell above it: one query of the hierarchy serves them all.
         thread_local std::vector<uint32_t> ids;
-        field.ballsNear(vmin(in, out), vmax(in, out), ids);
-        position = edgeRoot(field, ids, in, out);
-        const Vec3 g = field.gradientOf(position, ids);
+        thread_local Vec3 queried{std::nan(""), 0, 0};
+        const Vec3 low = vmin(in, out);
+        if (!(low.x == queried.x && low.y == queried.y && low.z == queried.z)) {
+            field.ballsNear(low, low + cell, ids);
+            queried = low;
+        }
+        thread_local std::vector<uint32_t> edgeIds;
+        field.keepNear(ids, low, vmax(in, out), edgeIds);
+        position = edgeRoot(field, edgeIds, in, out);
+        const Vec3 g = field.gradientOf(position, edgeIds);
         normal = length(g) > 0 ? normalize(-g) : normalize(out - in);
     };
     return extractIsoSurface(L, src, maxTriangles);
