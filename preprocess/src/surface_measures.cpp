@@ -9,8 +9,13 @@
 
 namespace k10 {
 
-SurfaceFigures measureSurface(const SurfaceMesh& mesh, const BlendField& field,
-                              const ReferenceSurface& reference, size_t samples) {
+namespace {
+
+// normalAt(p, triangle, ids) = the unit normal of the measured surface at sample p.
+using NormalAt = std::function<Vec3(const Vec3&, size_t, std::vector<uint32_t>&)>;
+
+SurfaceFigures measure(const SurfaceMesh& mesh, const NormalAt& normalAt,
+                       const ReferenceSurface& reference, size_t samples) {
     SurfaceFigures out;
     if (mesh.triangles.empty() || reference.triangleCount() == 0)
         return out;
@@ -38,11 +43,7 @@ SurfaceFigures measureSurface(const SurfaceMesh& mesh, const BlendField& field,
                 const auto& tr = mesh.triangles[t];
                 const Vec3 p =
                     (mesh.vertices[tr[0]] + mesh.vertices[tr[1]] + mesh.vertices[tr[2]]) / 3.0;
-                field.ballsNear(p, p, ids);
-                Vec3 g = field.gradientOf(p, ids);
-                if (!(length(g) > 0))
-                    g = -(mesh.normals[tr[0]] + mesh.normals[tr[1]] + mesh.normals[tr[2]]);
-                const Vec3 nb = normalize(-g);
+                const Vec3 nb = normalAt(p, t, ids);
                 const Vec3 nr = reference.normal(reference.nearest(p).triangle);
                 const double c = std::min(1.0, std::fabs(dot(nb, nr)));
                 angle[s] = std::acos(c) * 180.0 / std::numbers::pi;
@@ -58,6 +59,36 @@ SurfaceFigures measureSurface(const SurfaceMesh& mesh, const BlendField& field,
     out.ndevP95 = angle[rank];
     out.samples = n;
     return out;
+}
+
+} // namespace
+
+SurfaceFigures measureSurface(const SurfaceMesh& mesh, const BlendField& field,
+                              const ReferenceSurface& reference, size_t samples) {
+    return measure(
+        mesh,
+        [&](const Vec3& p, size_t t, std::vector<uint32_t>& ids) {
+            field.ballsNear(p, p, ids);
+            Vec3 g = field.gradientOf(p, ids);
+            if (!(length(g) > 0)) {
+                const auto& tr = mesh.triangles[t];
+                g = -(mesh.normals[tr[0]] + mesh.normals[tr[1]] + mesh.normals[tr[2]]);
+            }
+            return normalize(-g);
+        },
+        reference, samples);
+}
+
+SurfaceFigures measureMesh(const SurfaceMesh& mesh, const ReferenceSurface& reference,
+                           size_t samples) {
+    return measure(
+        mesh,
+        [&](const Vec3&, size_t t, std::vector<uint32_t>&) {
+            const auto& tr = mesh.triangles[t];
+            return normalize(cross(mesh.vertices[tr[1]] - mesh.vertices[tr[0]],
+                                   mesh.vertices[tr[2]] - mesh.vertices[tr[0]]));
+        },
+        reference, samples);
 }
 
 SurfaceFigures measureSurface(const BlendField& field, const GridGeometry& grid,

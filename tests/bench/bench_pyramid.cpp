@@ -23,7 +23,9 @@
 #include "k10/preprocess/level_error.hpp"
 #include "k10/preprocess/potential_grid.hpp"
 #include "k10/preprocess/pyramid_builder.hpp"
+#include "k10/preprocess/reference_surface.hpp"
 #include "k10/preprocess/skeleton.hpp"
+#include "k10/preprocess/surface_measures.hpp"
 #include "k10/preprocess/topology.hpp"
 #include "k10/timer.hpp"
 
@@ -129,14 +131,20 @@ int run(std::string input, int resolution, bool relax, double relaxWork) {
     Timer total;
     const double cpu0 = processCpuMs();
     const PyramidTimings t = buildPyramid(model, object, topo, po);
+    // The surface figures of every level (as the build reports them), timed with the rest.
+    Timer surfaceTimer;
+    const ReferenceSurface reference = in.kind == "mesh" ? ReferenceSurface::fromMesh(in.mesh)
+                                                         : ReferenceSurface::fromVolume(object);
+    measureLevelSurfaces(model, reference);
+    const double surfaceMs = surfaceTimer.elapsedMs();
     const double totalMs = total.elapsedMs(), cpuMs = processCpuMs() - cpu0;
     const Level& l0 = model.levels[0];
     std::printf("graph: nodes %zu edges %zu cycle_rank %lld\n", model.balls.size(), l0.edgeA.size(),
                 (long long)(int64_t(l0.edgeA.size()) - int64_t(model.balls.size()) + topo.b0));
     std::printf("kernel: k %.4f eps %.4f\n", model.kernel.radiusFactor, model.kernel.threshold);
-    std::printf("time: graph %.0f ms, pyramid+errors %.0f ms, relax %.0f ms, total %.0f ms, "
-                "cpu %.0f ms\n",
-                t.graph, t.pyramid, t.relax, totalMs, cpuMs);
+    std::printf("time: graph %.0f ms, pyramid+errors %.0f ms, relax %.0f ms, surface figures "
+                "%.0f ms, total %.0f ms, cpu %.0f ms\n",
+                t.graph, t.pyramid, t.relax, surfaceMs, totalMs, cpuMs);
 
     // File sizes: all levels vs level 0 alone.
     const auto dir = std::filesystem::temp_directory_path();
@@ -175,6 +183,31 @@ int run(std::string input, int resolution, bool relax, double relaxWork) {
     }
     std::printf("K10 beats the naive cover on both iou and hausdorff_rel at %d of %d counts\n",
                 wins, compared);
+    // Surface figures (DESIGN.md ndev_mean, ndev_p95, area_ratio) against the reference (the
+    // input mesh, or the smoothed object's iso-surface), and the voxel baseline: the iso-surface
+    // 0.5 of the object smoothed by a Gaussian of sigma = 1 voxel, measured the same way.
+    std::printf("surface figures vs %s (%zu triangles, area %.6g), single fitted kernel k %.4f "
+                "eps %.4f:\n",
+                in.kind == "mesh" ? "the input mesh" : "the smoothed object's iso-surface",
+                reference.triangleCount(), reference.area(), model.kernel.radiusFactor,
+                model.kernel.threshold);
+    std::printf("%5s %7s %8s %8s %9s %9s %10s\n", "level", "prims", "iou", "hd_rel", "ndev_mean",
+                "ndev_p95", "area_ratio");
+    for (int l = 0; l < model.levelCount(); ++l) {
+        const LevelStats& s = model.levels[size_t(l)].stats;
+        std::printf("%5d %7u %8.4f %8.4f %9.2f %9.2f %10.4f\n", l, s.primitives, s.iou,
+                    s.hausdorffRel, s.ndevMean, s.ndevP95, s.areaRatio);
+    }
+    if (in.kind == "mesh") {
+        const ReferenceSurface voxels = ReferenceSurface::fromVolume(object);
+        SurfaceMesh vm;
+        vm.vertices = voxels.mesh().vertices;
+        vm.triangles = voxels.mesh().triangles;
+        const SurfaceFigures vf = measureMesh(vm, reference);
+        std::printf("%5s %7s %8s %8s %9.2f %9.2f %10.4f  (voxel baseline: smoothed object, "
+                    "sigma 1 voxel)\n",
+                    "-", "-", "-", "-", vf.ndevMean, vf.ndevP95, vf.areaRatio);
+    }
     // The figures: the best level under a primitive count, and the first level at or
     // below 19 % of level 0.
     auto bestUnder = [&](double count) {

@@ -6,6 +6,8 @@
 // (its analytic gradient) and the normal of the nearest point of the reference is taken, as the
 // angle between lines (0..90 degrees, so an input mesh's orientation does not matter).
 // area_ratio = area of the blend mesh / area of the reference.
+#include <functional>
+
 #include "k10/grid_geometry.hpp"
 #include "k10/model.hpp"
 #include "k10/preprocess/blend_field.hpp"
@@ -21,6 +23,9 @@ struct SurfaceFigures {
 
 SurfaceFigures measureSurface(const SurfaceMesh& blendMesh, const BlendField& field,
                               const ReferenceSurface& reference, size_t samples = 30000);
+// The same for any closed mesh, with its facet normals (the voxel baseline of the benchmark).
+SurfaceFigures measureMesh(const SurfaceMesh& mesh, const ReferenceSurface& reference,
+                           size_t samples = 30000);
 SurfaceFigures measureSurface(const BlendField& field, const GridGeometry& grid,
                               const ReferenceSurface& reference, size_t samples = 30000);
 
