@@ -92,16 +92,20 @@ SurfaceFigures measureMesh(const SurfaceMesh& mesh, const ReferenceSurface& refe
 }
 
 SurfaceFigures measureSurface(const BlendField& field, const GridGeometry& grid,
-                              const ReferenceSurface& reference, size_t samples) {
-    const SurfaceMesh mesh = meshBlendSurface(field, grid, {}, "surface measures");
+                              const ReferenceSurface& reference, size_t samples,
+                              double stepFactor) {
+    GridGeometry g = grid;
+    for (double& s : g.spacing)
+        s *= stepFactor;
+    const SurfaceMesh mesh = meshBlendSurface(field, g, {}, "surface measures");
     return measureSurface(mesh, field, reference, samples);
 }
 
-void measureLevelSurfaces(Model& model, const ReferenceSurface& reference) {
+void measureLevelSurfaces(Model& model, const ReferenceSurface& reference, double stepFactor) {
     for (int l = 0; l < model.levelCount(); ++l) {
         const BlendField field(model.levelBalls(l), model.kernel.radiusFactor,
                                model.kernel.threshold);
-        const SurfaceFigures f = measureSurface(field, model.grid, reference);
+        const SurfaceFigures f = measureSurface(field, model.grid, reference, 30000, stepFactor);
         LevelStats& s = model.levels[size_t(l)].stats;
         s.ndevMean = f.ndevMean;
         s.ndevP95 = f.ndevP95;

@@ -26,3 +26,7 @@ endforeach()
 # k10-bench-mesh MODEL [--levels 0,5] [--repeats 5]: triangulated blend export (mesh + writers).
 add_executable(k10-bench-mesh bench_mesh_export.cpp)
 target_link_libraries(k10-bench-mesh PRIVATE k10_preprocess k10_common CLI11::CLI11)
+
+# k10-bench-surface MODEL [MESH] [--levels 0,5]: surface figures' cost vs the meshing step.
+add_executable(k10-bench-surface bench_surface_figures.cpp)
+target_link_libraries(k10-bench-surface PRIVATE k10_preprocess k10_common CLI11::CLI11)

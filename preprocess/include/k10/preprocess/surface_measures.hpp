@@ -1,6 +1,6 @@
 #pragma once
 // Surface figures of a level (DESIGN.md ndev_mean, ndev_p95, area_ratio): the blend surface is
-// meshed at the model's voxel size (blend_mesh.hpp), `samples` points are drawn area-uniformly
+// meshed at kSurfaceStepFactor voxels (blend_mesh.hpp), `samples` points are drawn area-uniformly
 // from it by stratified sampling of its cumulative area (deterministic: the centroid of the
 // triangle each stratum's midpoint falls in), and at each the angle between the blend's normal
 // (its analytic gradient) and the normal of the nearest point of the reference is taken, as the
@@ -26,11 +26,17 @@ SurfaceFigures measureSurface(const SurfaceMesh& blendMesh, const BlendField& fi
 // The same for any closed mesh, with its facet normals (the voxel baseline of the benchmark).
 SurfaceFigures measureMesh(const SurfaceMesh& mesh, const ReferenceSurface& reference,
                            size_t samples = 30000);
+// Twice the voxel size: on the bunny the figures move by under 0.1 degree and 0.2 % of area
+// from those at one voxel (k10-bench-surface), for a third of the time.
+constexpr double kSurfaceStepFactor = 2.0;
+
+// The blend meshed at `stepFactor` voxels.
 SurfaceFigures measureSurface(const BlendField& field, const GridGeometry& grid,
-                              const ReferenceSurface& reference, size_t samples = 30000);
+                              const ReferenceSurface& reference, size_t samples = 30000,
+                              double stepFactor = 1.0);
 
 // Fills the surface figures of every level of the model (stats only: the content hash and the
 // geometry do not change).
-void measureLevelSurfaces(Model& model, const ReferenceSurface& reference);
+void measureLevelSurfaces(Model& model, const ReferenceSurface& reference, double stepFactor = 1.0);
 
 } // namespace k10
