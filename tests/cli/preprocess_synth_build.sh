@@ -16,7 +16,7 @@ check_shape() {
   expect_eq "$(json_get "$WORK/$shape.json" "d['graph']['nodes'] == d['skeleton']['minimal']")" True "$shape graph nodes"
   expect_eq "$(json_get "$WORK/$shape.json" "all((l['b0'], l['b1']) == ($b0, $b1) for l in d['levels'])")" True "$shape topology of every level"
   # The NRRD export is the union of balls on the input grid: it must hold exactly voxels_inside ones.
-  "$P" export "$WORK/$shape.k10" --level 0 --format nrrd -o "$WORK/$shape.nrrd" || fail "export nrrd $shape"
+  "$P" export "$WORK/$shape.k10" --level 0 --format nrrd --surface union -o "$WORK/$shape.nrrd" || fail "export nrrd $shape"
   local ones
   ones=$(python3 -c "
 import sys
