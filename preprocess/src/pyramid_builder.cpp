@@ -21,6 +21,8 @@ constexpr double kBytesPerBall = 5 * 4 + 2 + 4;
 constexpr double kBytesPerEdge = 8;
 constexpr double kBytesPerChanged = 24;
 constexpr double kBytesPerLevel = 128;
+// A step must remove at least 1/kLeastShareOfRequest of the removals it asked for.
+constexpr size_t kLeastShareOfRequest = 10;
 // Levels with at most this share of level 0's balls are relaxed.
 constexpr double kRelaxShare = 0.3;
 
@@ -109,6 +111,22 @@ PyramidTimings buildPyramid(Model& model, const BinaryVolume& object,
         const double decimateMs = t.elapsedMs();
         if (step.removed.empty())
             break; // topology or the graph forbids any further removal
+        if (step.removed.size() * kLeastShareOfRequest < removals) {
+            // A level that removes a sliver of what was asked costs a level of the file and of
+            // the viewer's range for nothing (volumes with many thin parts ran 15 levels of one
+            // ball each): the pyramid ends at the previous level. The removals are not stored
+            // (those balls stay in every level) and nothing after this reads the grid.
+            if (!options.quiet)
+                spdlog::info("level {}: only {} of {} removals possible; the pyramid ends at "
+                             "level {}",
+                             model.levels.size(), step.removed.size(), removals,
+                             model.levels.size() - 1);
+            for (uint32_t v : step.removed) {
+                model.removedAtLevel[v] = uint16_t(model.levels.size()); // in every level
+                model.parent[v] = v;
+            }
+            break;
+        }
         const uint16_t level = uint16_t(model.levels.size());
         for (size_t r = 0; r < step.removed.size(); ++r) {
             model.removedAtLevel[step.removed[r]] = level;
