@@ -1,6 +1,7 @@
 #include "k10/preprocess/blend_mesh.hpp"
 
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <fmt/format.h>
 #include <fstream>
@@ -80,8 +81,8 @@ size_t defaultMeshMemory() {
 namespace {
 
 // A lattice on the voxel centres (or on multiples of the step from the grid's origin) that covers
-// every support with one sample to spare, so its boundary lies outside the surface. The steps
-// are per axis; count gets the samples along the longest axis (for the error message).
+// every support with one sample to spare, so its boundary lies outside the surface (steps per
+// axis).
 SampleLattice latticeFor(const BlendField& field, const GridGeometry& grid,
                          const std::array<double, 3>& steps, const std::string& what) {
     SampleLattice L;
@@ -114,15 +115,21 @@ SurfaceMesh extractBlend(const BlendField& field, const SampleLattice& L, size_t
                                L.step[0], L.step[1], L.dims[0], L.dims[1], g, core.data());
     };
     const Vec3 cell{L.step[0], L.step[1], L.step[2]};
+    static std::atomic<uint64_t> calls{0};
+    const uint64_t call = ++calls;
     src.place = [&](const Vec3& in, const Vec3& out, Vec3& position, Vec3& normal) {
         // Vertices come in lattice-edge order, and the (up to 7) edges of a lattice point lie
         // in the cell above it: one query of the hierarchy serves them all.
+        // The cache is per thread and per call (a later mesh may have the same lattice points).
         thread_local std::vector<uint32_t> ids;
-        thread_local Vec3 queried{std::nan(""), 0, 0};
+        thread_local Vec3 queried;
+        thread_local uint64_t queriedCall = 0;
         const Vec3 low = vmin(in, out);
-        if (!(low.x == queried.x && low.y == queried.y && low.z == queried.z)) {
+        if (queriedCall != call ||
+            !(low.x == queried.x && low.y == queried.y && low.z == queried.z)) {
             field.ballsNear(low, low + cell, ids);
             queried = low;
+            queriedCall = call;
         }
         thread_local std::vector<uint32_t> edgeIds;
         field.keepNear(ids, low, vmax(in, out), edgeIds);
