@@ -172,16 +172,67 @@ SurfaceMesh extractIsoSurface(const SampleLattice& L, const IsoSurfaceSource& so
         throw MeshTooLarge("the mesh would have more than " + std::to_string(maxTriangles) +
                            " triangles");
 
-    // Vertices: the crossed edges in key order (lattice order), whatever the chunking was.
+    // Vertices: the crossed edges in key order (lattice order), whatever the chunking was. Each
+    // chunk sorts its own keys; chunk c's lattice points lie in slices [k0, k1] and only its
+    // top slice is shared (with chunk c + 1's bottom), so the sorted runs join in chunk order
+    // once each bottom slice is united with the previous chunk's top.
     size_t corners = 0;
     for (const auto& k : keys)
         corners += k.size();
+    std::vector<std::vector<uint64_t>> sorted(chunks);
+    auto sliceOf = [&](uint64_t key) { return int64_t((key >> 1) / kDirs / slice); };
+    std::vector<size_t> topStart(chunks); // first key of chunk c in its top slice
+    parallelFor(chunks, [&](size_t c0, size_t c1) {
+        for (size_t c = c0; c < c1; ++c) {
+            std::vector<uint64_t>& u = sorted[c];
+            u = keys[c];
+            std::sort(u.begin(), u.end());
+            u.erase(std::unique(u.begin(), u.end()), u.end());
+            const int64_t top = std::min(layers, int64_t(c + 1) * chunkLayers);
+            topStart[c] =
+                size_t(std::partition_point(u.begin(), u.end(),
+                                            [&](uint64_t k) { return sliceOf(k) < top; }) -
+                       u.begin());
+        }
+    });
+    // Chunk c contributes: (its keys below its top) united with chunk c - 1's top keys, which
+    // all sort before chunk c's keys above its bottom slice.
+    std::vector<std::vector<uint64_t>> joined(chunks);
+    parallelFor(chunks, [&](size_t c0, size_t c1) {
+        for (size_t c = c0; c < c1; ++c) {
+            const std::vector<uint64_t>& u = sorted[c];
+            std::vector<uint64_t>& out = joined[c];
+            if (c == 0) {
+                out.assign(u.begin(), u.begin() + std::ptrdiff_t(topStart[c]));
+            } else {
+                const std::vector<uint64_t>& prev = sorted[c - 1];
+                out.reserve(topStart[c] + prev.size() - topStart[c - 1]);
+                std::set_union(prev.begin() + std::ptrdiff_t(topStart[c - 1]), prev.end(),
+                               u.begin(), u.begin() + std::ptrdiff_t(topStart[c]),
+                               std::back_inserter(out));
+            }
+            if (c + 1 == chunks)
+                out.insert(out.end(), u.begin() + std::ptrdiff_t(topStart[c]), u.end());
+        }
+    });
+    sorted.clear();
     std::vector<uint64_t> edges;
-    edges.reserve(corners);
-    for (const auto& k : keys)
-        edges.insert(edges.end(), k.begin(), k.end());
-    std::sort(edges.begin(), edges.end());
-    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    {
+        size_t total = 0;
+        std::vector<size_t> at(chunks);
+        for (size_t c = 0; c < chunks; ++c) {
+            at[c] = total;
+            total += joined[c].size();
+        }
+        edges.resize(total);
+        parallelFor(chunks, [&](size_t c0, size_t c1) {
+            for (size_t c = c0; c < c1; ++c) {
+                std::copy(joined[c].begin(), joined[c].end(),
+                          edges.begin() + std::ptrdiff_t(at[c]));
+                std::vector<uint64_t>().swap(joined[c]);
+            }
+        });
+    }
     if (edges.size() > size_t(UINT32_MAX))
         throw MeshTooLarge("the mesh would have more than 2^32 vertices");
 
