@@ -120,13 +120,14 @@ SurfaceMesh extractIsoSurface(const SampleLattice& L, const IsoSurfaceSource& so
                              int64_t(slice) + nx + 1};
     parallelFor(chunks, [&](size_t c0, size_t c1) {
         std::vector<double> lower(slice), upper(slice);
+        size_t lastSize = 0;
         for (size_t c = c0; c < c1 && !tooLarge; ++c) {
             const int64_t k0 = int64_t(c) * chunkLayers, k1 = std::min(layers, k0 + chunkLayers);
-            std::fill(lower.begin(), lower.end(), 0.0);
             source.sample(k0, lower.data());
             std::vector<uint64_t>& out = keys[c];
+            // About what the previous chunk of this worker needed, to spare regrowth copies.
+            out.reserve(lastSize + lastSize / 4);
             for (int64_t k = k0; k < k1; ++k) {
-                std::fill(upper.begin(), upper.end(), 0.0);
                 source.sample(k + 1, upper.data());
                 const size_t before = out.size();
                 for (int64_t j = 0; j + 1 < ny; ++j)
@@ -166,6 +167,7 @@ SurfaceMesh extractIsoSurface(const SampleLattice& L, const IsoSurfaceSource& so
                     break;
                 }
             }
+            lastSize = out.size();
         }
     });
     if (tooLarge)

@@ -198,6 +198,24 @@ int run(std::string input, int resolution, bool relax, double relaxWork) {
         std::printf("%5d %7u %8.4f %8.4f %9.2f %9.2f %10.4f\n", l, s.primitives, s.iou,
                     s.hausdorffRel, s.ndevMean, s.ndevP95, s.areaRatio);
     }
+    // What a smoother single kernel would give at level 0 (the fit picks k by IoU alone): k
+    // scanned, eps the best for IoU at that k, every figure measured the same way.
+    std::printf("level 0 with other kernels (eps best for IoU at each k):\n");
+    std::printf("%6s %7s %8s %8s %9s %9s %10s\n", "k", "eps", "iou", "hd_rel", "ndev_mean",
+                "ndev_p95", "area_ratio");
+    for (double k : {model.kernel.radiusFactor, 1.15, 1.3, 1.5}) {
+        PotentialGrid pg(object, k, 0.5);
+        pg.build(model.balls);
+        double eps = 0.5;
+        bestThreshold(object, pg.field(), &eps);
+        PotentialGrid at(object, k, eps);
+        at.build(model.balls);
+        const LevelStats st = meter.measure(at.surface(), false);
+        const SurfaceFigures sf = measureSurface(BlendField(model.balls, k, eps), object.grid,
+                                                 reference, 30000, kSurfaceStepFactor);
+        std::printf("%6.3f %7.4f %8.4f %8.4f %9.2f %9.2f %10.4f\n", k, eps, st.iou, st.hausdorffRel,
+                    sf.ndevMean, sf.ndevP95, sf.areaRatio);
+    }
     if (in.kind == "mesh") {
         const ReferenceSurface voxels = ReferenceSurface::fromVolume(object);
         SurfaceMesh vm;
