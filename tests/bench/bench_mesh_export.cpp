@@ -8,13 +8,13 @@
 #include <filesystem>
 #include <sstream>
 
-#include "k10/input_error.hpp"
-#include "k10/logging.hpp"
-#include "k10/model_io.hpp"
-#include "k10/parallel_for.hpp"
-#include "k10/preprocess/blend_mesh.hpp"
-#include "k10/preprocess/surface_mesh_io.hpp"
-#include "k10/timer.hpp"
+#include "k10/model/model_reader.hpp"
+#include "k10/preprocess/export/blend_mesh.hpp"
+#include "k10/preprocess/export/surface_mesh_io.hpp"
+#include "k10/util/input_error.hpp"
+#include "k10/util/logging.hpp"
+#include "k10/util/parallel_for.hpp"
+#include "k10/util/timer.hpp"
 
 using namespace k10;
 

@@ -7,14 +7,14 @@
 #include <cstdio>
 #include <sstream>
 
-#include "k10/input_error.hpp"
-#include "k10/logging.hpp"
-#include "k10/model_io.hpp"
-#include "k10/parallel_for.hpp"
-#include "k10/preprocess/mesh_reader.hpp"
-#include "k10/preprocess/model_export.hpp"
-#include "k10/preprocess/surface_measures.hpp"
-#include "k10/timer.hpp"
+#include "k10/model/model_reader.hpp"
+#include "k10/preprocess/export/model_export.hpp"
+#include "k10/preprocess/io/mesh_reader.hpp"
+#include "k10/preprocess/pyramid/surface_measures.hpp"
+#include "k10/util/input_error.hpp"
+#include "k10/util/logging.hpp"
+#include "k10/util/parallel_for.hpp"
+#include "k10/util/timer.hpp"
 
 using namespace k10;
 

@@ -9,15 +9,15 @@
 #include <map>
 #include <numeric>
 
-#include "k10/blob_kernel.hpp"
-#include "k10/input_error.hpp"
-#include "k10/parallel_for.hpp"
-#include "k10/preprocess/ball_rasterizer.hpp"
-#include "k10/preprocess/blend_mesh.hpp"
-#include "k10/preprocess/model_export.hpp"
-#include "k10/preprocess/pyramid_builder.hpp"
-#include "k10/preprocess/synth_shapes.hpp"
-#include "k10/preprocess/topology.hpp"
+#include "k10/model/blob_kernel.hpp"
+#include "k10/preprocess/export/blend_mesh.hpp"
+#include "k10/preprocess/export/model_export.hpp"
+#include "k10/preprocess/io/synth_shapes.hpp"
+#include "k10/preprocess/pyramid/pyramid_builder.hpp"
+#include "k10/preprocess/skeleton/topology.hpp"
+#include "k10/preprocess/voxel/ball_rasterizer.hpp"
+#include "k10/util/input_error.hpp"
+#include "k10/util/parallel_for.hpp"
 #include "pyramid_test_shapes.hpp"
 
 using namespace k10;

@@ -7,9 +7,9 @@
 #include <numbers>
 #include <random>
 
-#include "k10/blob_kernel.hpp"
-#include "k10/preprocess/reference_surface.hpp"
-#include "k10/preprocess/surface_measures.hpp"
+#include "k10/model/blob_kernel.hpp"
+#include "k10/preprocess/pyramid/reference_surface.hpp"
+#include "k10/preprocess/pyramid/surface_measures.hpp"
 #include "pyramid_test_shapes.hpp"
 
 using namespace k10;
