@@ -27,6 +27,10 @@ template <class L, class Visit> void visitLevelFields(L& level, Visit&& visit) {
     visit("stats.b0", level.stats.b0, InHash::No);
     visit("stats.b1", level.stats.b1, InHash::No);
     visit("stats.measured", level.stats.measured, InHash::No);
+    visit("stats.ndevMean", level.stats.ndevMean, InHash::No);
+    visit("stats.ndevP95", level.stats.ndevP95, InHash::No);
+    visit("stats.areaRatio", level.stats.areaRatio, InHash::No);
+    visit("stats.surfaceMeasured", level.stats.surfaceMeasured, InHash::No);
 }
 
 template <class C, class Visit> void visitChangedBallFields(C& c, Visit&& visit) {
