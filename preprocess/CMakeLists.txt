@@ -41,11 +41,17 @@ set(K10_PREPROCESS_SOURCES
   src/pyramid/nearest_voxel_index.cpp
   src/pyramid/potential_grid.cpp
   src/pyramid/pyramid_builder.cpp
+  src/pyramid/reference_surface.cpp
   src/pyramid/relaxation.cpp
+  src/pyramid/surface_measures.cpp
   # export
+  src/export/blend_field.cpp
+  src/export/blend_mesh.cpp
   src/export/error_plot.cpp
+  src/export/iso_surface.cpp
   src/export/model_export.cpp
   src/export/pov_export.cpp
+  src/export/surface_mesh_io.cpp
   # pipeline and the command line
   src/pipeline/build_pipeline.cpp
   src/pipeline/build_preflight.cpp

@@ -28,3 +28,11 @@ endforeach()
 add_executable(k10-bench-tile-codec bench_tile_codec.cpp)
 target_link_libraries(k10-bench-tile-codec PRIVATE k10_render k10_net k10_cli PkgConfig::LZ4
                       PkgConfig::ZSTD)
+
+# k10-bench-mesh MODEL [--levels 0,5] [--repeats 5]: triangulated blend export (mesh + writers).
+add_executable(k10-bench-mesh bench_mesh_export.cpp)
+target_link_libraries(k10-bench-mesh PRIVATE k10_preprocess k10_cli)
+
+# k10-bench-surface MODEL [MESH] [--levels 0,5]: surface figures' cost vs the meshing step.
+add_executable(k10-bench-surface bench_surface_figures.cpp)
+target_link_libraries(k10-bench-surface PRIVATE k10_preprocess k10_cli)

@@ -127,6 +127,10 @@ Model readModel(const std::string& path) {
             l.stats.b1 = st.getB1();
             l.stats.iouBeforeRelax = st.getIouBeforeRelax();
             l.stats.measured = st.getMeasured();
+            l.stats.ndevMean = st.getNdevMean();
+            l.stats.ndevP95 = st.getNdevP95();
+            l.stats.areaRatio = st.getAreaRatio();
+            l.stats.surfaceMeasured = st.getSurfaceMeasured();
             l.edgeA = toVector<uint32_t>(lr.getEdgeA());
             l.edgeB = toVector<uint32_t>(lr.getEdgeB());
             std::vector<uint32_t> droppedA = toVector<uint32_t>(lr.getDroppedA()),

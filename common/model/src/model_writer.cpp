@@ -76,6 +76,10 @@ void writeModel(Model& m, const std::string& path) {
         st.setB1(l.stats.b1);
         st.setIouBeforeRelax(l.stats.iouBeforeRelax);
         st.setMeasured(l.stats.measured);
+        st.setNdevMean(l.stats.ndevMean);
+        st.setNdevP95(l.stats.ndevP95);
+        st.setAreaRatio(l.stats.areaRatio);
+        st.setSurfaceMeasured(l.stats.surfaceMeasured);
         if (li == 0) {
             fillList(lb.initEdgeA(unsigned(l.edgeA.size())), l.edgeA);
             fillList(lb.initEdgeB(unsigned(l.edgeB.size())), l.edgeB);

@@ -36,8 +36,9 @@ struct InfoCommand {
 };
 
 struct ExportCommand {
-    std::string model, format, output, size = "512x512", view = "30,20,3";
+    std::string model, format, output, size = "512x512", view = "30,20,3", surface = "blend";
     int level = 0;
+    std::optional<double> meshResolution;
     CLI::App* command = nullptr;
 
     void add(CLI::App& app);

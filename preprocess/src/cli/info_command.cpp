@@ -57,6 +57,9 @@ int InfoCommand::run() const {
             std::cout << fmt::format("  iou {:.4f}  coverage {:.4f}  hausdorff {:.2f} vox "
                                      "({:.4f})  b0={} b1={}",
                                      s.iou, s.coverage, s.hausdorffVox, s.hausdorffRel, s.b0, s.b1);
+        if (s.surfaceMeasured)
+            std::cout << fmt::format("  ndev {:.1f}/{:.1f} deg  area {:.3f}", s.ndevMean, s.ndevP95,
+                                     s.areaRatio);
         std::cout << "\n";
     }
     return 0;

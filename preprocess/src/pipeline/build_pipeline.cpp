@@ -4,6 +4,8 @@
 #include <spdlog/spdlog.h>
 
 #include "k10/preprocess/pyramid/level_figures.hpp"
+#include "k10/preprocess/pyramid/reference_surface.hpp"
+#include "k10/preprocess/pyramid/surface_measures.hpp"
 #include "k10/preprocess/skeleton/skeleton.hpp"
 #include "k10/preprocess/skeleton/topology.hpp"
 #include "k10/util/timer.hpp"
@@ -68,6 +70,23 @@ BuildOutcome buildModel(const BuildRequest& request) {
     out.timingsMs["graph"] = pyramid.graph;
     out.timingsMs["pyramid"] = pyramid.pyramid;
     out.timingsMs["relax"] = pyramid.relax;
+    // Surface figures of every level against the reference (reported; the model's geometry and
+    // content hash do not depend on them).
+    t.reset();
+    {
+        const ReferenceSurface reference = loaded.kind == "mesh"
+                                               ? ReferenceSurface::fromMesh(loaded.mesh)
+                                               : ReferenceSurface::fromVolume(object);
+        measureLevelSurfaces(out.model, reference);
+    }
+    out.timingsMs["surface"] = t.elapsedMs();
+    if (!request.pyramid.quiet)
+        for (int l = 0; l < out.model.levelCount(); ++l) {
+            const LevelStats& s = out.model.levels[size_t(l)].stats;
+            spdlog::info("level {}: {} balls, normal deviation {:.1f} deg mean, {:.1f} p95, area "
+                         "ratio {:.3f}",
+                         l, s.primitives, s.ndevMean, s.ndevP95, s.areaRatio);
+        }
     out.graph.nodes = out.model.balls.size();
     out.graph.edges = out.model.levels[0].edgeA.size();
     out.graph.cycleRank = int64_t(out.graph.edges) - int64_t(out.graph.nodes) +

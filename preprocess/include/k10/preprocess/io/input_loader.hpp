@@ -3,6 +3,7 @@
 // binary object, and rejects objects the pipeline cannot use (empty, or filling the grid).
 #include <string>
 
+#include "k10/preprocess/io/triangle_mesh.hpp"
 #include "k10/preprocess/io/volume_reader.hpp"
 #include "k10/preprocess/voxel/binary_volume.hpp"
 
@@ -17,7 +18,8 @@ struct InputOptions {
 
 struct LoadedInput {
     BinaryVolume object;
-    std::string kind; // "volume", "mesh" or "synth"
+    std::string kind;  // "volume", "mesh" or "synth"
+    TriangleMesh mesh; // mesh inputs: the mesh read (the reference of the surface figures)
     double loadMs = 0, voxelizeMs = 0;
 };
 
