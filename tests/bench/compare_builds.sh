@@ -8,6 +8,7 @@ set -u
 old=${1:?usage: compare_builds.sh OLD_BIN NEW_BIN [WORK_DIR]}
 new=${2:?usage: compare_builds.sh OLD_BIN NEW_BIN [WORK_DIR]}
 work=${3:-$(mktemp -d)}
+mkdir -p "$work"
 data=${K10_DATA:-$(cd "$(dirname "$0")/../../.." && pwd)/shared/data}
 export K10_THREADS=${K10_THREADS:-2}
 generate() { # BIN OUT
