@@ -14,6 +14,7 @@
 #include "k10/util/logging.hpp"
 #include "k10/util/parallel_for.hpp"
 #include "k10/util/timer.hpp"
+#include "k10/view/look_parse.hpp"
 #include "k10/view/view_parse.hpp"
 
 using namespace k10;
@@ -34,7 +35,8 @@ void checkWritable(const std::string& path, const char* flag) {
 
 struct RenderArgs {
     std::string modelPath, mode = "blend", size = "512x512", view = "30,20,3", outPath, maskPath;
-    int level = 0, threads = 0;
+    std::string colour = "clay", background, light = "camera", colourBy = "none";
+    int level = 0, threads = 0, samples = 1;
     bool json = false;
 };
 
@@ -53,12 +55,20 @@ void checkExtension(const std::string& path, const char* flag, const char* exten
 }
 
 int render(const RenderArgs& args) {
-    const auto& [modelPath, mode, size, view, outPath, maskPath, level, threads, json] = args;
+    const auto& [modelPath, mode, size, view, outPath, maskPath, colour, background, light,
+                 colourBy, level, threads, samples, json] = args;
     FrameSettings fs;
     parseSize(size, fs.width, fs.height);
     fs.view = parseView(view);
     fs.mode = parseMode(mode);
     fs.level = level;
+    parseSamples(samples);
+    fs.look.albedo = parseObjectColour(colour);
+    if (!background.empty())
+        parseBackground(background, fs.look);
+    fs.look.light = parseLight(light);
+    if (colourBy != "none" && colourBy != "level-error")
+        throw InputError("--colour-by " + colourBy, "expected none or level-error");
     if (threads < 0)
         throw InputError("--threads", "must be positive");
     if (threads > 0)
@@ -74,6 +84,12 @@ int render(const RenderArgs& args) {
     Timer loadTimer;
     const Model model = readModel(modelPath);
     const double loadMs = loadTimer.elapsedMs();
+    if (colourBy == "level-error")
+        // The distance to the exact object needs the object itself (a mesh or a distance field);
+        // model files hold the balls and per-level error figures only.
+        throw InputError("--colour-by level-error",
+                         modelPath + " stores no reference surface of the exact object to "
+                                     "measure the distance to");
     Timer prepTimer;
     const auto prepared = prepareLevel(model, level);
     const double prepareMs = prepTimer.elapsedMs();
@@ -86,9 +102,10 @@ int render(const RenderArgs& args) {
         FrameSettings s = fs;
         s.mask = mask;
         Timer t;
-        Pixels px = renderFrame(*prepared, s);
+        // Masks stay one sample per pixel: they are compared with POV-Ray's.
+        Pixels px = mask ? renderFrame(*prepared, s) : renderFrameSamples(*prepared, s, samples);
         traceMs += t.elapsedMs();
-        rays += size_t(fs.width) * size_t(fs.height);
+        rays += size_t(fs.width) * size_t(fs.height) * size_t(mask ? 1 : samples);
         return px;
     };
     if (!maskPath.empty()) {
@@ -118,6 +135,7 @@ int render(const RenderArgs& args) {
         j["view"] = {fs.view.azimuthDeg, fs.view.elevationDeg, fs.view.distance, fs.view.panX,
                      fs.view.panY};
         j["threads"] = threadCount();
+        j["samples"] = samples;
         j["prepare_ms"] = prepareMs;
         j["load_ms"] = loadMs;
         std::printf("%s\n", j.dump().c_str());
@@ -139,6 +157,14 @@ int main(int argc, char** argv) {
     app.add_option("--out", a.outPath, "shaded image (PNG)");
     app.add_option("--mask", a.maskPath, "silhouette mask (binary PGM, white object on black)");
     app.add_option("--threads", a.threads, "worker threads (default: all cores)");
+    app.add_option("--samples", a.samples,
+                   "jittered samples per pixel of the shaded image (1.." +
+                       std::to_string(kMaxSamples) + ", default 1)");
+    app.add_option("--colour,--color", a.colour, "object colour: a name or #RRGGBB (clay)");
+    app.add_option("--background", a.background,
+                   "background: COLOUR or TOP:BOTTOM (vertical gradient)");
+    app.add_option("--light", a.light, "key light: camera, headlight or AZ,EL (degrees)");
+    app.add_option("--colour-by,--color-by", a.colourBy, "none or level-error");
     app.add_flag("--json", a.json, "print timings as one JSON object on stdout");
     addLogFlags(app, log);
     app.callback([&] { log.quiet = log.quiet || a.json; }); // stdout is the JSON

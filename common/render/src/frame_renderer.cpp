@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <cstring>
+#include <string>
 
+#include "k10/util/input_error.hpp"
 #include "k10/util/parallel_for.hpp"
 #include "k10/view/camera.hpp"
+#include "k10/view/sample_pass.hpp"
 
 namespace k10 {
 
@@ -28,6 +31,40 @@ Pixels renderFrame(const PreparedLevel& level, const FrameSettings& settings) {
         }
     });
     return frame;
+}
+
+Pixels renderFrameSamples(const PreparedLevel& level, const FrameSettings& settings, int samples) {
+    validateView(settings.view);
+    if (samples < 1 || samples > kMaxSamples)
+        throw InputError("--samples " + std::to_string(samples),
+                         "must be between 1 and " + std::to_string(kMaxSamples));
+    if (samples == 1) {
+        FrameSettings s = settings;
+        s.samplePass = 0;
+        return renderFrame(level, s);
+    }
+    const int W = settings.width, H = settings.height;
+    SampleSum sum(W, H);
+    const int tilesX = (W + kTileSize - 1) / kTileSize, tilesY = (H + kTileSize - 1) / kTileSize;
+    // Every pass of a tile on one thread, one after the other: the tile's candidates stay in
+    // cache. Tiles are disjoint, so the sums do not depend on the thread count.
+    parallelFor(size_t(tilesX) * size_t(tilesY), [&](size_t begin, size_t end) {
+        Pixels tile;
+        FrameSettings s = settings;
+        for (size_t t = begin; t < end; ++t) {
+            TileRect r;
+            r.x0 = int(t % size_t(tilesX)) * kTileSize;
+            r.y0 = int(t / size_t(tilesX)) * kTileSize;
+            r.width = std::min(kTileSize, W - r.x0);
+            r.height = std::min(kTileSize, H - r.y0);
+            for (int pass = 0; pass < samples; ++pass) {
+                s.samplePass = pass;
+                renderTile(level, s, r, tile);
+                sum.addTile(r, tile);
+            }
+        }
+    });
+    return sum.resolve(samples);
 }
 
 } // namespace k10

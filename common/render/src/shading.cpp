@@ -85,24 +85,62 @@ uint8_t encodeGammaByPow(double linear) {
     return encodeByPow(linear);
 }
 
-Rgb8 shadeHit(const Camera& cam, const Vec3& dir, const RayHit& hit) {
+Lighting::Lighting(const Camera& cam, const LookSpec& look) : look_(look) {
+    // Key light above-left of the camera, fill light low-right, both towards the scene.
+    fill_ = normalize(-cam.forward * 1.0 - cam.up * 0.2 + cam.right * 0.9);
+    switch (look.light.kind) {
+    case LightKind::Camera:
+        key_ = normalize(-cam.forward * 1.0 + cam.up * 0.9 - cam.right * 0.7);
+        break;
+    case LightKind::Headlight:
+        headlight_ = true;
+        break;
+    case LightKind::Direction: {
+        const double az = look.light.azimuthDeg * (M_PI / 180.0);
+        const double el = look.light.elevationDeg * (M_PI / 180.0);
+        key_ =
+            normalize(Vec3{std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)});
+        break;
+    }
+    }
+    albedo_[0] = look.albedo.r;
+    albedo_[1] = look.albedo.g;
+    albedo_[2] = look.albedo.b;
+    height_ = cam.height;
+}
+
+Rgb8 Lighting::shade(const Vec3& dir, const RayHit& hit) const {
     Vec3 n = hit.normal;
     if (dot(n, dir) > 0)
         n = -n; // seen from inside (camera in the object): light the back face
     const Vec3 view = -dir;
-    // Key light above-left of the camera, fill light low-right, both towards the scene.
-    const Vec3 key = normalize(-cam.forward * 1.0 + cam.up * 0.9 - cam.right * 0.7);
-    const Vec3 fill = normalize(-cam.forward * 1.0 - cam.up * 0.2 + cam.right * 0.9);
-    const double albedo[3] = {0.78, 0.60, 0.46};
+    const Vec3 key = headlight_ ? view : key_;
     const double ambient = 0.08;
     double rgb[3];
-    const double dk = std::max(0.0, dot(n, key)), df = std::max(0.0, dot(n, fill));
-    const Vec3 hk = normalize(key + view), hf = normalize(fill + view);
+    const double dk = std::max(0.0, dot(n, key)), df = std::max(0.0, dot(n, fill_));
+    const Vec3 hk = normalize(key + view), hf = normalize(fill_ + view);
     const double sk = dk > 0 ? pow48(std::max(0.0, dot(n, hk))) : 0.0;
     const double sf = df > 0 ? pow48(std::max(0.0, dot(n, hf))) : 0.0;
     for (int c = 0; c < 3; ++c)
-        rgb[c] = albedo[c] * (ambient + 0.85 * dk + 0.30 * df) + 0.35 * sk + 0.10 * sf;
+        rgb[c] = albedo_[c] * (ambient + 0.85 * dk + 0.30 * df) + 0.35 * sk + 0.10 * sf;
     return {encode(rgb[0]), encode(rgb[1]), encode(rgb[2])};
+}
+
+Rgb8 Lighting::background(int y) const {
+    const uint8_t* top = look_.backgroundTop;
+    const uint8_t* bottom = look_.backgroundBottom;
+    if (std::equal(top, top + 3, bottom))
+        return {top[0], top[1], top[2]};
+    // Row 0 is the top colour, the last row the bottom one, linear in between (gamma-encoded).
+    const int span = std::max(1, height_ - 1);
+    Rgb8 c;
+    for (int i = 0; i < 3; ++i)
+        c[size_t(i)] = uint8_t((top[i] * (span - y) + bottom[i] * y + span / 2) / span);
+    return c;
+}
+
+Rgb8 shadeHit(const Camera& cam, const Vec3& dir, const RayHit& hit) {
+    return Lighting(cam, LookSpec{}).shade(dir, hit);
 }
 
 } // namespace k10

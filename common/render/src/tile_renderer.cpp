@@ -9,6 +9,7 @@
 #include "k10/render/shading.hpp"
 #include "k10/util/input_error.hpp"
 #include "k10/view/camera.hpp"
+#include "k10/view/sample_pass.hpp"
 
 namespace k10 {
 namespace {
@@ -47,6 +48,9 @@ void renderTile(const PreparedLevel& level, const FrameSettings& settings, const
         int64_t(rect.x0) + rect.width > settings.width ||
         int64_t(rect.y0) + rect.height > settings.height)
         throw InputError("tile", "rectangle lies outside the frame");
+    if (settings.samplePass < 0 || settings.samplePass >= kMaxSamples)
+        throw InputError("sample pass " + std::to_string(settings.samplePass),
+                         "must be between 0 and " + std::to_string(kMaxSamples - 1));
     out.resize(size_t(rect.width) * size_t(rect.height) * 3);
     const size_t stride = size_t(rect.width) * 3;
     thread_local BeamCandidates beam;
@@ -56,6 +60,17 @@ void renderTile(const PreparedLevel& level, const FrameSettings& settings, const
         const double sx = (double(x) / cam.width * 2.0 - 1.0) * cam.tanHalfV * cam.aspect;
         const double sy = (1.0 - double(y) / cam.height * 2.0) * cam.tanHalfV;
         return cam.forward + cam.right * sx + cam.up * sy;
+    };
+    const Lighting lighting(cam, settings.look);
+    // Sample pass k > 0: the ray through the pass's sub-pixel point (sample_pass.hpp), computed
+    // as Camera::rayDirection computes the centre's (pass 0 is exactly that ray).
+    const bool jittered = settings.samplePass != 0;
+    auto jitteredDirection = [&](int x, int y) {
+        double ox, oy;
+        sampleOffset(settings.samplePass, x, y, ox, oy);
+        const double sx = ((x + ox) / cam.width * 2.0 - 1.0) * cam.tanHalfV * cam.aspect;
+        const double sy = (1.0 - (y + oy) / cam.height * 2.0) * cam.tanHalfV;
+        return normalize(cam.forward + cam.right * sx + cam.up * sy);
     };
     for (int by = rect.y0; by < rect.y0 + rect.height; by += kBeamSize) {
         const int ey = std::min(by + kBeamSize, rect.y0 + rect.height);
@@ -72,7 +87,7 @@ void renderTile(const PreparedLevel& level, const FrameSettings& settings, const
                 uint8_t* px = out.data() + size_t(y - rect.y0) * stride + size_t(bx - rect.x0) * 3;
                 for (int x = bx; x < ex; ++x, px += 3) {
                     const int i = x - bx;
-                    const Vec3 dir = cam.rayDirection(x, y);
+                    const Vec3 dir = jittered ? jitteredDirection(x, y) : cam.rayDirection(x, y);
                     const double left = i > 0 ? current[i - 1] : kNoHint;
                     const RayHit hit =
                         traceBeamRay(level, settings.mode, beam, dir,
@@ -83,7 +98,7 @@ void renderTile(const PreparedLevel& level, const FrameSettings& settings, const
                         const uint8_t v = hit.hit ? 255 : 0;
                         px[0] = px[1] = px[2] = v;
                     } else {
-                        const Rgb8 c = hit.hit ? shadeHit(cam, dir, hit) : kBackground;
+                        const Rgb8 c = hit.hit ? lighting.shade(dir, hit) : lighting.background(y);
                         px[0] = c[0];
                         px[1] = c[1];
                         px[2] = c[2];

@@ -1,6 +1,7 @@
 #pragma once
 // The contract between the renderer core (common), k10-render, the ray-tracer clients and the
 // image server: a tile job carries everything needed to render it, so clients stay stateless.
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -19,6 +20,39 @@ struct ViewSpec {
     double panY = 0.0;
 };
 
+// Colour of an RGB triple in linear light (0..1 per channel).
+struct LinearRgb {
+    double r = 0, g = 0, b = 0;
+};
+
+// Where the key light comes from: fixed to the camera above-left (the default look), from the
+// eye (a headlight), or from a world direction (azimuth/elevation in degrees, as --view). The
+// fill light stays fixed to the camera in every case.
+enum class LightKind : uint8_t { Camera = 0, Headlight = 1, Direction = 2 };
+struct LightSpec {
+    LightKind kind = LightKind::Camera;
+    double azimuthDeg = 0, elevationDeg = 0; // LightKind::Direction: where the light comes from
+};
+
+// How a shaded image looks (k10-render --colour, --background, --light). The defaults give the
+// look every renderer had before these options, byte for byte.
+struct LookSpec {
+    LinearRgb albedo{0.78, 0.60, 0.46};         // object colour ("clay")
+    uint8_t backgroundTop[3] = {41, 44, 52};    // gamma-encoded, row 0
+    uint8_t backgroundBottom[3] = {41, 44, 52}; // last row; equal to the top: a plain colour
+    LightSpec light;
+    bool operator==(const LookSpec& o) const {
+        return albedo.r == o.albedo.r && albedo.g == o.albedo.g && albedo.b == o.albedo.b &&
+               std::equal(backgroundTop, backgroundTop + 3, o.backgroundTop) &&
+               std::equal(backgroundBottom, backgroundBottom + 3, o.backgroundBottom) &&
+               light.kind == o.light.kind && light.azimuthDeg == o.light.azimuthDeg &&
+               light.elevationDeg == o.light.elevationDeg;
+    }
+};
+
+// Antialiasing: at most this many jittered samples per pixel (k10-render --samples).
+inline constexpr int kMaxSamples = 256;
+
 struct FrameSettings {
     int width = 512;
     int height = 512;
@@ -26,6 +60,11 @@ struct FrameSettings {
     int level = 0;
     RenderMode mode = RenderMode::Blend;
     bool mask = false; // flat white object on black, no lights (comparable with POV-Ray pov-mask)
+    // Which jittered sample pass to trace (sample_pass.hpp): 0 is the pixel centres, the image
+    // every renderer made before antialiasing; passes 1..N-1 of a frame averaged with it
+    // (SampleSum) give the --samples N image.
+    int samplePass = 0;
+    LookSpec look; // ignored by masks
 };
 
 struct TileRect {
