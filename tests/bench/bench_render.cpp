@@ -1,7 +1,7 @@
 // k10-bench-render: times prepareLevel and whole frames of the renderer core.
 //   k10-bench-render [MODEL.k10] [--levels 0,2 | --level L] [--balls 1000,3000,10000,50000]
 //                    [--shape random|ring] [--sizes 512,1024] [--threads 2] [--frames 5]
-//                    [--mode blend|union] [--view AZ,EL,DIST] [--save-model PATH]
+//                    [--mode blend|union] [--view AZ,EL,DIST] [--samples N] [--save-model PATH]
 // With a model and no level given it times level 0 and the level closest to 30 % of level 0's
 // primitives (the "~30 % level"). Every line carries the load average, and a summary
 // says how the frame time grew with the number of primitives.
@@ -26,6 +26,7 @@
 #include "k10/util/logging.hpp"
 #include "k10/util/parallel_for.hpp"
 #include "k10/util/timer.hpp"
+#include "k10/view/look_parse.hpp"
 #include "k10/view/view_parse.hpp"
 #include "test_models.hpp"
 
@@ -79,7 +80,7 @@ struct Figure {
 std::vector<Figure> gFigures;
 
 void benchModel(const Model& model, int level, const std::vector<int>& sizes, int frames,
-                RenderMode mode, const ViewSpec& view) {
+                RenderMode mode, const ViewSpec& view, int samples) {
     // prepareLevel: best of a few runs (it is what a level change costs).
     double prepBest = 1e30;
     std::shared_ptr<const PreparedLevel> L;
@@ -96,26 +97,29 @@ void benchModel(const Model& model, int level, const std::vector<int>& sizes, in
         fs.view = view;
         fs.level = level;
         fs.mode = mode;
-        renderFrame(*L, fs); // warm-up
+        auto frame = [&] {
+            return samples > 1 ? renderFrameSamples(*L, fs, samples) : renderFrame(*L, fs);
+        };
+        frame(); // warm-up
         double best = 1e30, total = 0;
         const double cpu0 = cpuMs();
         for (int f = 0; f < frames; ++f) {
             Timer t;
-            renderFrame(*L, fs);
+            frame();
             const double ms = t.elapsedMs();
             best = std::min(best, ms);
             total += ms;
         }
         const double mean = total / frames;
         const double cpuPerFrame = (cpuMs() - cpu0) / frames;
-        const double rays = double(size) * size;
+        const double rays = double(size) * size * samples;
         std::printf("%-22s level %d  primitives %7zu  prepare %7.2f ms (cpu %6.2f)  %4dx%-4d  "
                     "frame %8.2f ms "
                     "(best %8.2f)  %6.2f Mrays/s  %6.1f fps (best %6.1f)  threads %d  cpu/frame "
-                    "%8.2f ms  load %s\n",
+                    "%8.2f ms  samples %d  load %s\n",
                     model.source.c_str(), level, primitiveCount(*L), prepBest, prepCpu, size, size,
                     mean, best, rays / (mean * 1000.0), 1000.0 / mean, 1000.0 / best, threadCount(),
-                    cpuPerFrame, loadAverage().c_str());
+                    cpuPerFrame, samples, loadAverage().c_str());
         gFigures.push_back({primitiveCount(*L), size, mean, cpuPerFrame});
         std::fflush(stdout);
     }
@@ -126,7 +130,7 @@ int run(int argc, char** argv) {
     app.set_version_flag("--version", std::string("k10-bench-render ") + k10::k10Version());
     std::string modelPath, balls = "1000,3000,10000,50000", shape = "random", sizes = "512,1024",
                            mode = "blend", view = "30,20,2.2", savePath, levels;
-    int level = -1, threads = 2, frames = 5;
+    int level = -1, threads = 2, frames = 5, samples = 1;
     uint32_t seed = 1;
     app.add_option("model", modelPath, "MODEL.k10 (default: generated ball sets)");
     app.add_option("--level", level, "one level of the model");
@@ -140,6 +144,7 @@ int run(int argc, char** argv) {
     app.add_option("--mode", mode);
     app.add_option("--view", view);
     app.add_option("--save-model", savePath, "write the generated model and exit");
+    app.add_option("--samples", samples, "antialiasing samples per pixel (renderFrameSamples)");
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -152,6 +157,7 @@ int run(int argc, char** argv) {
     setThreadCount(std::max(1, threads));
     frames = std::max(1, frames);
     const RenderMode m = parseMode(mode);
+    parseSamples(samples);
     const ViewSpec v = parseView(view);
     const std::vector<int> sz = parseList(sizes);
     auto generate = [&](size_t n) {
@@ -182,10 +188,10 @@ int run(int argc, char** argv) {
             ls = {0, best};
         }
         for (int l : ls)
-            benchModel(model, l, sz, frames, m, v);
+            benchModel(model, l, sz, frames, m, v, samples);
     } else {
         for (int n : parseList(balls))
-            benchModel(generate(size_t(n)), 0, sz, frames, m, v);
+            benchModel(generate(size_t(n)), 0, sz, frames, m, v, samples);
     }
     // Growth with the primitive count, per image size: first against last configuration.
     for (int size : sz) {
@@ -199,9 +205,13 @@ int run(int argc, char** argv) {
             }
         if (lo && hi && hi->primitives > lo->primitives)
             std::printf("growth %dx%d: %.1fx the primitives (%zu -> %zu) took %.2fx the frame time "
-                        "(%.2fx the cpu)\n",
+                        "(%.2fx the cpu): exponent %.3f (cpu %.3f)\n",
                         size, size, double(hi->primitives) / double(lo->primitives), lo->primitives,
-                        hi->primitives, hi->meanMs / lo->meanMs, hi->cpuMs / lo->cpuMs);
+                        hi->primitives, hi->meanMs / lo->meanMs, hi->cpuMs / lo->cpuMs,
+                        std::log(hi->meanMs / lo->meanMs) /
+                            std::log(double(hi->primitives) / double(lo->primitives)),
+                        std::log(hi->cpuMs / lo->cpuMs) /
+                            std::log(double(hi->primitives) / double(lo->primitives)));
     }
     return 0;
 }
