@@ -46,22 +46,19 @@ Pixels renderFrameSamples(const PreparedLevel& level, const FrameSettings& setti
     const int W = settings.width, H = settings.height;
     SampleSum sum(W, H);
     const int tilesX = (W + kTileSize - 1) / kTileSize, tilesY = (H + kTileSize - 1) / kTileSize;
-    // Every pass of a tile on one thread, one after the other: the tile's candidates stay in
-    // cache. Tiles are disjoint, so the sums do not depend on the thread count.
+    // Every pass of a tile at once (renderTilePasses shares the beams and the first pass's
+    // depths). Tiles are disjoint, so the sums do not depend on the thread count.
     parallelFor(size_t(tilesX) * size_t(tilesY), [&](size_t begin, size_t end) {
-        Pixels tile;
-        FrameSettings s = settings;
+        std::vector<Pixels> passes;
         for (size_t t = begin; t < end; ++t) {
             TileRect r;
             r.x0 = int(t % size_t(tilesX)) * kTileSize;
             r.y0 = int(t / size_t(tilesX)) * kTileSize;
             r.width = std::min(kTileSize, W - r.x0);
             r.height = std::min(kTileSize, H - r.y0);
-            for (int pass = 0; pass < samples; ++pass) {
-                s.samplePass = pass;
-                renderTile(level, s, r, tile);
-                sum.addTile(r, tile);
-            }
+            renderTilePasses(level, settings, r, 0, samples, passes);
+            for (int pass = 0; pass < samples; ++pass)
+                sum.addTile(r, passes[size_t(pass)]);
         }
     });
     return sum.resolve(samples);
