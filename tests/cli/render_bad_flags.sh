@@ -36,6 +36,31 @@ expect2 "not a model" "$TMP/err"
 expect2 "unknown flag" "$M" --bogus
 expect2 "no model argument" --size 64x64
 expect2 "unwritable output" "$M" --size 8x8 --out /nonexistent/dir/x.png
+expect2 "samples 0" "$M" --size 8x8 --out "$TMP/x.png" --samples 0
+expect2 "samples above the limit" "$M" --size 8x8 --out "$TMP/x.png" --samples 257
+expect2 "samples not a number" "$M" --size 8x8 --out "$TMP/x.png" --samples many
+expect2 "unknown colour" "$M" --size 8x8 --out "$TMP/x.png" --colour mauve-ish
+expect2 "bad hex colour" "$M" --size 8x8 --out "$TMP/x.png" --colour '#12345'
+expect2 "unknown background" "$M" --size 8x8 --out "$TMP/x.png" --background white:nothing
+expect2 "unknown light" "$M" --size 8x8 --out "$TMP/x.png" --light sun
+expect2 "light below the pole" "$M" --size 8x8 --out "$TMP/x.png" --light 10,-95
+expect2 "unknown colour-by" "$M" --size 8x8 --out "$TMP/x.png" --colour-by depth
+expect2 "level-error without a reference" "$M" --size 8x8 --out "$TMP/x.png" --colour-by level-error
+[ -e "$TMP/x.png" ] && { echo "FAIL: a rejected run wrote its image"; fail=1; }
+# The default look is the same bytes as naming it; --samples 1 is the plain image; the options
+# change it.
+"$BIN/k10-render" "$M" --size 64x48 --out "$TMP/plain.png" 2>/dev/null || fail=1
+"$BIN/k10-render" "$M" --size 64x48 --out "$TMP/named.png" --samples 1 --colour clay \
+    --background slate --light camera 2>/dev/null || fail=1
+cmp -s "$TMP/plain.png" "$TMP/named.png" || { echo "FAIL: the default look changed"; fail=1; }
+for opts in "--samples 4" "--colour #3060c0" "--background white:black" "--light headlight" \
+    "--light 200,40"; do
+    # shellcheck disable=SC2086
+    "$BIN/k10-render" "$M" --size 64x48 --out "$TMP/opt.png" $opts 2>/dev/null ||
+        { echo "FAIL: $opts did not run"; fail=1; }
+    cmp -s "$TMP/plain.png" "$TMP/opt.png" && { echo "FAIL: $opts changed nothing"; fail=1; }
+    echo "ok   $opts"
+done
 "$BIN/k10-render" "$M" --size 64x48 --out "$TMP/ok.png" --mask "$TMP/ok.pgm" --json >"$TMP/json" ||
     { echo "FAIL good run"; fail=1; }
 python3 - "$TMP/json" <<'PY' || fail=1
