@@ -27,6 +27,7 @@
 #include "k10/util/parallel_for.hpp"
 #include "k10/util/timer.hpp"
 #include "k10/view/look_parse.hpp"
+#include "k10/view/sample_pass.hpp"
 #include "k10/view/view_parse.hpp"
 #include "test_models.hpp"
 
@@ -121,6 +122,33 @@ void benchModel(const Model& model, int level, const std::vector<int>& sizes, in
                     mean, best, rays / (mean * 1000.0), 1000.0 / mean, 1000.0 / best, threadCount(),
                     cpuPerFrame, samples, loadAverage().c_str());
         gFigures.push_back({primitiveCount(*L), size, mean, cpuPerFrame});
+        if (samples > 1) {
+            // Side by side, frame by frame: one sample, the N passes traced together
+            // (renderFrameSamples), and the N passes as separate frames summed (what the
+            // cluster's progressive passes cost).
+            double one = 0, together = 0, apart = 0;
+            for (int f = 0; f < frames; ++f) {
+                double c = cpuMs();
+                renderFrame(*L, fs);
+                one += cpuMs() - c;
+                c = cpuMs();
+                renderFrameSamples(*L, fs, samples);
+                together += cpuMs() - c;
+                c = cpuMs();
+                SampleSum sum(fs.width, fs.height);
+                for (int pass = 0; pass < samples; ++pass) {
+                    FrameSettings p = fs;
+                    p.samplePass = pass;
+                    sum.addFrame(renderFrame(*L, p));
+                }
+                sum.resolve(samples);
+                apart += cpuMs() - c;
+            }
+            std::printf("%-22s level %d  %4dx%-4d  samples %d: cpu per frame one sample %.2f ms, "
+                        "passes together %.2f ms (%.2fx), passes apart %.2f ms (%.2fx)\n",
+                        model.source.c_str(), level, size, size, samples, one / frames,
+                        together / frames, together / one, apart / frames, apart / one);
+        }
         std::fflush(stdout);
     }
 }
