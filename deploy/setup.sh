@@ -9,7 +9,7 @@ packages=(
   libzmq3-dev cppzmq-dev capnproto libcapnp-dev
   libglfw3-dev libgl-dev libegl-dev libgl1-mesa-dri
   libspdlog-dev libfmt-dev doctest-dev libbenchmark-dev
-  libcli11-dev nlohmann-json3-dev libpng-dev zlib1g-dev libxxhash-dev
+  libcli11-dev nlohmann-json3-dev libpng-dev zlib1g-dev libxxhash-dev libsodium-dev
   libniftiio-dev libznz-dev libnifti2-dev
   povray xvfb xdotool xauth imagemagick
   python3 python3-scipy python3-numpy python3-matplotlib

@@ -80,6 +80,7 @@ struct Model {
   levels        @5 :List(Level);
   topology      @6 :Topology;   # of the input object
   voxelsInside  @7 :UInt64;
-  contentHash   @8 :Text;       # hex XXH3-64 of everything above, see common/model_hash
+  contentHash   @8 :Text;       # hex BLAKE2b-256 of everything above (common/src/model_io.cpp);
+                                # files written before it: 16-digit XXH3-64
   createdBy     @9 :Text;
 }

@@ -7,6 +7,8 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <kj/io.h>
+#include <sodium.h>
+#include <stdexcept>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -20,24 +22,61 @@
 namespace k10 {
 namespace {
 
-class Hasher {
+// The content hash streams the model's fields through one of two digests: BLAKE2b-256
+// (libsodium), the hash every model carries now, which a peer cannot forge a collision for, and
+// XXH3-64, which files written before it carry and which is only used to verify them on read.
+class Blake2bDigest {
   public:
-    Hasher() : state_(XXH3_createState()) { XXH3_64bits_reset(state_); }
-    ~Hasher() { XXH3_freeState(state_); }
-    template <class T> void add(const T& v) { XXH3_64bits_update(state_, &v, sizeof(T)); }
-    template <class T> void addVector(const std::vector<T>& v) {
-        add(uint64_t(v.size()));
-        if (!v.empty())
-            XXH3_64bits_update(state_, v.data(), v.size() * sizeof(T));
+    static constexpr size_t kBytes = 32;
+    Blake2bDigest() {
+        if (sodium_init() < 0)
+            throw std::runtime_error("libsodium cannot be initialised");
+        crypto_generichash_init(&state_, nullptr, 0, kBytes);
     }
-    void addString(const std::string& s) {
-        add(uint64_t(s.size()));
-        XXH3_64bits_update(state_, s.data(), s.size());
+    void update(const void* p, size_t n) {
+        crypto_generichash_update(&state_, static_cast<const unsigned char*>(p), n);
     }
-    uint64_t digest() const { return XXH3_64bits_digest(state_); }
+    std::string hex() {
+        unsigned char out[kBytes];
+        crypto_generichash_final(&state_, out, kBytes);
+        char text[2 * kBytes + 1];
+        sodium_bin2hex(text, sizeof(text), out, kBytes);
+        return text;
+    }
+
+  private:
+    crypto_generichash_state state_;
+};
+
+class Xxh3Digest {
+  public:
+    Xxh3Digest() : state_(XXH3_createState()) { XXH3_64bits_reset(state_); }
+    ~Xxh3Digest() { XXH3_freeState(state_); }
+    Xxh3Digest(const Xxh3Digest&) = delete;
+    Xxh3Digest& operator=(const Xxh3Digest&) = delete;
+    void update(const void* p, size_t n) { XXH3_64bits_update(state_, p, n); }
+    std::string hex() { return fmt::format("{:016x}", XXH3_64bits_digest(state_)); }
 
   private:
     XXH3_state_t* state_;
+};
+
+template <class Digest> class Hasher {
+  public:
+    template <class T> void add(const T& v) { d_.update(&v, sizeof(T)); }
+    template <class T> void addVector(const std::vector<T>& v) {
+        add(uint64_t(v.size()));
+        if (!v.empty())
+            d_.update(v.data(), v.size() * sizeof(T));
+    }
+    void addString(const std::string& s) {
+        add(uint64_t(s.size()));
+        d_.update(s.data(), s.size());
+    }
+    std::string hex() { return d_.hex(); }
+
+  private:
+    Digest d_;
 };
 
 template <class T, class L> void fillList(L builder, const std::vector<T>& values) {
@@ -89,8 +128,10 @@ class MappedFile {
 
 } // namespace
 
-std::string computeContentHash(const Model& m) {
-    Hasher h;
+namespace {
+
+template <class Digest> std::string hashContent(const Model& m) {
+    Hasher<Digest> h;
     h.addString(m.source);
     for (int a = 0; a < 3; ++a) {
         h.add(m.grid.dims[a]);
@@ -121,7 +162,16 @@ std::string computeContentHash(const Model& m) {
             h.add(c.strength);
         }
     }
-    return fmt::format("{:016x}", h.digest());
+    return h.hex();
+}
+
+// Files written before the BLAKE2b hash carry a 16-digit XXH3-64 one.
+constexpr size_t kLegacyHashDigits = 16;
+
+} // namespace
+
+std::string computeContentHash(const Model& m) {
+    return hashContent<Blake2bDigest>(m);
 }
 
 void writeModel(Model& m, const std::string& path) {
@@ -319,10 +369,15 @@ Model readModel(const std::string& path) {
         throw InputError(path, "truncated or corrupt model file (" +
                                    std::string(e.getDescription().cStr()) + ")");
     }
-    const std::string actual = computeContentHash(m);
+    // An old file is verified with the hash it carries, then given the BLAKE2b one, so peers
+    // always compare (and fetch by) the cryptographic hash.
+    const bool legacy = m.contentHash.size() == kLegacyHashDigits;
+    const std::string actual = legacy ? hashContent<Xxh3Digest>(m) : computeContentHash(m);
     if (actual != m.contentHash)
         throw InputError(path, "content hash mismatch (stored " + m.contentHash + ", computed " +
                                    actual + "): the file is corrupt");
+    if (legacy)
+        m.contentHash = computeContentHash(m);
     return m;
 }
 

@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <unistd.h>
@@ -65,4 +66,38 @@ TEST_CASE("truncated and corrupted model files are rejected") {
     CHECK_THROWS_AS(readModel(path), InputError);
     std::remove(path.c_str());
     CHECK_THROWS_AS(readModel(path), InputError);
+}
+
+TEST_CASE("model files with the older XXH3 hash are still read and get the BLAKE2b hash") {
+    // Written by k10-preprocess before the hash became BLAKE2b (synth:sphere at 16, 520 bytes).
+    const std::string path =
+        std::string(K10_SOURCE_DIR) + "/tests/unit/data/legacy_xxh3_sphere.k10";
+    Model m = readModel(path);
+    CHECK(m.source == "synth:sphere");
+    CHECK(m.contentHash.size() == 64);
+    CHECK(m.contentHash == computeContentHash(m));
+    // Written again, it carries the BLAKE2b hash, and reads back with the same one.
+    const std::string again = tmpPath("_legacy_again.k10");
+    Model copy = m;
+    writeModel(copy, again);
+    CHECK(readModel(again).contentHash == m.contentHash);
+    std::remove(again.c_str());
+    // A legacy file whose content no longer matches its XXH3 hash is still refused.
+    std::ifstream in(path, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    size_t at = bytes.find("6da9b02879ee6350");
+    REQUIRE(at != std::string::npos);
+    bytes[at] = '7';
+    const std::string bad = tmpPath("_legacy_bad.k10");
+    std::ofstream(bad, std::ios::binary) << bytes;
+    CHECK_THROWS_AS(readModel(bad), InputError);
+    std::remove(bad.c_str());
+}
+
+TEST_CASE("the content hash is a 64-digit BLAKE2b that changes with any ball") {
+    Model a = sampleModel(), b = sampleModel();
+    CHECK(computeContentHash(a).size() == 64);
+    CHECK(computeContentHash(a) == computeContentHash(b));
+    b.balls.radius[1] = std::nextafter(b.balls.radius[1], 10.0f);
+    CHECK(computeContentHash(a) != computeContentHash(b));
 }
