@@ -5,3 +5,7 @@ target_link_libraries(k10_image_server PUBLIC k10_common cppzmq)
 
 add_executable(k10-image-server main.cpp)
 target_link_libraries(k10-image-server PRIVATE k10_image_server CLI11::CLI11)
+
+# k10-keygen: CURVE key pairs for the server, clients and displays.
+add_executable(k10-keygen keygen_main.cpp)
+target_link_libraries(k10-keygen PRIVATE k10_common CLI11::CLI11)
