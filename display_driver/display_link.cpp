@@ -8,10 +8,12 @@ namespace {
 using Body = proto::Envelope::Body;
 }
 
-DisplayLink::DisplayLink(const std::string& endpoint)
+DisplayLink::DisplayLink(const std::string& endpoint, const CurvePeerKeys& keys)
     : context_(1), socket_(context_, zmq::socket_type::dealer) {
-    checkLocalEndpoint(endpoint, "--server");
+    checkEndpoint(endpoint, "--server", keys.enabled());
     configureSocket(socket_, false);
+    if (keys.enabled())
+        makeCurveClient(socket_, keys);
     limits_.maxBytes = size_t(16) << 20;
     socket_.connect(endpoint);
     waiter_.add(socket_, false);
@@ -151,6 +153,9 @@ void DisplayLink::handle(const Received& msg) {
             inProgress_.elapsedMs = s.getElapsedMs();
             inProgress_.firstTileMs = s.getFirstTileMs();
             inProgress_.droppedTotal = s.getDroppedTiles();
+            inProgress_.liarsDropped = s.getLiarsDropped();
+            inProgress_.jobsExpired = s.getJobsExpired();
+            inProgress_.lastLiar = s.getLastLiar().cStr();
             inProgress_.displayMs = (steadyMicros() - requestSentUs_) / 1000.0;
             liveClients_ = s.getLiveClients();
             last_ = inProgress_;

@@ -10,6 +10,7 @@
 #include <zmq.hpp>
 
 #include "frame_canvas.hpp"
+#include "k10/curve_security.hpp"
 #include "k10/messaging.hpp"
 #include "k10/render_types.hpp"
 
@@ -28,11 +29,14 @@ struct FrameResult {
     double elapsedMs = 0, firstTileMs = 0; // server side: request received -> tiles forwarded
     double displayMs = 0, displayFirstTileMs = -1; // display side: request sent -> tiles arrived
     uint64_t droppedTotal = 0;
+    uint64_t liarsDropped = 0, jobsExpired = 0; // server totals
+    std::string lastLiar;
 };
 
 class DisplayLink {
   public:
-    explicit DisplayLink(const std::string& endpoint);
+    // keys: CURVE (own pair, server's public key), or none for local endpoints.
+    DisplayLink(const std::string& endpoint, const CurvePeerKeys& keys = {});
     ~DisplayLink();
 
     // Sends a camera; returns its request id. Tiles of earlier frames are ignored from now on.

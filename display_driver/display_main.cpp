@@ -31,6 +31,9 @@ int main(int argc, char** argv) {
     app.add_option("--supersede-after", opt.supersedeAfter,
                    "headless test aid: request a decoy view first and replace it after this many "
                    "tiles");
+    std::string keyFile, serverKeyFile;
+    app.add_option("--key", keyFile, "CURVE: this display's key pair (k10-keygen BASE: BASE.key)");
+    app.add_option("--server-key", serverKeyFile, "CURVE: the server's public key (BASE.pub)");
     app.add_flag("--quiet", quiet, "only warnings and errors");
     app.add_flag("--verbose", verbose, "debug log");
     try {
@@ -50,7 +53,8 @@ int main(int argc, char** argv) {
             throw k10::InputError("--mode", "expected blend or union");
         if (opt.level < 0)
             throw k10::InputError("--level", "must be >= 0");
-        k10::checkLocalEndpoint(opt.server, "--server");
+        opt.keys = k10::loadPeerKeys(keyFile, serverKeyFile);
+        k10::checkEndpoint(opt.server, "--server", opt.keys.enabled());
         return opt.headless ? k10::runHeadless(opt) : k10::runWindow(opt);
     } catch (const k10::InputError& e) {
         std::fprintf(stderr, "k10-display: %s\n", e.what());

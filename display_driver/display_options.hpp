@@ -1,12 +1,14 @@
 #pragma once
 #include <string>
 
+#include "k10/curve_security.hpp"
 #include "k10/render_types.hpp"
 
 namespace k10 {
 
 struct DisplayOptions {
     std::string server;
+    CurvePeerKeys keys; // CURVE: own pair and the server's public key
     int width = 512, height = 512;
     int level = 0;
     RenderMode mode = RenderMode::Blend;

@@ -37,7 +37,7 @@ int runHeadless(const DisplayOptions& opt) {
     if (opt.frames < 1 || opt.frames > 100000)
         throw InputError("--frames", "must be >= 1");
     std::filesystem::create_directories(opt.outDir);
-    DisplayLink link(opt.server);
+    DisplayLink link(opt.server, opt.keys);
     pollUntil(link, opt.frameTimeoutS, "contact with the image server",
               [&] { return link.hasServerInfo(); });
     if (!link.levels().empty() && opt.level >= int(link.levels().size()))
@@ -90,7 +90,9 @@ int runHeadless(const DisplayOptions& opt) {
              {"server_ms", r.elapsedMs},
              {"server_first_tile_ms", r.firstTileMs},
              {"display_ms", r.displayMs},
-             {"display_first_tile_ms", r.displayFirstTileMs}});
+             {"display_first_tile_ms", r.displayFirstTileMs},
+             {"liars_dropped", r.liarsDropped},
+             {"jobs_expired", r.jobsExpired}});
         spdlog::info("frame {}: {} tiles from {} clients, {:.1f} ms (first tile {:.1f} ms)", i,
                      r.tiles, r.clients, r.displayMs, r.displayFirstTileMs);
     }
@@ -98,6 +100,9 @@ int runHeadless(const DisplayOptions& opt) {
                           {"superseded_frames", superseded},
                           {"stale_tiles_after_start", link.staleTilesAfterStart()},
                           {"server_dropped_tiles", link.lastCompleted().droppedTotal},
+                          {"server_liars_dropped", link.lastCompleted().liarsDropped},
+                          {"server_last_liar", link.lastCompleted().lastLiar},
+                          {"server_jobs_expired", link.lastCompleted().jobsExpired},
                           {"total_ms", total.elapsedMs()}};
     writeFileAtomically((std::filesystem::path(opt.outDir) / "frames.json").string(),
                         [&](std::ostream& os) { os << doc.dump(2) << "\n"; });

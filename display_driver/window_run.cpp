@@ -135,7 +135,7 @@ int runWindow(const DisplayOptions& opt) {
     glfwSetKeyCallback(win, onKey);
     std::fputs(kHelp, stdout);
 
-    DisplayLink link(opt.server);
+    DisplayLink link(opt.server, opt.keys);
     GLuint tex = 0;
     glGenTextures(1, &tex);
     glBindTexture(GL_TEXTURE_2D, tex);

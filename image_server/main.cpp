@@ -33,6 +33,21 @@ int main(int argc, char** argv) {
                    "longest a finished tile may wait to share a message to the display (0: "
                    "until the server's input is drained)")
         ->capture_default_str();
+    app.add_option("--key", opt.keyFile,
+                   "CURVE: this server's key pair (k10-keygen BASE writes BASE.key)");
+    app.add_option("--client-keys", opt.clientKeys,
+                   "CURVE: allowlist of client public keys (a file of keys or a folder of .pub)");
+    app.add_option("--display-keys", opt.displayKeys,
+                   "CURVE: allowlist of display public keys (a file of keys or a folder of .pub)");
+    app.add_option("--job-deadline-ms", opt.jobDeadlineMs,
+                   "shortest time a client gets for a job before it is re-issued")
+        ->capture_default_str();
+    app.add_option("--spot-check", opt.spotCheckShare,
+                   "share of tiles rendered by two clients and compared")
+        ->capture_default_str();
+    app.add_option("--probation-tiles", opt.probationTiles,
+                   "tiles of each new client that are all checked")
+        ->capture_default_str();
     app.add_flag("--quiet", quiet, "only warnings and errors");
     app.add_flag("--verbose", verbose, "debug log");
     try {

@@ -148,7 +148,11 @@ struct FrameStats {
   elapsedMs     @4 :Float64;     # request received -> last tile forwarded
   firstTileMs   @5 :Float64;     # request received -> first tile forwarded
   droppedTiles  @6 :UInt64;      # late results of superseded frames (server total)
-  requeuedTiles @7 :UInt32;      # tiles of this frame re-queued after a client died
+  requeuedTiles @7 :UInt32;      # tiles of this frame re-queued after a client died or missed
+                                 # a job's deadline
+  liarsDropped  @8 :UInt64;      # clients dropped because spot checks caught them (server total)
+  lastLiar      @9 :Text;        # the name of the last of them
+  jobsExpired   @10 :UInt64;     # jobs re-issued after their deadline (server total)
 }
 
 struct LevelInfo {

@@ -14,6 +14,7 @@
 #include <thread>
 #include <unistd.h>
 
+#include "k10/curve_security.hpp"
 #include "k10/input_error.hpp"
 #include "k10/logging.hpp"
 #include "k10/messaging.hpp"
@@ -34,6 +35,7 @@ void onSignal(int) {
 
 struct Options {
     std::string server, modelPath;
+    k10::CurvePeerKeys keys; // CURVE: own pair and the server's public key
     int threads = 1, inFlight = 2;
     int heartbeatMs = k10::kHeartbeatMs;
 };
@@ -101,6 +103,8 @@ class RaytracerClient {
     SessionEnd session() {
         zmq::socket_t sock(context_, zmq::socket_type::dealer);
         k10::configureSocket(sock, false);
+        if (opt_.keys.enabled())
+            k10::makeCurveClient(sock, opt_.keys);
         sock.connect(opt_.server);
         jobs_.clear(); // jobs of an earlier session belong to frames this server never made
         results_.clear();
@@ -389,6 +393,9 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--in-flight", opt.inFlight, "tiles to hold at once (1-3)")
         ->capture_default_str();
+    std::string keyFile, serverKeyFile;
+    app.add_option("--key", keyFile, "CURVE: this client's key pair (k10-keygen BASE: BASE.key)");
+    app.add_option("--server-key", serverKeyFile, "CURVE: the server's public key (BASE.pub)");
     app.add_flag("--quiet", quiet, "only warnings and errors");
     app.add_flag("--verbose", verbose, "debug log");
     try {
@@ -401,7 +408,8 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
     try {
-        k10::checkLocalEndpoint(opt.server, "--server");
+        opt.keys = k10::loadPeerKeys(keyFile, serverKeyFile);
+        k10::checkEndpoint(opt.server, "--server", opt.keys.enabled());
         if (opt.threads < 1 || opt.threads > 256)
             throw k10::InputError("--threads", "must be in [1, 256]");
         if (opt.inFlight < 1 || opt.inFlight > 3)

@@ -11,6 +11,21 @@
 
 namespace k10 {
 
+void checkEndpoint(const std::string& endpoint, const std::string& what, bool secured) {
+    if (secured && endpoint.rfind("tcp://", 0) == 0) {
+        std::string rest = endpoint.substr(6);
+        size_t colon = rest.rfind(':');
+        std::string host = colon == std::string::npos ? "" : rest.substr(0, colon),
+                    port = colon == std::string::npos ? "" : rest.substr(colon + 1);
+        bool ok = !host.empty() && !port.empty() && port.size() <= 5 &&
+                  (port == "*" || port.find_first_not_of("0123456789") == std::string::npos);
+        if (!ok)
+            throw InputError(what, "endpoint '" + endpoint + "' is not tcp://HOST:PORT");
+        return;
+    }
+    checkLocalEndpoint(endpoint, what);
+}
+
 void checkLocalEndpoint(const std::string& endpoint, const std::string& what) {
     auto startsWith = [&](const char* p) { return endpoint.rfind(p, 0) == 0; };
     if (startsWith("ipc://") || startsWith("inproc://")) {
@@ -30,7 +45,7 @@ void checkLocalEndpoint(const std::string& endpoint, const std::string& what) {
     }
     throw InputError(what, "endpoint '" + endpoint +
                                "' is not local (use tcp://127.0.0.1:PORT, ipc://PATH or "
-                               "inproc://NAME)");
+                               "inproc://NAME, or give CURVE keys)");
 }
 
 void configureSocket(zmq::socket_t& socket, bool router) {
@@ -61,6 +76,9 @@ std::optional<Received> receiveMessage(zmq::socket_t& socket, bool router) {
     } else {
         r.body = std::move(first);
     }
+    // Under CURVE the ZAP handler's user id rides on every frame of the connection.
+    if (const char* uid = zmq_msg_gets(router ? first.handle() : r.body.handle(), "User-Id"))
+        r.userId = uid;
     while (more) {
         zmq::message_t extra;
         (void)socket.recv(extra);

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <spdlog/spdlog.h>
 
+#include "k10/curve_security.hpp"
 #include "k10/input_error.hpp"
 #include "k10/model_io.hpp"
 #include "k10/server/tile_plan.hpp"
@@ -46,8 +48,31 @@ ImageServer::ImageServer(zmq::context_t& context, ImageServerOptions options)
         throw InputError("--tile", "tile size must be in [4, 512]");
     if (options_.maxInFlight < 1 || options_.maxInFlight > 64)
         throw InputError("--max-in-flight", "must be in [1, 64]");
-    checkLocalEndpoint(options_.clientsEndpoint, "--clients");
-    checkLocalEndpoint(options_.displayEndpoint, "--display");
+    if (!(options_.spotCheckShare >= 0 && options_.spotCheckShare <= 1))
+        throw InputError("--spot-check", "must be in [0, 1]");
+    if (!(options_.jobDeadlineMs >= 10 && options_.jobDeadlineMs <= 600000))
+        throw InputError("--job-deadline-ms", "must be in [10, 600000]");
+    const int keyFlags = int(!options_.keyFile.empty()) + int(!options_.clientKeys.empty()) +
+                         int(!options_.displayKeys.empty());
+    if (keyFlags != 0 && keyFlags != 3)
+        throw InputError("--key", "CURVE needs --key, --client-keys and --display-keys together");
+    curve_ = keyFlags == 3;
+    checkEndpoint(options_.clientsEndpoint, "--clients", curve_);
+    checkEndpoint(options_.displayEndpoint, "--display", curve_);
+    if (curve_) {
+        if (!curveAvailable())
+            throw InputError("--key", "this libzmq was built without CURVE");
+        CurveKeyPair own = readCurveKeyPair(options_.keyFile);
+        std::map<std::string, ZapHandler::Port> allow;
+        allow[kClientDomain] = {kClientRole, readCurveKeyList(options_.clientKeys)};
+        allow[kDisplayDomain] = {kDisplayRole, readCurveKeyList(options_.displayKeys)};
+        spdlog::info("CURVE on: {} client keys, {} display keys, server key {}",
+                     allow[kClientDomain].keys.size(), allow[kDisplayDomain].keys.size(),
+                     own.publicKey);
+        zap_ = std::make_unique<ZapHandler>(context, std::move(allow)); // before any bind
+        makeCurveServer(clients_, own, kClientDomain);
+        makeCurveServer(display_, own, kDisplayDomain);
+    }
     if (!options_.modelPath.empty()) {
         Model model = readModel(options_.modelPath);
         modelHash_ = model.contentHash;
@@ -138,9 +163,12 @@ void ImageServer::run(const std::atomic<bool>& stop) {
         bye.body().initBye().setReason("server shutting down");
         post(clients_, peer, bye.toZmq());
     }
-    spdlog::info("stopped: {} frames completed, {} tiles, {} late tiles dropped, {} rejected",
+    spdlog::info("stopped: {} frames completed, {} tiles, {} late tiles dropped, {} rejected, "
+                 "{} jobs expired, {} tiles checked, {} liars dropped, {} displays refused, "
+                 "{} connections refused",
                  counters_.framesCompleted, counters_.tilesCompleted, counters_.lateTilesDropped,
-                 counters_.rejected);
+                 counters_.rejected, counters_.jobsExpired, counters_.tilesChecked,
+                 counters_.liarsDropped, counters_.displaysRefused, zap_ ? zap_->refused() : 0);
 }
 
 void ImageServer::reject(zmq::socket_t& socket, const std::string& peer, const std::string& port,
@@ -153,6 +181,12 @@ void ImageServer::reject(zmq::socket_t& socket, const std::string& peer, const s
 }
 
 void ImageServer::onClientMessage(Received& msg) {
+    // The ZAP handler admits only listed client keys on this port; the role on every message is
+    // checked again so that no code path can act on a message of the wrong role.
+    if (curve_ && roleOf(msg.userId) != kClientRole) {
+        ++counters_.wrongRole;
+        return;
+    }
     if (msg.extraFrames > 0) {
         reject(clients_, msg.peer, "client", "unexpected multipart message");
         return;
@@ -164,13 +198,17 @@ void ImageServer::onClientMessage(Received& msg) {
         Client* client = it == clientMap_.end() ? nullptr : &it->second;
         if (client)
             client->lastSeen = Clock::now();
+        else if (banned_.count(curve_ ? msg.userId : msg.peer))
+            return; // caught lying: nothing it says is read again
         guardDecode([&] {
             auto body = in.envelope().getBody();
             switch (body.which()) {
             case Body::CLIENT_HELLO:
-                handleHello(client, msg.peer, body.getClientHello());
+                handleHello(client, msg.peer, msg.userId, body.getClientHello());
                 break;
             case Body::MODEL_REQUEST:
+                if (!client) // the model goes only to clients the server welcomed
+                    throw DecodeError("unknown client: send a hello first");
                 handleModelRequest(msg.peer, body.getModelRequest());
                 break;
             case Body::HEARTBEAT:
@@ -216,7 +254,7 @@ void ImageServer::onClientMessage(Received& msg) {
     }
 }
 
-void ImageServer::handleHello(Client* existing, const std::string& peer,
+void ImageServer::handleHello(Client* existing, const std::string& peer, const std::string& userId,
                               proto::ClientHello::Reader hello) {
     if (existing)
         dropClient(peer, "said hello again");
@@ -225,8 +263,11 @@ void ImageServer::handleHello(Client* existing, const std::string& peer,
     auto w = out.body().initWelcome();
     w.setHeartbeatMs(uint32_t(options_.heartbeatMs));
     if (modelHash_.empty() && !hash.empty()) {
-        modelHash_ = hash; // no --model: the first client defines what the cluster renders
-        spdlog::info("adopted model hash {} from the first client", hash);
+        // No --model: the first client defines what the cluster renders. Under CURVE only a
+        // listed key gets this far; without it every local process is trusted alike.
+        modelHash_ = hash;
+        spdlog::info("adopted model hash {} from the first {}client", hash,
+                     curve_ ? "authenticated " : "");
     }
     w.setModelHash(modelHash_);
     w.setModelSize(modelBytes_.size());
@@ -245,9 +286,14 @@ void ImageServer::handleHello(Client* existing, const std::string& peer,
     }
     Client c;
     c.peer = peer;
-    c.name = std::string(hello.getName().cStr()) + "/" + shortPeer(peer).substr(0, 8);
+    // The end of the routing id: libzmq's own ids differ in their last bytes.
+    std::string id = shortPeer(peer);
+    c.name = std::string(hello.getName().cStr()) + "/" +
+             id.substr(id.size() - std::min<size_t>(id.size(), 10));
     c.threads = std::max<uint32_t>(1, hello.getThreads());
+    c.userId = userId;
     c.credits = std::clamp<uint32_t>(hello.getMaxInFlight(), 1, uint32_t(options_.maxInFlight));
+    c.granted = c.credits;
     c.ready = !hash.empty();
     c.lastSeen = Clock::now();
     w.setAccepted(true);
@@ -279,28 +325,51 @@ void ImageServer::handleModelRequest(const std::string& peer, proto::ModelReques
 }
 
 void ImageServer::releaseTile(Client& client, uint64_t frameId, uint32_t tileId, bool requeue) {
-    auto it =
-        std::find(client.inFlight.begin(), client.inFlight.end(), std::make_pair(frameId, tileId));
-    if (it != client.inFlight.end())
-        client.inFlight.erase(it);
-    if (requeue && frame_.active && frameId == frame_.id && !frame_.done[tileId]) {
-        frame_.queue.push_front(tileId); // it was central: keep it early
+    auto it = std::find_if(client.inFlight.begin(), client.inFlight.end(),
+                           [&](const Job& j) { return j.frame == frameId && j.tile == tileId; });
+    if (it == client.inFlight.end())
+        return;
+    bool live = !it->expired;
+    client.inFlight.erase(it);
+    if (!live || !frame_.active || frameId != frame_.id)
+        return;
+    TileState& st = frame_.state[tileId];
+    st.holders.erase(std::remove(st.holders.begin(), st.holders.end(), client.peer),
+                     st.holders.end());
+    if (requeue && !st.forwarded) {
+        st.tried.push_back(client.peer); // the copy must come from someone else
         ++frame_.requeued;
         ++counters_.tilesRequeued;
+        requeueIfNeeded(tileId);
     }
+}
+
+void ImageServer::requeueIfNeeded(uint32_t tileId) {
+    const TileState& st = frame_.state[tileId];
+    if (st.forwarded)
+        return;
+    size_t queued = size_t(std::count(frame_.queue.begin(), frame_.queue.end(), tileId));
+    size_t have = queued + st.holders.size() + st.copies.size();
+    for (size_t k = have; k < st.wanted; ++k)
+        frame_.queue.push_front(tileId); // it was central: keep it early
 }
 
 void ImageServer::handleTileResults(Client& client, proto::TileResults::Reader results) {
     auto list = results.getResults();
-    // A client holds at most its credits, so it cannot have more results than that.
-    if (list.size() == 0 || list.size() > client.credits)
+    // A client holds at most the credits it was granted (plus jobs that expired meanwhile).
+    size_t most = std::max<size_t>(client.granted, client.inFlight.size());
+    if (list.size() == 0 || list.size() > most)
         throw DecodeError(std::to_string(list.size()) + " tile results in one message from a " +
-                          "client with " + std::to_string(client.credits) + " credits");
+                          "client with " + std::to_string(most) + " credits");
+    std::string peer = client.peer; // a liar is dropped while its results are read
     for (auto result : list) {
+        auto it = clientMap_.find(peer);
+        if (it == clientMap_.end())
+            break;
         try {
-            guardDecode([&] { return acceptTileResult(client, result); });
+            guardDecode([&] { return acceptTileResult(it->second, result); });
         } catch (const DecodeError& e) {
-            reject(clients_, client.peer, "client", e.what()); // the others still count
+            reject(clients_, peer, "client", e.what()); // the others still count
         }
     }
     if (frame_.active && frame_.doneCount == frame_.tiles.size())
@@ -310,13 +379,22 @@ void ImageServer::handleTileResults(Client& client, proto::TileResults::Reader r
 bool ImageServer::acceptTileResult(Client& client, proto::TileResult::Reader result) {
     uint64_t frameId = result.getFrameId();
     uint32_t tileId = result.getTileId();
-    bool assigned = std::find(client.inFlight.begin(), client.inFlight.end(),
-                              std::make_pair(frameId, tileId)) != client.inFlight.end();
+    auto job = std::find_if(client.inFlight.begin(), client.inFlight.end(),
+                            [&](const Job& j) { return j.frame == frameId && j.tile == tileId; });
     if (frameId == 0 || frameId > frame_.id)
         throw DecodeError("tile result for unknown frame " + std::to_string(frameId));
-    if (!assigned)
+    if (job == client.inFlight.end())
         throw DecodeError("tile " + std::to_string(tileId) + " of frame " +
                           std::to_string(frameId) + " was not assigned to this client");
+    if (!job->expired) {
+        // In time: the round trip feeds the deadlines, and credits lost earlier grow back.
+        double rt = std::chrono::duration<double, std::milli>(Clock::now() - job->sent).count();
+        slowestRoundTripMs_ = std::max(rt, slowestRoundTripMs_ * 0.98);
+        if (++client.timelyStreak >= 4 && client.credits < client.granted) {
+            ++client.credits;
+            client.timelyStreak = 0;
+        }
+    }
     if (frameId != frame_.id || !frame_.active) {
         releaseTile(client, frameId, tileId, false);
         ++counters_.lateTilesDropped; // superseded: never painted over a newer view
@@ -345,20 +423,96 @@ bool ImageServer::acceptTileResult(Client& client, proto::TileResult::Reader res
     if (std::isfinite(renderMs) && renderMs >= 0) {
         client.renderMs += renderMs;
         client.renderMsSinceLog += renderMs;
+    } else {
+        renderMs = 0;
     }
-    if (frame_.done[tileId])
+    TileState& st = frame_.state[tileId];
+    if (st.forwarded)
         return false; // a re-queued tile finished twice: keep the first copy
-    frame_.done[tileId] = 1;
-    frame_.doneCount++;
+    if (st.wanted > 1)
+        return onCheckedCopy(client, tileId, got, pixels, renderMs);
     frame_.contributors.insert(client.peer);
+    // The pixels stay in heldInputs_ until the flush copies them into the display's message.
+    forwardTile(tileId, got, pixels.begin(), pixels.size(), renderMs);
+    return true;
+}
+
+void ImageServer::forwardTile(uint32_t tileId, const TileRect& rect, const uint8_t* pixels,
+                              size_t size, double renderMs) {
+    TileState& st = frame_.state[tileId];
+    st.forwarded = true;
+    frame_.doneCount++;
     counters_.tilesCompleted++;
-    if (toDisplay_.pixelBytes() + pixels.size() > kDisplayBatchBytes)
+    if (toDisplay_.pixelBytes() + size > kDisplayBatchBytes)
         flushToDisplay();
     if (toDisplay_.empty())
         toDisplaySince_ = Clock::now();
-    // The pixels stay in heldInputs_ until the flush copies them into the display's message.
-    toDisplay_.add(frameId, tileId, got, pixels.begin(), pixels.size(),
-                   std::isfinite(renderMs) ? renderMs : 0.0);
+    toDisplay_.add(frame_.id, tileId, rect, pixels, size, renderMs);
+    // Copies still queued are no longer wanted; dispatch() skips them.
+}
+
+bool ImageServer::onCheckedCopy(Client& client, uint32_t tileId, const TileRect& rect,
+                                const kj::ArrayPtr<const kj::byte>& pixels, double renderMs) {
+    TileState& st = frame_.state[tileId];
+    st.tried.push_back(client.peer);
+    // Kept in the tile's state (not the input message): the copy may wait for its partner.
+    st.copies.emplace_back(client.peer, std::vector<uint8_t>(pixels.begin(), pixels.end()));
+    // The largest group of identical copies. Rendering is deterministic, so honest clients
+    // always agree, and a copy outside the group that reached the quorum came from a liar.
+    size_t best = 0, bestCount = 0;
+    for (size_t i = 0; i < st.copies.size(); ++i) {
+        size_t n = 0;
+        for (const auto& c : st.copies)
+            n += c.second == st.copies[i].second;
+        if (n > bestCount) {
+            best = i;
+            bestCount = n;
+        }
+    }
+    if (bestCount < 2) {
+        if (st.copies.size() >= 2) {
+            // Two copies disagree: a further client decides (bounded by the clients there are).
+            st.wanted = uint8_t(std::min<size_t>(st.copies.size() + 1, 8));
+            if (st.copies.size() == 2)
+                spdlog::warn("tile {} of frame {}: clients {} and {} disagree, asking a third",
+                             tileId, frame_.id,
+                             clientMap_.count(st.copies[0].first)
+                                 ? clientMap_.at(st.copies[0].first).name
+                                 : shortPeer(st.copies[0].first),
+                             client.name);
+        }
+        requeueIfNeeded(tileId);
+        return false;
+    }
+    ++counters_.tilesChecked;
+    const std::vector<uint8_t>& agreed = st.copies[best].second;
+    std::vector<std::string> liars;
+    for (const auto& [peer, px] : st.copies) {
+        if (px != agreed) {
+            liars.push_back(peer);
+            continue;
+        }
+        frame_.contributors.insert(peer);
+        auto it = clientMap_.find(peer);
+        if (it != clientMap_.end())
+            it->second.checksPassed++;
+    }
+    forwardTile(tileId, rect, agreed.data(), agreed.size(), renderMs);
+    for (const std::string& peer : liars) {
+        auto it = clientMap_.find(peer);
+        if (it == clientMap_.end())
+            continue;
+        ++counters_.liarsDropped;
+        lastLiar_ = it->second.name;
+        banned_.insert(curve_ ? it->second.userId : peer);
+        spdlog::error("client {} returned tile {} of frame {} different from {} other clients' "
+                      "identical copies: dropped as a liar ({} so far)",
+                      it->second.name, tileId, frame_.id, bestCount, counters_.liarsDropped);
+        OutgoingMessage bye;
+        bye.body().initBye().setReason("your tiles disagree with other clients': dropped");
+        post(clients_, peer, bye.toZmq());
+        dropClient(peer, "caught lying");
+    }
     return true;
 }
 
@@ -394,6 +548,9 @@ void ImageServer::finishFrame() {
     s.setFirstTileMs(frame_.firstTileMs);
     s.setDroppedTiles(counters_.lateTilesDropped);
     s.setRequeuedTiles(frame_.requeued);
+    s.setLiarsDropped(counters_.liarsDropped);
+    s.setLastLiar(lastLiar_);
+    s.setJobsExpired(counters_.jobsExpired);
     post(display_, frame_.display, out.toZmq());
     frame_.active = false;
     counters_.framesCompleted++;
@@ -403,6 +560,10 @@ void ImageServer::finishFrame() {
 }
 
 void ImageServer::onDisplayMessage(Received& msg) {
+    if (curve_ && roleOf(msg.userId) != kDisplayRole) {
+        ++counters_.wrongRole;
+        return;
+    }
     if (msg.extraFrames > 0) {
         reject(display_, msg.peer, "display", "unexpected multipart message");
         return;
@@ -411,26 +572,54 @@ void ImageServer::onDisplayMessage(Received& msg) {
         IncomingMessage in(msg.body, displayLimits_);
         guardDecode([&] {
             auto body = in.envelope().getBody();
+            // One display owns the frame stream: the first to say hello (or to make a valid
+            // request) while there is none. A second is refused and changes nothing; the owner's
+            // own key (CURVE) may take over, since that is the same display restarted.
+            bool owner = !displayPeer_.empty() && msg.peer == displayPeer_;
+            bool mayOwn = owner || displayPeer_.empty() ||
+                          (curve_ && !displayUserId_.empty() && msg.userId == displayUserId_);
+            auto claim = [&] {
+                if (!owner && !displayPeer_.empty())
+                    spdlog::info("display key {} reconnected: it owns the frame stream again",
+                                 msg.userId);
+                displayPeer_ = msg.peer;
+                displayUserId_ = msg.userId;
+                displayLastSeen_ = Clock::now();
+            };
             switch (body.which()) {
             case Body::DISPLAY_HELLO:
-                displayPeer_ = msg.peer;
-                displayLastSeen_ = Clock::now();
+                if (!mayOwn) {
+                    ++counters_.displaysRefused;
+                    throw DecodeError("another display owns the frame stream");
+                }
+                claim();
                 spdlog::info("display {} connected", body.getDisplayHello().getName().cStr());
                 sendServerInfo(msg.peer);
                 break;
             case Body::HEARTBEAT:
-                if (msg.peer == displayPeer_)
+                if (owner)
                     displayLastSeen_ = Clock::now();
                 break;
             case Body::FRAME_REQUEST:
-                displayPeer_ = msg.peer;
-                displayLastSeen_ = Clock::now();
-                handleFrameRequest(msg.peer, body.getFrameRequest());
+                if (!mayOwn) {
+                    ++counters_.displaysRefused;
+                    OutgoingMessage out;
+                    auto r = out.body().initFrameRejected();
+                    r.setRequestId(body.getFrameRequest().getRequestId());
+                    r.setReason("another display owns the frame stream");
+                    post(display_, msg.peer, out.toZmq());
+                    break;
+                }
+                // A rejected request changes nothing: the sender becomes (or stays) the owner
+                // only once its request is valid.
+                if (handleFrameRequest(msg.peer, body.getFrameRequest()))
+                    claim();
                 break;
             case Body::BYE:
-                if (msg.peer == displayPeer_) {
+                if (owner) {
                     spdlog::info("display said bye");
                     displayPeer_.clear();
+                    displayUserId_.clear();
                     frame_.active = false;
                     frame_.queue.clear();
                     toDisplay_.clear();
@@ -447,7 +636,7 @@ void ImageServer::onDisplayMessage(Received& msg) {
     }
 }
 
-void ImageServer::handleFrameRequest(const std::string& peer, proto::FrameRequest::Reader request) {
+bool ImageServer::handleFrameRequest(const std::string& peer, proto::FrameRequest::Reader request) {
     FrameSettings s;
     s.view = readView(request.getView());
     s.mode = fromProto(request.getMode());
@@ -470,7 +659,7 @@ void ImageServer::handleFrameRequest(const std::string& peer, proto::FrameReques
         r.setRequestId(request.getRequestId());
         r.setReason(problem);
         post(display_, peer, out.toZmq());
-        return;
+        return false;
     }
     s.width = int(w);
     s.height = int(h);
@@ -487,9 +676,14 @@ void ImageServer::handleFrameRequest(const std::string& peer, proto::FrameReques
     frame_.display = peer;
     frame_.settings = s;
     frame_.tiles = planTiles(s.width, s.height, options_.tileSize);
-    frame_.done.assign(frame_.tiles.size(), 0);
+    frame_.state.assign(frame_.tiles.size(), TileState{});
     for (uint32_t i = 0; i < frame_.tiles.size(); ++i)
         frame_.queue.push_back(i);
+    // Jobs that expired on an older frame will never be wanted again.
+    for (auto& [p, c] : clientMap_)
+        c.inFlight.erase(std::remove_if(c.inFlight.begin(), c.inFlight.end(),
+                                        [](const Job& j) { return j.expired; }),
+                         c.inFlight.end());
     frame_.start = Clock::now();
     counters_.framesRequested++;
     OutgoingMessage out;
@@ -502,6 +696,7 @@ void ImageServer::handleFrameRequest(const std::string& peer, proto::FrameReques
     st.setLevel(level);
     post(display_, peer, out.toZmq());
     dispatch();
+    return true;
 }
 
 void ImageServer::fillJob(proto::TileJob::Builder job, uint32_t tileId) const {
@@ -516,9 +711,121 @@ void ImageServer::fillJob(proto::TileJob::Builder job, uint32_t tileId) const {
     writeRect(job.initRect(), frame_.tiles[tileId]);
 }
 
+namespace {
+
+// The deterministic-random choice of spot-checked tiles: a 64-bit mix (splitmix64) of frame and
+// tile, so a run checks the same tiles whatever the timing.
+bool spotChosen(uint64_t frameId, uint32_t tileId, double share) {
+    uint64_t z = frameId * 0x9E3779B97F4A7C15ull + tileId + 0x632BE59BD9B4E019ull;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return double(z >> 11) * 0x1.0p-53 < share;
+}
+
+bool contains(const std::vector<std::string>& v, const std::string& x) {
+    return std::find(v.begin(), v.end(), x) != v.end();
+}
+
+} // namespace
+
+ImageServer::Clock::duration ImageServer::jobDeadline() const {
+    double ms = std::max(options_.jobDeadlineMs, options_.jobDeadlineFactor * slowestRoundTripMs_);
+    return std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double, std::milli>(ms));
+}
+
+bool ImageServer::takeTileFor(size_t rrIndex, uint32_t& tileId) {
+    const std::string& peer = roundRobin_[rrIndex];
+    Client& c = clientMap_.at(peer);
+    // Look a little way into the queue: the front may be a copy this client already gave.
+    for (size_t i = 0; i < frame_.queue.size() && i < 16;) {
+        uint32_t t = frame_.queue[i];
+        TileState& st = frame_.state[t];
+        if (st.forwarded) { // a copy nobody needs any more
+            frame_.queue.erase(frame_.queue.begin() + long(i));
+            continue;
+        }
+        const std::vector<uint32_t>& dealt = dealt_[rrIndex];
+        bool excluded =
+            contains(st.holders, peer) || std::find(dealt.begin(), dealt.end(), t) != dealt.end();
+        if (!excluded && contains(st.tried, peer)) {
+            // It failed this tile before (bad result, missed deadline) or gave a copy of it: a
+            // copy must come from someone else, and so should a retry, unless nobody else can.
+            bool copyFromIt = std::any_of(st.copies.begin(), st.copies.end(),
+                                          [&](const auto& c) { return c.first == peer; });
+            bool someoneElse = false;
+            for (const auto& [p, other] : clientMap_)
+                someoneElse |=
+                    p != peer && other.ready && !contains(st.tried, p) && !contains(st.holders, p);
+            excluded = copyFromIt || st.wanted > 1 || someoneElse;
+        }
+        if (excluded) {
+            ++i;
+            continue;
+        }
+        frame_.queue.erase(frame_.queue.begin() + long(i));
+        if (!st.decided) {
+            st.decided = true;
+            size_t ready = 0;
+            for (const auto& [p, other] : clientMap_)
+                ready += other.ready;
+            bool onProbation = c.checksPassed < options_.probationTiles;
+            if (ready >= 2 && (onProbation || spotChosen(frame_.id, t, options_.spotCheckShare))) {
+                st.wanted = 2;
+                frame_.queue.push_front(t); // the second copy, for another client
+            }
+        }
+        st.holders.push_back(peer);
+        tileId = t;
+        return true;
+    }
+    return false;
+}
+
+void ImageServer::settleStarvedTiles() {
+    // A queued tile no ready client may take any more (they all hold it, gave a copy or failed
+    // it) cannot wait for ever. A spot check one copy short is forwarded as it is (there is
+    // nobody to check against); otherwise the clients that failed it without giving a copy may
+    // try again. A dispute between the only two clients waits for a third.
+    std::vector<uint32_t> settle;
+    for (uint32_t t : frame_.queue) {
+        TileState& st = frame_.state[t];
+        if (st.forwarded)
+            continue;
+        bool someone = false;
+        for (auto it = clientMap_.begin(); it != clientMap_.end() && !someone; ++it)
+            someone = it->second.ready && !contains(st.tried, it->first) &&
+                      !contains(st.holders, it->first);
+        if (someone)
+            continue;
+        if (st.wanted == 2 && st.copies.size() == 1 && st.holders.empty()) {
+            settle.push_back(t);
+            continue;
+        }
+        st.tried.erase(std::remove_if(st.tried.begin(), st.tried.end(),
+                                      [&](const std::string& p) {
+                                          return std::none_of(
+                                              st.copies.begin(), st.copies.end(),
+                                              [&](const auto& c) { return c.first == p; });
+                                      }),
+                       st.tried.end());
+    }
+    for (uint32_t t : settle) {
+        TileState& st = frame_.state[t];
+        if (st.forwarded)
+            continue;
+        frame_.contributors.insert(st.copies[0].first);
+        forwardTile(t, frame_.tiles[t], st.copies[0].second.data(), st.copies[0].second.size(), 0);
+    }
+    if (!settle.empty() && frame_.doneCount == frame_.tiles.size())
+        finishFrame();
+}
+
 void ImageServer::dispatch() {
     if (!frame_.active || frame_.queue.empty() || roundRobin_.empty())
         return;
+    auto now = Clock::now();
     // Deal one tile per client per pass, so credits spread the work (fast clients come back
     // sooner and therefore get more tiles), then send each client its share in one message.
     dealt_.resize(roundRobin_.size());
@@ -530,16 +837,21 @@ void ImageServer::dispatch() {
         for (size_t k = 0; k < roundRobin_.size() && !frame_.queue.empty(); ++k) {
             rrCursor_ = (rrCursor_ + 1) % roundRobin_.size();
             Client& c = clientMap_.at(roundRobin_[rrCursor_]);
-            if (!c.ready || c.inFlight.size() + dealt_[rrCursor_].size() >= c.credits)
+            if (c.credits == 0 && now >= c.benchedUntil)
+                c.credits = 1; // served its time: one credit to show it is back
+            size_t live = size_t(std::count_if(c.inFlight.begin(), c.inFlight.end(),
+                                               [](const Job& j) { return !j.expired; }));
+            if (!c.ready || live + dealt_[rrCursor_].size() >= c.credits)
                 continue;
-            uint32_t tileId = frame_.queue.front();
-            frame_.queue.pop_front();
+            uint32_t tileId = 0;
+            if (!takeTileFor(rrCursor_, tileId))
+                continue;
             progress = true;
-            if (!frame_.done[tileId])
-                dealt_[rrCursor_].push_back(tileId);
+            dealt_[rrCursor_].push_back(tileId);
         }
     }
     std::vector<std::string> unreachable;
+    auto deadline = now + jobDeadline();
     for (size_t k = 0; k < roundRobin_.size(); ++k) {
         const std::vector<uint32_t>& tiles = dealt_[k];
         if (tiles.empty())
@@ -550,19 +862,66 @@ void ImageServer::dispatch() {
         for (unsigned i = 0; i < tiles.size(); ++i)
             fillJob(jobs[i], tiles[i]);
         if (!post(clients_, c.peer, out.toZmq())) {
-            for (auto t = tiles.rbegin(); t != tiles.rend(); ++t)
-                frame_.queue.push_front(*t); // central tiles stay early
+            for (uint32_t t : tiles) {
+                TileState& st = frame_.state[t];
+                st.holders.erase(std::remove(st.holders.begin(), st.holders.end(), c.peer),
+                                 st.holders.end());
+                requeueIfNeeded(t);
+            }
             unreachable.push_back(c.peer);
             continue;
         }
         for (uint32_t t : tiles)
-            c.inFlight.emplace_back(frame_.id, t);
+            c.inFlight.push_back({frame_.id, t, now, deadline, false});
         counters_.tilesSent += tiles.size();
     }
     for (const std::string& peer : unreachable)
         dropClient(peer, "unreachable");
     if (!unreachable.empty())
         dispatch(); // the others may take the tiles (each call drops a client: it ends)
+    else if (!frame_.queue.empty())
+        settleStarvedTiles();
+}
+
+void ImageServer::expireJobs() {
+    auto now = Clock::now();
+    bool any = false;
+    for (auto& [peer, c] : clientMap_) {
+        uint32_t expiredNow = 0;
+        for (Job& j : c.inFlight) {
+            if (j.expired || now < j.deadline)
+                continue;
+            j.expired = true;
+            ++expiredNow;
+            ++counters_.jobsExpired;
+            if (frame_.active && j.frame == frame_.id) {
+                TileState& st = frame_.state[j.tile];
+                st.holders.erase(std::remove(st.holders.begin(), st.holders.end(), peer),
+                                 st.holders.end());
+                if (!st.forwarded) {
+                    st.tried.push_back(peer);
+                    ++frame_.requeued;
+                    ++counters_.tilesRequeued;
+                    requeueIfNeeded(j.tile);
+                }
+            }
+        }
+        if (expiredNow == 0)
+            continue;
+        any = true;
+        c.timelyStreak = 0;
+        c.credits /= 2;
+        if (c.credits == 0)
+            c.benchedUntil = now + std::chrono::duration_cast<Clock::duration>(
+                                       std::chrono::duration<double, std::milli>(options_.benchMs));
+        spdlog::warn("client {} missed the deadline of {} jobs: re-issued, {} credits left{}",
+                     c.name, expiredNow, c.credits, c.credits == 0 ? " (benched)" : "");
+        // A hoarder's expired jobs must not pile up: keep the newest few.
+        while (c.inFlight.size() > 64)
+            c.inFlight.erase(c.inFlight.begin());
+    }
+    if (any)
+        dispatch();
 }
 
 void ImageServer::dropClient(const std::string& peer, const std::string& why) {
@@ -571,10 +930,10 @@ void ImageServer::dropClient(const std::string& peer, const std::string& why) {
         return;
     Client& c = it->second;
     size_t requeued = 0;
-    for (auto [f, t] : std::vector(c.inFlight)) {
-        if (frame_.active && f == frame_.id && !frame_.done[t])
+    for (const Job& j : std::vector(c.inFlight)) {
+        if (!j.expired && frame_.active && j.frame == frame_.id && !frame_.state[j.tile].forwarded)
             ++requeued;
-        releaseTile(c, f, t, true);
+        releaseTile(c, j.frame, j.tile, true);
     }
     spdlog::info("client {} left ({}): {} tiles rendered, {} re-queued", c.name, why, c.tiles,
                  requeued);
@@ -604,6 +963,7 @@ void ImageServer::sendServerInfo(const std::string& peer) {
 }
 
 void ImageServer::tick() {
+    expireJobs();
     auto now = Clock::now();
     if (now >= nextHeartbeat_) {
         nextHeartbeat_ = now + std::chrono::milliseconds(options_.heartbeatMs);
@@ -622,7 +982,7 @@ void ImageServer::tick() {
         if (!displayPeer_.empty()) {
             if (now - displayLastSeen_ > deadline) {
                 spdlog::info("display missed heartbeats: forgetting it");
-                displayPeer_.clear();
+                displayPeer_.clear(); // another display may now own the stream
             } else {
                 OutgoingMessage hb;
                 auto h = hb.body().initHeartbeat();

@@ -24,8 +24,11 @@ struct Harness {
     std::thread thread;
     std::string clientsEp, displayEp;
 
+    // Scheduling is tested without spot checks or deadlines (their own cases turn them on).
     explicit Harness(int heartbeatMs = 1000,
-                     double displayHoldMs = ImageServerOptions{}.displayHoldMs) {
+                     double displayHoldMs = ImageServerOptions{}.displayHoldMs,
+                     double jobDeadlineMs = 600000, double spotCheckShare = 0,
+                     uint32_t probationTiles = 0) {
         static int n = 0;
         ++n;
         ImageServerOptions o;
@@ -35,6 +38,9 @@ struct Harness {
         o.maxInFlight = 3;
         o.heartbeatMs = heartbeatMs;
         o.displayHoldMs = displayHoldMs;
+        o.jobDeadlineMs = jobDeadlineMs;
+        o.spotCheckShare = spotCheckShare;
+        o.probationTiles = probationTiles;
         server = std::make_unique<ImageServer>(ctx, o);
         thread = std::thread([this] { server->run(stop); });
     }

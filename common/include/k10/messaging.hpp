@@ -21,6 +21,9 @@ constexpr int kMissedHeartbeats = 3; // this many intervals without a message: t
 // K10 traffic stays on this machine: tcp://127.0.0.1:PORT, tcp://localhost:PORT, ipc://PATH or
 // inproc://NAME. Throws InputError naming `what` (e.g. "--server") otherwise.
 void checkLocalEndpoint(const std::string& endpoint, const std::string& what);
+// The same, but with CURVE keys (`secured`) any tcp://HOST:PORT is accepted too: the traffic is
+// encrypted and only listed keys get in.
+void checkEndpoint(const std::string& endpoint, const std::string& what, bool secured);
 
 // linger 0, ZMQ_MAXMSGSIZE, and for ROUTER sockets ROUTER_MANDATORY (unroutable sends raise
 // instead of vanishing) and a high send watermark (credits bound the queues, not the HWM).
@@ -30,6 +33,7 @@ void configureSocket(zmq::socket_t& socket, bool router);
 struct Received {
     std::string peer;
     zmq::message_t body;
+    std::string userId;     // ZAP user id of the connection ("ROLE:KEY" under CURVE, else empty)
     size_t extraFrames = 0; // frames beyond the expected ones (rejected by callers)
 };
 

@@ -21,10 +21,16 @@
 
 namespace k10 {
 
+class ZapHandler;
+
 struct ImageServerOptions {
     std::string clientsEndpoint;
     std::string displayEndpoint;
-    std::string modelPath; // empty: adopt the hash of the first client
+    std::string modelPath; // empty: adopt the hash of the first (authenticated) client
+    // CURVE: the server's key pair and the allowlists of client and display public keys (a file
+    // of keys or a folder of *.pub files). All three or none; with them, tcp:// endpoints
+    // beyond loopback are allowed and every connection is authenticated by the ZAP handler.
+    std::string keyFile, clientKeys, displayKeys;
     int tileSize = 32;
     int maxInFlight = 3; // credits per client (clients may ask for fewer)
     int heartbeatMs = 1000;
@@ -38,6 +44,16 @@ struct ImageServerOptions {
     // load we could measure at the gain was lost in the noise (its timer wakes the server too),
     // so the default adds no latency.
     double displayHoldMs = 0.0;
+    // Trust. A job not returned by its deadline (this floor, or jobDeadlineFactor times the
+    // slowest recent round trip, whichever is longer) is handed to another client, and the slow
+    // client's credits halve; at 0 it gets no work for benchMs, then one credit again.
+    double jobDeadlineMs = 500, jobDeadlineFactor = 4, benchMs = 5000;
+    // Spot checks: this share of the tiles (chosen by a hash of frame and tile, so the same run
+    // checks the same tiles), and every tile of a client's first probationTiles, is rendered by
+    // two clients and forwarded only when they agree; on disagreement a third client decides
+    // and the odd one out is dropped as a liar. Needs two ready clients.
+    double spotCheckShare = 0.03;
+    uint32_t probationTiles = 4;
 };
 
 // Totals since start, for tests, the benchmark and the log.
@@ -47,6 +63,11 @@ struct ImageServerCounters {
     uint64_t lateTilesDropped = 0; // results of superseded frames
     uint64_t rejected = 0;         // messages refused (undecodable, out of range, ...)
     uint64_t displaySendFailures = 0;
+    uint64_t jobsExpired = 0;     // jobs re-issued after their deadline
+    uint64_t tilesChecked = 0;    // tiles rendered twice and compared
+    uint64_t liarsDropped = 0;    // clients whose pixels disagreed with two others
+    uint64_t displaysRefused = 0; // hellos and requests of a display that does not own the stream
+    uint64_t wrongRole = 0;       // messages whose CURVE role does not match the port
     // Messages through the ports (what routing costs: wake-ups and system calls per message).
     uint64_t clientMessagesIn = 0, clientMessagesOut = 0, displayMessagesIn = 0,
              displayMessagesOut = 0;
@@ -62,14 +83,30 @@ class ImageServer {
 
   private:
     using Clock = std::chrono::steady_clock;
+    struct Job {
+        uint64_t frame = 0;
+        uint32_t tile = 0;
+        Clock::time_point sent, deadline;
+        bool expired = false; // re-issued elsewhere; a late result is still accepted quietly
+    };
     struct Client {
-        std::string peer, name;
-        uint32_t threads = 1, credits = 1;
+        std::string peer, name, userId;
+        uint32_t threads = 1, credits = 1, granted = 1;
+        uint32_t timelyStreak = 0, checksPassed = 0;
+        Clock::time_point benchedUntil;
         bool ready = false;
-        std::vector<std::pair<uint64_t, uint32_t>> inFlight; // (frame, tile)
+        std::vector<Job> inFlight;
         Clock::time_point lastSeen;
         uint64_t tiles = 0, tilesSinceLog = 0;
         double renderMs = 0, renderMsSinceLog = 0;
+    };
+    // One tile of the current frame. A checked tile collects copies until two agree.
+    struct TileState {
+        uint8_t wanted = 1; // agreeing copies needed: 1, 2 (spot check), 3+ (dispute)
+        bool decided = false, forwarded = false;
+        std::vector<std::string> holders; // clients with a live job for it
+        std::vector<std::string> tried;   // clients that gave a copy or let a job expire
+        std::vector<std::pair<std::string, std::vector<uint8_t>>> copies; // (client, pixels)
     };
     struct Frame {
         uint64_t id = 0, requestId = 0;
@@ -77,8 +114,8 @@ class ImageServer {
         std::string display;
         FrameSettings settings;
         std::vector<TileRect> tiles;
-        std::deque<uint32_t> queue;
-        std::vector<uint8_t> done;
+        std::deque<uint32_t> queue; // one entry per copy still to hand out
+        std::vector<TileState> state;
         uint32_t doneCount = 0, requeued = 0;
         std::set<std::string> contributors;
         Clock::time_point start;
@@ -87,7 +124,8 @@ class ImageServer {
 
     void onClientMessage(Received& msg);
     void onDisplayMessage(Received& msg);
-    void handleHello(Client* existing, const std::string& peer, proto::ClientHello::Reader hello);
+    void handleHello(Client* existing, const std::string& peer, const std::string& userId,
+                     proto::ClientHello::Reader hello);
     void handleTileResults(Client& client, proto::TileResults::Reader results);
     // Validates one result; true when it is a new tile of the current frame (queued for the
     // display). Throws DecodeError for a result the client should not have sent.
@@ -96,7 +134,8 @@ class ImageServer {
     // its successor's start, and once the oldest has waited options_.displayHoldMs).
     void flushToDisplay();
     void handleModelRequest(const std::string& peer, proto::ModelRequest::Reader request);
-    void handleFrameRequest(const std::string& peer, proto::FrameRequest::Reader request);
+    // True when the request was valid and started a frame.
+    bool handleFrameRequest(const std::string& peer, proto::FrameRequest::Reader request);
     void dispatch();
     void fillJob(proto::TileJob::Builder job, uint32_t tileId) const;
     void tick();
@@ -106,6 +145,19 @@ class ImageServer {
     void reject(zmq::socket_t& socket, const std::string& peer, const std::string& port,
                 const std::string& reason);
     void releaseTile(Client& client, uint64_t frameId, uint32_t tileId, bool requeue);
+    // Queues copies of a tile of the current frame until enough are held or received.
+    void requeueIfNeeded(uint32_t tileId);
+    // A copy of a checked tile arrived: forwards it once copies agree, names the liar otherwise.
+    bool onCheckedCopy(Client& client, uint32_t tileId, const TileRect& rect,
+                       const kj::ArrayPtr<const kj::byte>& pixels, double renderMs);
+    void forwardTile(uint32_t tileId, const TileRect& rect, const uint8_t* pixels, size_t size,
+                     double renderMs);
+    void expireJobs();
+    // The next tile from the queue this client may take (not holding or having given a copy).
+    bool takeTileFor(size_t rrIndex, uint32_t& tileId);
+    // Checked tiles no other client can give a copy of: settled with what there is.
+    void settleStarvedTiles();
+    Clock::duration jobDeadline() const;
     // Every send goes through here so the waiter knows the port was touched.
     bool post(zmq::socket_t& socket, const std::string& peer, zmq::message_t&& body);
 
@@ -123,7 +175,7 @@ class ImageServer {
     size_t rrCursor_ = 0;
     Frame frame_;
     uint64_t nextFrameId_ = 1;
-    std::string displayPeer_;
+    std::string displayPeer_, displayUserId_; // the display that owns the frame stream
     Clock::time_point displayLastSeen_;
     Clock::time_point nextHeartbeat_, nextThroughputLog_;
     DecodeLimits clientLimits_, displayLimits_;
@@ -135,6 +187,11 @@ class ImageServer {
     Clock::time_point toDisplaySince_;         // when the oldest tile in toDisplay_ was validated
     std::vector<std::vector<uint32_t>> dealt_; // dispatch(): tiles per client of roundRobin_
     ImageServerCounters counters_;
+    bool curve_ = false;
+    std::unique_ptr<ZapHandler> zap_;
+    std::set<std::string> banned_;  // user ids (CURVE) or routing ids of clients caught lying
+    double slowestRoundTripMs_ = 0; // decaying maximum of timely jobs' round trips
+    std::string lastLiar_;
 };
 
 } // namespace k10

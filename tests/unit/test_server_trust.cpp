@@ -1,0 +1,274 @@
+// The image server's trust rules, in-process against scripted peers: one display owns the frame
+// stream, a job past its deadline goes to another client while the hoarder's credits shrink, and
+// spot checks catch a client whose pixels disagree with the others'.
+#include <doctest/doctest.h>
+
+#include <atomic>
+#include <thread>
+
+#include "k10/messaging.hpp"
+#include "k10/server/image_server.hpp"
+#include "k10/tile_results.hpp"
+
+using namespace k10;
+using Body = proto::Envelope::Body;
+
+namespace {
+
+struct Server {
+    zmq::context_t ctx{1};
+    std::atomic<bool> stop{false};
+    std::unique_ptr<ImageServer> server;
+    std::thread thread;
+    std::string clientsEp, displayEp;
+    explicit Server(const ImageServerOptions& base) {
+        static int n = 0;
+        ++n;
+        ImageServerOptions o = base;
+        clientsEp = o.clientsEndpoint = "inproc://trust-clients" + std::to_string(n);
+        displayEp = o.displayEndpoint = "inproc://trust-display" + std::to_string(n);
+        o.tileSize = 32;
+        server = std::make_unique<ImageServer>(ctx, o);
+        thread = std::thread([this] { server->run(stop); });
+    }
+    ImageServerCounters finish() {
+        stop = true;
+        thread.join();
+        return server->counters();
+    }
+    ~Server() {
+        if (thread.joinable())
+            finish();
+    }
+};
+
+struct Peer {
+    zmq::socket_t s;
+    Peer(zmq::context_t& ctx, const std::string& ep) : s(ctx, zmq::socket_type::dealer) {
+        configureSocket(s, false);
+        s.connect(ep);
+    }
+    void send(OutgoingMessage& m) { REQUIRE(sendMessage(s, m.toZmq())); }
+    void heartbeat() {
+        OutgoingMessage hb;
+        hb.body().initHeartbeat();
+        send(hb);
+    }
+    // The next message other than a heartbeat, or nullptr after timeoutMs.
+    std::unique_ptr<IncomingMessage> next(int timeoutMs = 2000) {
+        auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeoutMs);
+        while (std::chrono::steady_clock::now() < deadline) {
+            zmq::pollitem_t item{s.handle(), 0, ZMQ_POLLIN, 0};
+            zmq::poll(&item, 1, std::chrono::milliseconds(10));
+            while (auto r = receiveMessage(s, false)) {
+                auto in = std::make_unique<IncomingMessage>(std::move(r->body), DecodeLimits{});
+                if (in->which() != Body::HEARTBEAT)
+                    return in;
+            }
+        }
+        return nullptr;
+    }
+};
+
+struct Job {
+    uint64_t frame;
+    uint32_t tile;
+    TileRect rect;
+};
+
+void join(Peer& c, uint32_t credits) {
+    OutgoingMessage m;
+    auto h = m.body().initClientHello();
+    h.setThreads(1);
+    h.setMaxInFlight(credits);
+    h.setModelHash("abc");
+    h.setName("scripted");
+    c.send(m);
+    auto w = c.next();
+    REQUIRE(w);
+    REQUIRE(w->which() == Body::WELCOME);
+    REQUIRE(w->envelope().getBody().getWelcome().getAccepted());
+}
+
+void request(Peer& d, uint64_t id, int w, int h, uint32_t level = 0) {
+    OutgoingMessage m;
+    auto r = m.body().initFrameRequest();
+    r.setRequestId(id);
+    writeView(r.initView(), ViewSpec{30, 20, 3});
+    r.setWidth(uint32_t(w));
+    r.setHeight(uint32_t(h));
+    r.setLevel(level);
+    d.send(m);
+}
+
+std::vector<Job> jobsIn(const IncomingMessage& in) {
+    std::vector<Job> jobs;
+    for (auto j : in.envelope().getBody().getTileJobs().getJobs())
+        jobs.push_back({j.getFrameId(), j.getTileId(), readRect(j.getRect())});
+    return jobs;
+}
+
+// Answers jobs with pixels that are a function of the tile (what an honest renderer gives),
+// or with `lie` in every byte.
+void answer(Peer& c, const std::vector<Job>& jobs, int lie = -1) {
+    std::vector<std::vector<uint8_t>> px;
+    TileResultsBuilder results;
+    for (const Job& j : jobs) {
+        px.emplace_back(size_t(3) * j.rect.width * j.rect.height,
+                        uint8_t(lie >= 0 ? lie : int(j.tile) * 7 + 1));
+        results.add(j.frame, j.tile, j.rect, px.back().data(), px.back().size(), 1.0);
+    }
+    REQUIRE(sendMessage(c.s, results.take()));
+}
+
+} // namespace
+
+TEST_CASE("server: a second display is refused and a rejected request changes nothing") {
+    ImageServerOptions o;
+    o.jobDeadlineMs = 600000;
+    Server srv(o);
+    Peer display(srv.ctx, srv.displayEp), other(srv.ctx, srv.displayEp),
+        client(srv.ctx, srv.clientsEp);
+    join(client, 3);
+    request(display, 1, 64, 32); // 2 tiles
+    auto st = display.next();
+    REQUIRE(st);
+    REQUIRE(st->which() == Body::FRAME_STARTED);
+    auto first = client.next();
+    REQUIRE(first);
+    REQUIRE(first->which() == Body::TILE_JOBS);
+    std::vector<Job> jobs = jobsIn(*first);
+    // The other display: a request out of range, a valid one, then a Bye.
+    request(other, 7, 64, 32, 9999);
+    auto r1 = other.next();
+    REQUIRE(r1);
+    CHECK(r1->which() == Body::FRAME_REJECTED);
+    request(other, 8, 64, 32);
+    auto r2 = other.next();
+    REQUIRE(r2);
+    REQUIRE(r2->which() == Body::FRAME_REJECTED);
+    CHECK(std::string(r2->envelope().getBody().getFrameRejected().getReason().cStr()) ==
+          "another display owns the frame stream");
+    OutgoingMessage bye;
+    bye.body().initBye().setReason("go away");
+    other.send(bye);
+    CHECK(client.next(200) == nullptr); // no new frame was started for it
+    // The real frame is still alive: its tiles reach the real display, then its stats.
+    answer(client, jobs);
+    int tiles = 0;
+    bool stats = false;
+    while (auto in = display.next(1000)) {
+        if (in->which() == Body::TILE_RESULTS)
+            tiles += int(in->envelope().getBody().getTileResults().getResults().size());
+        if (in->which() == Body::FRAME_STATS) {
+            stats = true;
+            break;
+        }
+    }
+    CHECK(tiles == 2);
+    CHECK(stats);
+    CHECK(other.next(200) == nullptr); // and nothing of it went to the other display
+    auto c = srv.finish();
+    CHECK(c.displaysRefused >= 1);
+}
+
+TEST_CASE("server: a job past its deadline goes to another client and the hoarder's credits "
+          "shrink") {
+    ImageServerOptions o;
+    o.jobDeadlineMs = 100;
+    o.spotCheckShare = 0;
+    o.probationTiles = 0;
+    Server srv(o);
+    Peer display(srv.ctx, srv.displayEp), hoarder(srv.ctx, srv.clientsEp);
+    join(hoarder, 2);
+    request(display, 1, 64, 32); // 2 tiles, both to the hoarder
+    REQUIRE(display.next()->which() == Body::FRAME_STARTED);
+    auto held = hoarder.next();
+    REQUIRE(held);
+    REQUIRE(held->which() == Body::TILE_JOBS);
+    CHECK(jobsIn(*held).size() == 2);
+    Peer honest(srv.ctx, srv.clientsEp);
+    join(honest, 3);
+    // The honest client gets both tiles once their deadline passes, though the hoarder keeps
+    // heartbeating.
+    std::vector<Job> got;
+    auto until = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+    while (got.size() < 2 && std::chrono::steady_clock::now() < until) {
+        hoarder.heartbeat();
+        honest.heartbeat();
+        auto in = honest.next(30);
+        if (in && in->which() == Body::TILE_JOBS)
+            for (const Job& j : jobsIn(*in))
+                got.push_back(j);
+    }
+    REQUIRE(got.size() == 2);
+    answer(honest, got);
+    bool stats = false;
+    while (auto in = display.next(1000))
+        if (in->which() == Body::FRAME_STATS) {
+            stats = true;
+            CHECK(in->envelope().getBody().getFrameStats().getJobsExpired() == 2);
+            break;
+        }
+    CHECK(stats);
+    // Halved from 2 to 1, so a new frame gives the hoarder at most one job.
+    request(display, 2, 128, 128);
+    size_t hoarded = 0;
+    until = std::chrono::steady_clock::now() + std::chrono::milliseconds(60);
+    while (std::chrono::steady_clock::now() < until)
+        if (auto in = hoarder.next(10); in && in->which() == Body::TILE_JOBS)
+            hoarded += jobsIn(*in).size();
+    CHECK(hoarded <= 1);
+    auto c = srv.finish();
+    CHECK(c.jobsExpired >= 2);
+}
+
+TEST_CASE("server: spot checks catch the client whose pixels disagree, and only agreed pixels "
+          "reach the display") {
+    ImageServerOptions o;
+    o.jobDeadlineMs = 600000;
+    o.spotCheckShare = 1; // every tile rendered twice
+    o.probationTiles = 0;
+    Server srv(o);
+    Peer display(srv.ctx, srv.displayEp);
+    Peer a(srv.ctx, srv.clientsEp), b(srv.ctx, srv.clientsEp), liar(srv.ctx, srv.clientsEp);
+    join(a, 3);
+    join(b, 3);
+    join(liar, 3);
+    request(display, 1, 64, 64); // 4 tiles, 8 copies
+    REQUIRE(display.next()->which() == Body::FRAME_STARTED);
+    std::map<uint32_t, std::vector<uint8_t>> shown;
+    bool stats = false, liarDropped = false;
+    uint64_t liars = 0;
+    auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (!stats && std::chrono::steady_clock::now() < until) {
+        for (Peer* p : {&a, &b, &liar}) {
+            auto in = p->next(5);
+            if (!in)
+                continue;
+            if (in->which() == Body::TILE_JOBS)
+                answer(*p, jobsIn(*in), p == &liar ? 255 : -1);
+            if (p == &liar && in->which() == Body::BYE)
+                liarDropped = true;
+        }
+        while (auto in = display.next(1)) {
+            if (in->which() == Body::TILE_RESULTS)
+                for (auto t : in->envelope().getBody().getTileResults().getResults())
+                    shown[t.getTileId()] =
+                        std::vector<uint8_t>(t.getPixels().begin(), t.getPixels().end());
+            if (in->which() == Body::FRAME_STATS) {
+                stats = true;
+                liars = in->envelope().getBody().getFrameStats().getLiarsDropped();
+            }
+        }
+    }
+    REQUIRE(stats);
+    CHECK(shown.size() == 4);
+    for (const auto& [tile, px] : shown)
+        CHECK(px[0] == uint8_t(int(tile) * 7 + 1)); // never the liar's bytes
+    CHECK(liarDropped);
+    CHECK(liars == 1);
+    auto c = srv.finish();
+    CHECK(c.liarsDropped == 1);
+    CHECK(c.tilesChecked == 4);
+}
