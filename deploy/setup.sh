@@ -11,7 +11,7 @@ packages=(
   libspdlog-dev libfmt-dev doctest-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libpng-dev zlib1g-dev libxxhash-dev libsodium-dev
   libniftiio-dev libznz-dev libnifti2-dev
-  povray xvfb xdotool xauth imagemagick
+  povray xvfb xdotool xauth imagemagick tcpdump
   python3 python3-scipy python3-numpy python3-matplotlib
 )
 

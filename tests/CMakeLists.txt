@@ -21,7 +21,8 @@ file(GLOB K10_MP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/multiproces
 foreach(script ${K10_MP_TESTS})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME multiprocess.${name} COMMAND bash ${script} ${CMAKE_BINARY_DIR}/bin)
-  set_tests_properties(multiprocess.${name} PROPERTIES TIMEOUT 300)
+  # 77: a test that cannot run here (e.g. no packet capture) reports a real skip.
+  set_tests_properties(multiprocess.${name} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 endforeach()
 
 if(K10_BUILD_BENCH)

@@ -15,7 +15,7 @@ cleanup() {
     sleep 0.2
     for p in "${PIDS[@]}"; do kill -KILL "$p" 2>/dev/null; done
     wait 2>/dev/null
-    if [ "$rc" -ne 0 ]; then
+    if [ "$rc" -ne 0 ] && [ "$rc" -ne 77 ]; then # 77: skipped
         echo "---- $TEST_NAME failed (rc $rc); logs:"
         for f in "$LOGS"/*.log; do echo "== $f"; tail -n 25 "$f"; done
     fi

@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# CURVE beyond loopback: the server binds tcp://127.0.0.2 (not a local endpoint by the plain
+# check, so it needs keys), a listed client and display render frames identical to k10-render,
+# and the ZAP handler keeps everyone else out: an unknown key gets no welcome, no job, no frame
+# and no model; a listed client key cannot act as a display; a peer without CURVE gets nothing.
+source "$(dirname "$0")/cluster_lib.bash" "$1"
+[ -x "$BIN/k10-net-probe" ] || fail "$BIN/k10-net-probe is not built"
+[ -x "$BIN/k10-keygen" ] || fail "$BIN/k10-keygen is not built"
+make_model torus torus
+K=$WORK/keys
+mkdir -p "$K/clients" "$K/displays"
+for who in server clients/c1 displays/d1 stranger; do
+    "$BIN/k10-keygen" "$K/$who" > /dev/null || fail "k10-keygen $who failed"
+done
+[ "$(stat -c %a "$K/server.key")" = 600 ] || fail "secret key file is not mode 0600"
+free_port() { "$PY" -c 'import socket; s=socket.socket(); s.bind(("127.0.0.2",0)); print(s.getsockname()[1])'; }
+CLIENTS_EP=tcp://127.0.0.2:$(free_port)
+DISPLAY_EP=tcp://127.0.0.2:$(free_port)
+# Without keys such an endpoint is refused, with exit 2 and one line.
+"$BIN/k10-image-server" --clients "$CLIENTS_EP" --display "$DISPLAY_EP" > "$LOGS/nokeys.log" 2>&1
+rc=$?
+[ "$rc" = 2 ] || fail "a non-local endpoint without keys exited $rc, not 2"
+grep -q "is not local" "$LOGS/nokeys.log" || fail "no clear line for a non-local endpoint"
+# A secret key others can read is refused too.
+cp "$K/server.key" "$K/loose.key" && chmod 644 "$K/loose.key"
+"$BIN/k10-image-server" --clients "$CLIENTS_EP" --display "$DISPLAY_EP" --key "$K/loose.key" \
+    --client-keys "$K/clients" --display-keys "$K/displays" > "$LOGS/loose.log" 2>&1
+rc=$?
+[ "$rc" = 2 ] || fail "a readable secret key file exited $rc, not 2"
+
+start_server --key "$K/server.key" --client-keys "$K/clients" --display-keys "$K/displays" \
+    --model "$WORK/torus.k10"
+wait_for_log server "serving clients" 10
+start_client 1 --key "$K/clients/c1.key" --server-key "$K/server.pub"
+wait_for_log server "client .* ready" 15
+hash=$(grep -o "hash [0-9a-f]*" "$LOGS/server.log" | head -1 | cut -d' ' -f2)
+[ "${#hash}" = 64 ] || fail "model hash '$hash' is not a 64-digit BLAKE2b"
+timeout 120 "$BIN/k10-display" --server "$DISPLAY_EP" --key "$K/displays/d1.key" \
+    --server-key "$K/server.pub" --headless --out "$WORK/out" --frames 3 --size 128x128 \
+    > "$LOGS/display.log" 2>&1 || fail "the listed display failed (rc $?)"
+check_identical "$WORK/torus.k10" "$WORK/out"
+
+probe() { # NAME ENDPOINT ARGS...: runs the probe, keeps its output in $LOGS/NAME.log
+    local name=$1
+    shift
+    "$BIN/k10-net-probe" "$@" > "$LOGS/$name.log" 2>&1 || fail "probe $name failed"
+    cat "$LOGS/$name.log"
+}
+S="--server-key $K/server.pub"
+probe stranger-client "$CLIENTS_EP" --key "$K/stranger.key" $S --hash "$hash" hello model-request
+probe stranger-lasting "$CLIENTS_EP" --key "$K/stranger.key" $S --hash "$hash" --for 1.5 hoarder
+probe stranger-display "$DISPLAY_EP" --key "$K/stranger.key" $S display-hello frame-request
+probe client-as-display "$DISPLAY_EP" --key "$K/clients/c1.key" $S display-hello frame-request
+probe plain-client "$CLIENTS_EP" --hash "$hash" hello model-request
+probe plain-display "$DISPLAY_EP" display-hello frame-request
+for f in stranger-client stranger-display client-as-display plain-client plain-display; do
+    n=$(grep -vc " no-reply$" "$LOGS/$f.log")
+    [ "$n" = 0 ] || fail "$f got an answer: $(grep -v ' no-reply$' "$LOGS/$f.log" | head -1)"
+done
+grep -q "^hoarder welcomes=0 jobs=0 answered=0 started=0 tiles=0 " "$LOGS/stranger-lasting.log" \
+    || fail "the stranger was welcomed or given jobs"
+# Positive control: the same probe with the listed client key is answered, model included.
+probe listed-client "$CLIENTS_EP" --key "$K/clients/c1.key" $S --hash "$hash" hello model-request
+grep -q "^hello welcome accepted=1" "$LOGS/listed-client.log" || fail "the listed key was not welcomed"
+grep -q "^model-request model-chunk [1-9]" "$LOGS/listed-client.log" || fail "the listed key got no model"
+grep -q "refused a CURVE connection" "$LOGS/server.log" || fail "the server did not log the refusals"
+kill -0 "$SERVER_PID" || fail "the server died"
+note "unknown keys, a client key on the display port and plain peers got no answer"
