@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Garbage, truncated, oversized (application and ZeroMQ limits), wrong-version, multipart and
 # out-of-range messages on both server ports, and raw bytes on a TCP port: every one is logged or
-# dropped, the server keeps serving, and the next frames still render correctly.
+# dropped, the server keeps serving, and the next frames still render correctly. Then hostile
+# peers during a run: a liar (answers white tiles), a hoarder (takes jobs, heartbeats, never
+# answers) and a second display asking for frames of its own. The real display must get every
+# frame right, and the liar must be caught (by the spot checks) within 100 frames.
 source "$(dirname "$0")/cluster_lib.bash" "$1"
 [ -x "$BIN/k10-net-probe" ] || fail "$BIN/k10-net-probe is not built"
 make_model torus torus
@@ -36,3 +39,46 @@ n=$(grep -c "rejected" "$LOGS/server.log")
 note "server logged $n rejections and kept serving"
 headless "$WORK/out" --frames 2 --size 256x256
 check_identical "$WORK/torus.k10" "$WORK/out"
+
+# ---- hostile peers during a run ----
+start_client 2 --model "$WORK/torus.k10"
+joined() { grep -c ' joined ' "$LOGS/server.log"; }
+for ((i = 0; i < 500 && $(joined) < 3; i++)); do sleep 0.02; done
+start liar "$BIN/k10-net-probe" "$CLIENTS_EP" --hash "$hash" --for 90 liar
+start hoarder "$BIN/k10-net-probe" "$CLIENTS_EP" --hash "$hash" --for 90 hoarder
+wait_for_log server "k10-net-probe liar.* joined" 10
+wait_for_log server "k10-net-probe hoarder.* joined" 10
+displays=$(grep -c "display .* connected" "$LOGS/server.log")
+timeout 150 "$BIN/k10-display" --server "$DISPLAY_EP" --headless --out "$WORK/hostile" \
+    --frames 150 --size 160x160 --frame-timeout 20 > "$LOGS/display-hostile.log" 2>&1 &
+DISPLAY_PID=$!
+PIDS+=($DISPLAY_PID)
+for ((i = 0; i < 500 && $(grep -c "display .* connected" "$LOGS/server.log") <= displays; i++)); do
+    sleep 0.02
+done
+"$BIN/k10-net-probe" "$DISPLAY_EP" --for 1.5 display > "$LOGS/second-display.log" 2>&1 \
+    || fail "probe failed"
+owner_alive=0
+kill -0 "$DISPLAY_PID" 2> /dev/null && owner_alive=1
+wait "$DISPLAY_PID" || fail "the real display failed among hostile peers (rc $?)"
+[ "$owner_alive" = 1 ] || fail "the real display ended before the second one was done"
+check_identical "$WORK/torus.k10" "$WORK/hostile"
+grep -q "dropped as a liar" "$LOGS/server.log" || fail "the liar was not caught"
+grep "dropped as a liar" "$LOGS/server.log" | grep -q "k10-net-probe liar" \
+    || fail "the wrong client was named a liar"
+grep -q "k10-net-probe hoarder.* missed the deadline" "$LOGS/server.log" \
+    || fail "the hoarder's jobs were never re-issued"
+caught=$(json_get "$WORK/hostile/frames.json" \
+    "next((i for i, f in enumerate(d['frames']) if f['liars_dropped'] >= 1), -1)")
+[ "$caught" -ge 0 ] && [ "$caught" -lt 100 ] || fail "liar caught at frame $caught"
+[ "$(json_get "$WORK/hostile/frames.json" "d['server_liars_dropped']")" = "1" ] \
+    || fail "frames.json does not count exactly the one liar"
+json_get "$WORK/hostile/frames.json" "d['server_last_liar']" | grep -q "k10-net-probe liar" \
+    || fail "frames.json does not name the liar"
+expired=$(json_get "$WORK/hostile/frames.json" "d['server_jobs_expired']")
+slowest=$(json_get "$WORK/hostile/frames.json" "round(max(f['display_ms'] for f in d['frames']))")
+grep -q "^display .* rejected=[1-9].*reason=another display owns" "$LOGS/second-display.log" \
+    || fail "the second display was not refused"
+note "liar caught during frame $caught of 150; $expired jobs re-issued after their deadline; slowest frame $slowest ms"
+grep -q "^display .* started=0 tiles=0 " "$LOGS/second-display.log" \
+    || fail "the second display was given frames or tiles"
