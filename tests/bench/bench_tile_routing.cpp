@@ -180,6 +180,11 @@ int main(int argc, char** argv) {
     app.add_option("--transport", transport, "inproc, ipc or tcp")->capture_default_str();
     bool quick = false;
     app.add_flag("--quick", quick, "only the 64-tile 512x512 configuration");
+    // The scripted clients all answer the same bytes, so checked tiles always agree: this
+    // measures what the checks cost the routing (second copies, pixels kept for comparison).
+    double spotCheck = ImageServerOptions{}.spotCheckShare;
+    app.add_option("--spot-check", spotCheck, "the server's --spot-check share")
+        ->capture_default_str();
     CLI11_PARSE(app, argc, argv);
     pthread_setname_np(pthread_self(), "bench-display");
     keepFreedMessageMemory(); // as k10-image-server, k10-raytracer and k10-display do
@@ -205,6 +210,7 @@ int main(int argc, char** argv) {
         o.maxInFlight = credits;
         o.displayHoldMs = displayHoldMs;
         o.throughputLogSeconds = 1e9;
+        o.spotCheckShare = spotCheck;
         ImageServer server(ctx, o);
         std::atomic<bool> stop{false}, stopClients{false};
         std::thread serverThread([&] {
@@ -235,10 +241,10 @@ int main(int argc, char** argv) {
         // Over the warm-up and the measured frames (the counters are read once the server stopped).
         const ImageServerCounters& c = server.counters();
         double perFrame = 1.0 / double(c.framesCompleted);
-        std::printf("%-30s %s, %d clients x %d credits: %8.0f tiles/s, %.3f ms/frame wall "
+        std::printf("%-30s %s, %d clients x %d credits, spot checks %.2f: %8.0f tiles/s, %.3f ms/frame wall "
                     "(median %.3f, p95 %.3f); server CPU %.3f ms/frame = %.0f tiles per "
                     "server CPU second; all threads CPU %.3f ms/frame\n",
-                    label, transport.c_str(), clients, credits, r.tilesPerS, r.msPerFrame,
+                    label, transport.c_str(), clients, credits, spotCheck, r.tilesPerS, r.msPerFrame,
                     r.medianMs, r.p95Ms, serverCpuMs / frames, r.tiles / (serverCpuMs / 1000.0),
                     allCpuMs / frames);
         std::printf("%-30s messages per frame: clients -> server %.1f, server -> clients %.1f, "
