@@ -504,6 +504,8 @@ bool ImageServer::onCheckedCopy(Client& client, uint32_t tileId, const TileRect&
             continue;
         ++counters_.liarsDropped;
         lastLiar_ = it->second.name;
+        if (banned_.size() >= 4096) // bounded: without CURVE a liar can come back anyway
+            banned_.erase(banned_.begin());
         banned_.insert(curve_ ? it->second.userId : peer);
         spdlog::error("client {} returned tile {} of frame {} different from {} other clients' "
                       "identical copies: dropped as a liar ({} so far)",
