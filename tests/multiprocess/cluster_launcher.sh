@@ -13,6 +13,14 @@ for f in server client1 client2 display; do [ -s "$WORK/run1/$f.log" ] || fail "
 check_identical "$WORK/torus.k10" "$WORK/run1/frames"
 for p in $(cat "$WORK/run1/pids"); do kill -0 "$p" 2>/dev/null && fail "process $p survived"; done
 
+# --curve: the launcher makes a key pair per process and every connection is authenticated.
+K10_BIN=$BIN timeout 60 "$launcher" "$WORK/torus.k10" --clients 2 --size 128x128 --frames 2 \
+    --curve --logs "$WORK/run-curve" > "$LOGS/launcher-curve.log" 2>&1 || fail "k10-cluster --curve failed"
+grep -q "CURVE on: 2 client keys, 1 display keys" "$WORK/run-curve/server.log" \
+    || fail "the --curve server did not run with the launcher's keys"
+[ "$(grep -c ' joined ' "$WORK/run-curve/server.log")" -ge 1 ] || fail "no client joined under CURVE"
+check_identical "$WORK/torus.k10" "$WORK/run-curve/frames"
+
 # Ctrl-C in the middle of a long orbit. Background jobs of a script start with SIGINT ignored
 # (and bash cannot trap a signal ignored at entry), so restore the default before exec, as a
 # terminal's foreground job would have it.
