@@ -164,11 +164,12 @@ void ImageServer::run(const std::atomic<bool>& stop) {
         post(clients_, peer, bye.toZmq());
     }
     spdlog::info("stopped: {} frames completed, {} tiles, {} late tiles dropped, {} rejected, "
-                 "{} jobs expired, {} tiles checked, {} liars dropped, {} displays refused, "
-                 "{} connections refused",
+                 "{} jobs expired, {} tiles checked, {} liars dropped ({} of their tiles redone), "
+                 "{} displays refused, {} connections refused",
                  counters_.framesCompleted, counters_.tilesCompleted, counters_.lateTilesDropped,
                  counters_.rejected, counters_.jobsExpired, counters_.tilesChecked,
-                 counters_.liarsDropped, counters_.displaysRefused, zap_ ? zap_->refused() : 0);
+                 counters_.liarsDropped, counters_.tilesRedone, counters_.displaysRefused,
+                 zap_ ? zap_->refused() : 0);
 }
 
 void ImageServer::reject(zmq::socket_t& socket, const std::string& peer, const std::string& port,
@@ -432,6 +433,7 @@ bool ImageServer::acceptTileResult(Client& client, proto::TileResult::Reader res
     if (st.wanted > 1)
         return onCheckedCopy(client, tileId, got, pixels, renderMs);
     frame_.contributors.insert(client.peer);
+    st.uncheckedFrom = client.peer;
     // The pixels stay in heldInputs_ until the flush copies them into the display's message.
     forwardTile(tileId, got, pixels.begin(), pixels.size(), renderMs);
     return true;
@@ -514,8 +516,31 @@ bool ImageServer::onCheckedCopy(Client& client, uint32_t tileId, const TileRect&
         bye.body().initBye().setReason("your tiles disagree with other clients': dropped");
         post(clients_, peer, bye.toZmq());
         dropClient(peer, "caught lying");
+        redoTilesOf(peer);
     }
     return true;
+}
+
+void ImageServer::redoTilesOf(const std::string& liar) {
+    if (!frame_.active)
+        return;
+    size_t n = 0;
+    for (uint32_t t = 0; t < frame_.state.size(); ++t) {
+        TileState& st = frame_.state[t];
+        if (!st.forwarded || st.uncheckedFrom != liar)
+            continue;
+        st.forwarded = false;
+        st.uncheckedFrom.clear();
+        st.wanted = 2;
+        st.copies.clear();
+        st.tried.push_back(liar);
+        frame_.doneCount--;
+        requeueIfNeeded(t);
+        ++n;
+    }
+    counters_.tilesRedone += n;
+    if (n > 0)
+        spdlog::warn("frame {}: {} unchecked tiles of the liar rendered again", frame_.id, n);
 }
 
 void ImageServer::flushToDisplay() {

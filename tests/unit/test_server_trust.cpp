@@ -272,3 +272,45 @@ TEST_CASE("server: spot checks catch the client whose pixels disagree, and only 
     CHECK(c.liarsDropped == 1);
     CHECK(c.tilesChecked == 4);
 }
+
+TEST_CASE("server: once a liar is caught, its unchecked tiles of the frame are rendered again") {
+    ImageServerOptions o;
+    o.jobDeadlineMs = 600000;
+    o.spotCheckShare = 0.3; // some tiles checked, most not
+    o.probationTiles = 0;
+    Server srv(o);
+    Peer display(srv.ctx, srv.displayEp);
+    Peer a(srv.ctx, srv.clientsEp), b(srv.ctx, srv.clientsEp), liar(srv.ctx, srv.clientsEp);
+    join(a, 3);
+    join(b, 3);
+    join(liar, 3);
+    request(display, 1, 256, 256); // 64 tiles
+    REQUIRE(display.next()->which() == Body::FRAME_STARTED);
+    std::map<uint32_t, uint8_t> last; // the last bytes the display got for each tile
+    bool stats = false;
+    uint64_t liars = 0;
+    auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (!stats && std::chrono::steady_clock::now() < until) {
+        for (Peer* p : {&a, &b, &liar}) {
+            auto in = p->next(2);
+            if (in && in->which() == Body::TILE_JOBS)
+                answer(*p, jobsIn(*in), p == &liar ? 255 : -1);
+        }
+        while (auto in = display.next(1)) {
+            if (in->which() == Body::TILE_RESULTS)
+                for (auto t : in->envelope().getBody().getTileResults().getResults())
+                    last[t.getTileId()] = t.getPixels()[0];
+            if (in->which() == Body::FRAME_STATS) {
+                stats = true;
+                liars = in->envelope().getBody().getFrameStats().getLiarsDropped();
+            }
+        }
+    }
+    REQUIRE(stats);
+    REQUIRE(liars == 1); // at 0.3 of 64 tiles the liar meets a check in this frame
+    CHECK(last.size() == 64);
+    for (const auto& [tile, byte] : last)
+        CHECK(byte == uint8_t(int(tile) * 7 + 1)); // what stays on screen is never the liar's
+    auto c = srv.finish();
+    CHECK(c.tilesRedone >= 1);
+}

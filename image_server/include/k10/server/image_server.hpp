@@ -66,6 +66,7 @@ struct ImageServerCounters {
     uint64_t jobsExpired = 0;     // jobs re-issued after their deadline
     uint64_t tilesChecked = 0;    // tiles rendered twice and compared
     uint64_t liarsDropped = 0;    // clients whose pixels disagreed with two others
+    uint64_t tilesRedone = 0;     // unchecked tiles of a liar's, rendered again once it was caught
     uint64_t displaysRefused = 0; // hellos and requests of a display that does not own the stream
     uint64_t wrongRole = 0;       // messages whose CURVE role does not match the port
     // Messages through the ports (what routing costs: wake-ups and system calls per message).
@@ -107,6 +108,7 @@ class ImageServer {
         std::vector<std::string> holders; // clients with a live job for it
         std::vector<std::string> tried;   // clients that gave a copy or let a job expire
         std::vector<std::pair<std::string, std::vector<uint8_t>>> copies; // (client, pixels)
+        std::string uncheckedFrom; // forwarded unchecked: the client that rendered it
     };
     struct Frame {
         uint64_t id = 0, requestId = 0;
@@ -153,6 +155,9 @@ class ImageServer {
     void forwardTile(uint32_t tileId, const TileRect& rect, const uint8_t* pixels, size_t size,
                      double renderMs);
     void expireJobs();
+    // A liar was caught: its unchecked tiles of the current frame are rendered again (checked),
+    // and their new pixels paint over the old ones on the display.
+    void redoTilesOf(const std::string& liar);
     // The next tile from the queue this client may take (not holding or having given a copy).
     bool takeTileFor(size_t rrIndex, uint32_t& tileId);
     // Checked tiles no other client can give a copy of: settled with what there is.
