@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "k10/input_error.hpp"
+
 namespace k10 {
 
 namespace {
@@ -12,8 +14,10 @@ DisplayLink::DisplayLink(const std::string& endpoint, const CurvePeerKeys& keys)
     : context_(1), socket_(context_, zmq::socket_type::dealer) {
     checkEndpoint(endpoint, "--server", keys.enabled());
     configureSocket(socket_, false);
-    if (keys.enabled())
+    if (keys.enabled()) {
         makeCurveClient(socket_, keys);
+        refusal_.emplace(context_, socket_);
+    }
     limits_.maxBytes = size_t(16) << 20;
     socket_.connect(endpoint);
     waiter_.add(socket_, false);
@@ -65,6 +69,9 @@ std::optional<std::string> DisplayLink::takeRejection() {
 
 bool DisplayLink::poll(int timeoutMs) {
     completedNow_ = false;
+    if (refusal_ && refusal_->refused())
+        throw InputError("--key", "the server refused this key (is its .pub on the server's "
+                                  "--display-keys?)");
     waiter_.wait(timeoutMs); // returns at once while the socket may still hold input
     for (int i = 0; i < 4096; ++i) {
         auto msg = waiter_.receive(0);

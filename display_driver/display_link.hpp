@@ -63,7 +63,8 @@ class DisplayLink {
 
     zmq::context_t context_;
     zmq::socket_t socket_;
-    SocketWaiter waiter_; // one poll(2) per wait
+    std::optional<KeyRefusalWatch> refusal_; // CURVE only
+    SocketWaiter waiter_;                    // one poll(2) per wait
     DecodeLimits limits_;
     uint64_t nextRequest_ = 1, pendingRequest_ = 0;
     uint64_t currentFrame_ = 0; // frame id of the latest request, once the server started it

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <thread>
 #include <unistd.h>
 
@@ -103,8 +104,11 @@ class RaytracerClient {
     SessionEnd session() {
         zmq::socket_t sock(context_, zmq::socket_type::dealer);
         k10::configureSocket(sock, false);
-        if (opt_.keys.enabled())
+        std::optional<k10::KeyRefusalWatch> refusal;
+        if (opt_.keys.enabled()) {
             k10::makeCurveClient(sock, opt_.keys);
+            refusal.emplace(context_, sock);
+        }
         sock.connect(opt_.server);
         jobs_.clear(); // jobs of an earlier session belong to frames this server never made
         results_.clear();
@@ -134,6 +138,14 @@ class RaytracerClient {
             if (!jobs_.empty()) {
                 renderJobs(sock);
                 waiter.touched(0);
+            }
+            if (refusal && refusal->refused()) {
+                std::fprintf(stderr,
+                             "k10-raytracer: --key: the server refused this key (is its .pub on "
+                             "the server's --client-keys?)\n");
+                exitCode_ = 2;
+                g_stop = true;
+                return SessionEnd::Stop;
             }
             auto now = Clock::now();
             if (now - lastHeard > deadAfter) {

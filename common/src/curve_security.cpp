@@ -2,6 +2,7 @@
 
 #include <array>
 #include <chrono>
+#include <cstring>
 #include <spdlog/spdlog.h>
 #include <vector>
 #include <zmq.h>
@@ -35,6 +36,34 @@ void makeCurveClient(zmq::socket_t& socket, const CurvePeerKeys& keys) {
     socket.set(zmq::sockopt::curve_serverkey, keys.serverPublic);
     socket.set(zmq::sockopt::curve_publickey, keys.own.publicKey);
     socket.set(zmq::sockopt::curve_secretkey, keys.own.secretKey);
+}
+
+KeyRefusalWatch::KeyRefusalWatch(zmq::context_t& context, zmq::socket_t& socket)
+    : events_(context, zmq::socket_type::pair) {
+    static std::atomic<uint64_t> counter{0};
+    std::string endpoint = "inproc://k10-key-refusal-" + std::to_string(counter++);
+    if (zmq_socket_monitor(socket.handle(), endpoint.c_str(), ZMQ_EVENT_HANDSHAKE_FAILED_AUTH) != 0)
+        throw zmq::error_t();
+    events_.set(zmq::sockopt::linger, 0);
+    events_.connect(endpoint);
+}
+
+bool KeyRefusalWatch::refused() {
+    zmq::message_t event;
+    while (!refused_ && events_.recv(event, zmq::recv_flags::dontwait)) {
+        // An event is two frames: 16-bit event id and 32-bit value, then the endpoint.
+        if (event.size() >= 6) {
+            uint16_t id = 0;
+            uint32_t value = 0;
+            std::memcpy(&id, event.data(), 2);
+            std::memcpy(&value, static_cast<const char*>(event.data()) + 2, 4);
+            if (id == ZMQ_EVENT_HANDSHAKE_FAILED_AUTH && value >= 400)
+                refused_ = true;
+        }
+        while (event.more() && events_.recv(event, zmq::recv_flags::dontwait)) {
+        }
+    }
+    return refused_;
 }
 
 std::string roleOf(const std::string& userId) {

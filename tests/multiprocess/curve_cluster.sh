@@ -64,5 +64,16 @@ probe listed-client "$CLIENTS_EP" --key "$K/clients/c1.key" $S --hash "$hash" he
 grep -q "^hello welcome accepted=1" "$LOGS/listed-client.log" || fail "the listed key was not welcomed"
 grep -q "^model-request model-chunk [1-9]" "$LOGS/listed-client.log" || fail "the listed key got no model"
 grep -q "refused a CURVE connection" "$LOGS/server.log" || fail "the server did not log the refusals"
+# A real client or display with an unlisted key says so and exits 2 instead of retrying silently.
+timeout 20 "$BIN/k10-raytracer" --server "$CLIENTS_EP" --key "$K/stranger.key" --server-key "$K/server.pub" \
+    > "$LOGS/stranger-raytracer.log" 2>&1
+rc=$?
+[ "$rc" = 2 ] || fail "a raytracer with an unlisted key exited $rc, not 2"
+grep -q "server refused this key" "$LOGS/stranger-raytracer.log" || fail "no clear line for the refused key"
+timeout 20 "$BIN/k10-display" --server "$DISPLAY_EP" --key "$K/clients/c1.key" --server-key "$K/server.pub" \
+    --headless --out "$WORK/refused" --frames 1 > "$LOGS/refused-display.log" 2>&1
+rc=$?
+[ "$rc" = 2 ] || fail "a display with a client key exited $rc, not 2"
+grep -q "server refused this key" "$LOGS/refused-display.log" || fail "no clear line for the refused display key"
 kill -0 "$SERVER_PID" || fail "the server died"
 note "unknown keys, a client key on the display port and plain peers got no answer"

@@ -35,6 +35,21 @@ CurvePeerKeys loadPeerKeys(const std::string& keyFile, const std::string& server
 void makeCurveServer(zmq::socket_t& socket, const CurveKeyPair& server, const char* zapDomain);
 void makeCurveClient(zmq::socket_t& socket, const CurvePeerKeys& keys);
 
+// Watches a connecting CURVE socket for the server refusing its key (the ZAP handler's 400), so
+// a client or display started with an unlisted key says so and stops instead of retrying
+// silently. Create it before connect().
+class KeyRefusalWatch {
+  public:
+    KeyRefusalWatch(zmq::context_t& context, zmq::socket_t& socket);
+    bool refused(); // non-blocking
+    KeyRefusalWatch(const KeyRefusalWatch&) = delete;
+    KeyRefusalWatch& operator=(const KeyRefusalWatch&) = delete;
+
+  private:
+    zmq::socket_t events_;
+    bool refused_ = false;
+};
+
 // The role in a ZAP user id ("client:KEY" -> "client"); empty without CURVE.
 std::string roleOf(const std::string& userId);
 
