@@ -853,6 +853,14 @@ void ImageServer::dispatch() {
     if (!frame_.active || frame_.queue.empty() || roundRobin_.empty())
         return;
     auto now = Clock::now();
+    // Benching must not stop the cluster: when every ready client is benched (a loaded machine
+    // can make all of them late at once), they all get a credit back.
+    bool anyCredit = false;
+    for (const auto& [p, c] : clientMap_)
+        anyCredit |= c.ready && c.credits > 0;
+    if (!anyCredit)
+        for (auto& [p, c] : clientMap_)
+            c.credits = std::max<uint32_t>(c.credits, 1);
     // Deal one tile per client per pass, so credits spread the work (fast clients come back
     // sooner and therefore get more tiles), then send each client its share in one message.
     dealt_.resize(roundRobin_.size());
