@@ -4,7 +4,8 @@
 # The same orbit of FRAMES views rendered by k10-render --threads 2 (one process) and by the
 # cluster (image server + 2 clients x 1 thread + headless display). Prints both frame rates,
 # their ratio, and the cluster's time from a camera change to the first tile and to the whole
-# frame as the display sees them.
+# frame as the display sees them. K10_SERVER_ARGS adds image server flags (e.g. "--spot-check 0
+# --probation-tiles 0", to measure what the spot checks cost).
 set -u
 bin=$(cd "$1" && pwd)
 model=$2
@@ -34,7 +35,7 @@ for ((i = 0; i < frames; i++)); do
 done
 
 "$bin/k10-image-server" --clients "ipc://$work/c.sock" --display "ipc://$work/d.sock" \
-    --model "$model" --tile 32 --quiet > "$work/server.log" 2>&1 &
+    --model "$model" --tile 32 --quiet ${K10_SERVER_ARGS:-} > "$work/server.log" 2>&1 &
 pids+=($!)
 for c in 1 2; do
     "$bin/k10-raytracer" --server "ipc://$work/c.sock" --model "$model" --threads 1 --quiet \
