@@ -101,8 +101,10 @@ void ZapHandler::serve() {
                 break;
             }
         } while (frames.back().more() && frames.size() < 16);
-        if (frames.size() < 6)
-            continue; // libzmq never sends this; a REP socket must still answer something
+        // libzmq never sends fewer frames, but a REP socket must answer every request or it
+        // stops: a short one is refused like any unknown key.
+        while (frames.size() < 6)
+            frames.emplace_back();
         std::string domain = frames[2].to_string(), address = frames[3].to_string(),
                     mechanism = frames[5].to_string();
         std::string status = "400", text = "not allowed", userId;
