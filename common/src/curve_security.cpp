@@ -103,6 +103,8 @@ void ZapHandler::serve() {
         } while (frames.back().more() && frames.size() < 16);
         // libzmq never sends fewer frames, but a REP socket must answer every request or it
         // stops: a short one is refused like any unknown key.
+        if (frames.empty())
+            continue; // nothing was read, so nothing is owed
         while (frames.size() < 6)
             frames.emplace_back();
         std::string domain = frames[2].to_string(), address = frames[3].to_string(),
