@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "k10/curve_security.hpp"
-#include "k10/messaging.hpp"
+#include "k10/net/curve_security.hpp"
+#include "k10/net/messaging.hpp"
 
 using namespace k10;
 using Body = proto::Envelope::Body;

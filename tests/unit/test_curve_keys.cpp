@@ -5,8 +5,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "k10/curve_keys.hpp"
-#include "k10/input_error.hpp"
+#include "k10/net/curve_keys.hpp"
+#include "k10/util/input_error.hpp"
 
 using namespace k10;
 

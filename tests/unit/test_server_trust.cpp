@@ -6,9 +6,9 @@
 #include <atomic>
 #include <thread>
 
-#include "k10/messaging.hpp"
+#include "k10/net/messaging.hpp"
 #include "k10/server/image_server.hpp"
-#include "k10/tile_results.hpp"
+#include "k10/net/tile_results.hpp"
 
 using namespace k10;
 using Body = proto::Envelope::Body;
