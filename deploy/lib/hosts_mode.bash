@@ -68,21 +68,51 @@ if [ -z "$advertise" ]; then
     [ -n "$advertise" ] || die "--advertise: cannot tell which address ${hosts[0]} reaches this machine at; pass --advertise ADDR"
 fi
 
-start_server "tcp://*:$port" "tcp://127.0.0.1:$((port + 1))" --insecure
 total=0
+for i in "${!hosts[@]}"; do total=$((total + counts[i])); done
+if [ "$curve" = 1 ]; then
+    # One key pair per client; each host gets the server's public key and its clients' pairs
+    # (over the ssh link, into a private folder there that is removed when they stop).
+    keys_tmp=$(mktemp -d "${TMPDIR:-/tmp}/k10-keys.XXXXXX") || die "cannot create a key folder"
+    rmdir "$keys_tmp"
+    make_keys "$keys_tmp" "$total"
+    first_client=1
+    for i in "${!hosts[@]}"; do
+        h=${hosts[$i]}
+        files=(server.pub)
+        for ((k = first_client; k < first_client + counts[i]; k++)); do files+=("clients/client$k.key"); done
+        rdir=$(tar -C "$keys" -cf - "${files[@]}" | ssh "${ssh_opts[@]}" "$h" \
+            'umask 077; d=$(mktemp -d "${TMPDIR:-/tmp}/k10-keys.XXXXXX") && tar -xf - -C "$d" && echo "$d"' 2> "$logs/keys-$i.log") \
+            && [ -n "$rdir" ] || die "--hosts: cannot hand the keys to $h: $(tail -n 1 "$logs/keys-$i.log")"
+        remote_keys[$i]=$rdir
+        remote_dirs+=("$h $rdir")
+        first_first[$i]=$first_client
+        first_client=$((first_client + counts[i]))
+    done
+    start_server "tcp://*:$port" "tcp://127.0.0.1:$((port + 1))"
+else
+    start_server "tcp://*:$port" "tcp://127.0.0.1:$((port + 1))" --insecure
+fi
 for i in "${!hosts[@]}"; do
     h=${hosts[$i]}
     log="$logs/${h//[^A-Za-z0-9_.-]/_}.log"
     # One session per host starts its clients, prints their pids (stop_remote kills them on
     # their host: ending the ssh does not reach processes without a terminal) and waits.
-    client="'$remote_bin/k10-raytracer' --server 'tcp://$advertise:$port' --threads $threads --insecure"
+    client="'$remote_bin/k10-raytracer' --server 'tcp://$advertise:$port' --threads $threads"
+    if [ "$curve" = 1 ]; then
+        d=${remote_keys[$i]}
+        client+=" --key '$d'/clients/client\$((i + ${first_first[$i]} - 1)).key --server-key '$d/server.pub'"
+        cleanup="; rm -rf '$d'"
+    else
+        client+=" --insecure"
+        cleanup=""
+    fi
     ssh "${ssh_opts[@]}" -n "$h" \
-        "p=; for i in \$(seq 1 ${counts[$i]}); do $client & p=\"\$p \$!\"; done; echo K10PID\$p; trap 'kill -TERM \$p' TERM HUP INT; wait" \
+        "p=; for i in \$(seq 1 ${counts[$i]}); do $client & p=\"\$p \$!\"; done; echo K10PID\$p; trap 'kill -TERM \$p' TERM HUP INT; wait$cleanup" \
         > "$log" 2>&1 &
     pids+=($!)
     ssh_pid[$i]=$!
     ssh_log[$i]=$log
-    total=$((total + counts[i]))
 done
 # Collect the remote pids; a host whose session dies here is reported and everything stops.
 for i in "${!hosts[@]}"; do

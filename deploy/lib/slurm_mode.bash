@@ -3,6 +3,16 @@
 # display here, or headless inside the job. Uses the launcher's variables and helpers.
 sbatch_script=$here/deploy/slurm/k10.sbatch
 export K10_MODEL=$model K10_BIN=$bin K10_PORT=$port K10_TILE=$tile
+if [ "$curve" = 1 ]; then
+    # The job reads the keys from LOGS/keys (the logs are on a file system the batch host
+    # shares; the clients' nodes need it too, as they need K10_BIN): one pair per task.
+    n_keys=$clients
+    [ -n "${SLURM_JOB_ID:-}" ] && [ "${SLURM_NTASKS:-0}" -gt "$n_keys" ] 2>/dev/null && n_keys=$SLURM_NTASKS
+    make_keys "$logs/keys" "$n_keys"
+    export K10_KEYS=$keys
+else
+    export K10_KEYS=
+fi
 if [ "$display_in_job" = 1 ]; then
     export K10_DISPLAY=headless K10_FRAMES=$frames K10_SIZE=${size:-512x512}
     K10_OUT=${out_dir:-$logs/frames}
@@ -67,5 +77,5 @@ while [ -z "$endpoint" ]; do
     sleep 0.1
 done
 echo "k10-cluster: the job's display endpoint is $endpoint" >&2
-run_display "$endpoint" --insecure
+if [ "$curve" = 1 ]; then run_display "$endpoint"; else run_display "$endpoint" --insecure; fi
 exit $?

@@ -244,6 +244,11 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     bool quick = false;
     app.add_flag("--quick", quick, "only the 64-tile 512x512 configuration");
+    // The scripted clients all answer the same bytes, so checked tiles always agree: this
+    // measures what the checks cost the routing (second copies, pixels kept for comparison).
+    double spotCheck = ImageServerOptions{}.spotCheckShare;
+    app.add_option("--spot-check", spotCheck, "the server's --spot-check share")
+        ->capture_default_str();
     CLI11_PARSE(app, argc, argv);
     auto parsedEncoding = parseEncoding(encodingName);
     if (!parsedEncoding) {
@@ -285,6 +290,7 @@ int main(int argc, char** argv) {
                 o.tileSize = tile;
                 o.maxInFlight = credits;
                 o.maxTilesPerCredit = std::stoi(tpc);
+                o.spotCheckShare = spotCheck;
                 o.displayHoldMs = displayHoldMs;
                 o.throughputLogSeconds = 1e9;
                 ImageServer server(ctx, o);
@@ -325,13 +331,14 @@ int main(int argc, char** argv) {
                 const ImageServerCounters& c = server.counters();
                 double perFrame = 1.0 / double(c.framesCompleted);
                 std::printf(
-                    "%-28s %-4s %-4s %d clients x %d credits x <=%2s tiles: %7.0f tiles/s, %.3f "
+                    "%-28s %-4s %-4s %d clients x %d credits x <=%2s tiles, spot checks %.2f: "
+                    "%7.0f tiles/s, %.3f "
                     "ms/frame wall (median %.3f, p95 %.3f), camera change -> first tile %.3f ms "
                     "(median); "
                     "server CPU %.3f ms/frame = %.0f tiles per server CPU second; all threads "
                     "CPU %.3f ms/frame\n",
                     label, transport.c_str(), encodingName.c_str(), clients, credits, tpc.c_str(),
-                    r.tilesPerS, r.msPerFrame, r.medianMs, r.p95Ms, r.firstTileMedianMs,
+                    spotCheck, r.tilesPerS, r.msPerFrame, r.medianMs, r.p95Ms, r.firstTileMedianMs,
                     serverCpuMs / frames, r.tiles / (serverCpuMs / 1000.0), allCpuMs / frames);
                 std::printf(
                     "%-28s messages per frame: clients -> server %.1f, server -> clients %.1f, "

@@ -121,7 +121,7 @@ note "single-host Slurm up (node $NODE, slurmctld port $BASE)"
 
 # 1. Submitted with sbatch; the display here connects to the endpoint the job prints.
 t0=$(date +%s.%N)
-"$LAUNCHER" "$WORK/torus.k10" --slurm --insecure --clients 2 --threads 1 --port "$K10_PORT" \
+"$LAUNCHER" "$WORK/torus.k10" --slurm --clients 2 --threads 1 --port "$K10_PORT" \
     --headless --frames 4 --size 256x256 --out "$WORK/out" --logs "$WORK/run1" \
     > "$LOGS/launcher.log" 2>&1 || fail "k10-cluster --slurm failed: $(tail -n 3 "$LOGS/launcher.log")"
 grep 'first complete frame' "$LOGS/launcher.log" | sed "s/^/$TEST_NAME: slurm launch: /"
@@ -131,6 +131,11 @@ job=$(sed -n 's/^k10-cluster: submitted Slurm job \([0-9]*\)$/\1/p' "$LOGS/launc
 grep -q "cancelled Slurm job $job" "$LOGS/launcher.log" || fail "the launcher did not cancel job $job"
 job_out=$WORK/run1/slurm-$job.out
 grep -q '^k10: 2 clients of 1 threads started' "$job_out" || fail "the job did not start its clients"
+# Encrypted with the keys the launcher made (no key typed), and they are gone afterwards.
+grep -q 'CURVE on: 2 client keys, 1 display keys' "$job_out" || fail "the Slurm run was not encrypted"
+! grep -q -e 'neither encrypted' -e 'insecure' "$job_out" "$WORK/run1/display.log" \
+    || fail "the keyed Slurm run warned about plain traffic"
+[ ! -e "$WORK/run1/keys" ] || fail "the launcher left its keys in $WORK/run1/keys"
 [ "$(json_get "$WORK/out/frames.json" 'max(f["clients"] for f in d["frames"])')" = 2 ] \
     || fail "not both srun tasks rendered"
 check_identical "$WORK/torus.k10" "$WORK/out"
@@ -143,7 +148,7 @@ done
 note "job $job cancelled, nothing left running"
 
 # 2. The display headless inside the job; the job ends by itself.
-"$LAUNCHER" "$WORK/torus.k10" --slurm --insecure --clients 2 --port "$K10_PORT" --display-in-job \
+"$LAUNCHER" "$WORK/torus.k10" --slurm --clients 2 --port "$K10_PORT" --display-in-job \
     --headless --frames 3 --size 192x192 --out "$WORK/out2" --logs "$WORK/run2" \
     > "$LOGS/launcher2.log" 2>&1 || fail "k10-cluster --slurm --display-in-job failed: $(tail -n 3 "$LOGS/launcher2.log")"
 grep 'first complete frame' "$LOGS/launcher2.log" | sed "s/^/$TEST_NAME: slurm launch, display in the job: /"
@@ -152,7 +157,7 @@ for ((i = 0; i < 100; i++)); do [ -z "$(squeue -h)" ] && [ "$(k10_leftovers)" = 
 [ -z "$(squeue -h)" ] && [ "$(k10_leftovers)" = 0 ] || fail "the headless job left something running"
 
 # 3. Inside an existing allocation (salloc runs the launcher with SLURM_JOB_ID set): the recipe
-#    runs at once in it, no second job is submitted.
+#    runs at once in it, no second job is submitted. Unencrypted (--insecure) this time.
 salloc --ntasks=2 --cpus-per-task=1 "$LAUNCHER" "$WORK/torus.k10" --slurm --insecure \
     --port "$K10_PORT" --display-in-job --headless --frames 2 --size 128x128 --out "$WORK/out3" \
     --logs "$WORK/run-alloc" > "$LOGS/launcher-alloc.log" 2>&1 \
@@ -168,7 +173,7 @@ note "inside an allocation: frames identical, nothing left running"
 # 4. A Slurm that is not there: one line, exit 2, nothing submitted or started.
 sed "s/^SlurmctldPort=.*/SlurmctldPort=$((BASE + 5))/" "$SLURM_CONF" > "$SD/dead.conf"
 rc=0
-SLURM_CONF=$SD/dead.conf "$LAUNCHER" "$WORK/torus.k10" --slurm --insecure --clients 2 \
+SLURM_CONF=$SD/dead.conf "$LAUNCHER" "$WORK/torus.k10" --slurm --clients 2 \
     --headless --frames 1 --logs "$WORK/run3" > "$LOGS/launcher3.log" 2>&1 || rc=$?
 [ "$rc" = 2 ] && [ "$(wc -l < "$LOGS/launcher3.log")" = 1 ] \
     && grep -q -- "--slurm: no Slurm controller answers" "$LOGS/launcher3.log" \

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # deploy/k10-cluster --hosts: two "remote hosts" are network namespaces running their own sshd
 # (a test-only config, key login only, host and client keys generated here), the launcher runs
-# in a third ("the workstation") with the server and display. Frames identical to k10-render,
+# in a third ("the workstation") with the server and display. The first run is encrypted with
+# the CURVE keys the launcher makes and hands out itself (no key typed, nothing left behind on
+# the hosts), the second --insecure. Frames identical to k10-render,
 # the time from the command to the first complete frame reported, every remote client gone
 # after the launcher ends (also after a SIGTERM in the middle); then the bad inputs: a --hosts
 # line that does not parse, an unknown host, a host that refuses ssh, each one line and exit 2
@@ -83,9 +85,12 @@ remote_clients() {
     echo $n
 }
 
+# key_dirs: the key folders the launcher made here or on the hosts (one /tmp: namespaces share it).
+key_dirs() { ls -d "${TMPDIR:-/tmp}"/k10-keys.* 2> /dev/null | wc -l; }
+keys_before=$(key_dirs)
 printf '# two hosts\nh1:2   # two clients\n\nh2\n' > "$WORK/hosts"
 t0=$(date +%s.%N)
-in_host ws "$LAUNCHER" "$WORK/torus.k10" --hosts "$WORK/hosts" --insecure --ssh-config "$S/config" \
+in_host ws "$LAUNCHER" "$WORK/torus.k10" --hosts "$WORK/hosts" --ssh-config "$S/config" \
     --remote-bin "$BIN" --headless --frames 4 --size 256x256 --out "$WORK/out" \
     --logs "$WORK/cluster-logs" > "$LOGS/launcher.log" 2>&1 \
     || fail "k10-cluster --hosts failed: $(tail -n 3 "$LOGS/launcher.log")"
@@ -93,6 +98,10 @@ t1=$(date +%s.%N)
 grep 'first complete frame' "$LOGS/launcher.log" | sed "s/^/$TEST_NAME: ssh launch: /"
 note "ssh launch: the whole run of 4 frames took $(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.2f", b - a }') s"
 [ "$(grep -c ' joined ' "$WORK/cluster-logs/server.log")" = 3 ] || fail "expected 3 remote clients to join"
+grep -q 'CURVE on: 3 client keys, 1 display keys' "$WORK/cluster-logs/server.log" \
+    || fail "the --hosts run was not encrypted: $(grep -m1 -e CURVE -e insecure "$WORK/cluster-logs/server.log")"
+! grep -q 'neither encrypted' "$WORK/cluster-logs/server.log" || fail "a keyed run warned about plain traffic"
+[ "$(key_dirs)" = "$keys_before" ] || fail "the launcher left key folders behind: $(ls -d "${TMPDIR:-/tmp}"/k10-keys.*)"
 [ "$(json_get "$WORK/out/frames.json" 'max(f["clients"] for f in d["frames"])')" -ge 2 ] \
     || fail "the remote clients did not share the frames"
 ls "$WORK/cluster-logs"/h1.log "$WORK/cluster-logs"/h2.log > /dev/null || fail "per-host logs are missing"
@@ -117,7 +126,7 @@ note "SIGTERM to the launcher stopped every remote client"
 # bad_hosts NAME EXPECTED-TEXT: the launcher with hosts file NAME exits 2 with one line naming it.
 bad_hosts() {
     local rc=0
-    in_host ws "$LAUNCHER" "$WORK/torus.k10" --hosts "$WORK/$1" --insecure --ssh-config "$S/config" \
+    in_host ws "$LAUNCHER" "$WORK/torus.k10" --hosts "$WORK/$1" --ssh-config "$S/config" \
         --remote-bin "$BIN" --headless --frames 1 --size 64x64 --out "$WORK/out-$1" \
         --logs "$WORK/logs-$1" > "$LOGS/bad-$1.log" 2>&1 || rc=$?
     [ "$rc" = 2 ] || fail "--hosts $1: exit $rc, expected 2: $(cat "$LOGS/bad-$1.log")"
@@ -144,8 +153,9 @@ in_host ws "$LAUNCHER" "$WORK/torus.k10" --hosts "$WORK/badkey" --insecure --ssh
 [ "$rc" = 2 ] && grep -q "ssh h2 failed: .*Permission denied" "$LOGS/bad-badkey.log" \
     || fail "a refused key: exit $rc: $(cat "$LOGS/bad-badkey.log")"
 note "refused key: $(cat "$LOGS/bad-badkey.log")"
-# --hosts without --insecure is refused before anything starts.
+# --curve with --insecure is refused before anything starts.
 rc=0
-"$LAUNCHER" "$WORK/torus.k10" --hosts "$WORK/hosts" --logs "$WORK/logs-noinsecure" \
-    > "$LOGS/bad-noinsecure.log" 2>&1 || rc=$?
-[ "$rc" = 2 ] && grep -q -- "--insecure" "$LOGS/bad-noinsecure.log" || fail "--hosts without --insecure: exit $rc"
+"$LAUNCHER" "$WORK/torus.k10" --hosts "$WORK/hosts" --curve --insecure --logs "$WORK/logs-both" \
+    > "$LOGS/bad-both.log" 2>&1 || rc=$?
+[ "$rc" = 2 ] && grep -q -- "--curve and --insecure" "$LOGS/bad-both.log" || fail "--curve --insecure: exit $rc"
+[ "$(key_dirs)" = "$keys_before" ] || fail "key folders left behind after the failed launches"

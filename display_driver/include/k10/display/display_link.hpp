@@ -10,6 +10,7 @@
 #include <zmq.hpp>
 
 #include "k10/display/frame_canvas.hpp"
+#include "k10/net/curve_security.hpp"
 #include "k10/net/messaging.hpp"
 #include "k10/util/log_limiter.hpp"
 #include "k10/view/render_types.hpp"
@@ -30,12 +31,16 @@ struct FrameResult {
     double displayMs = 0, displayFirstTileMs = -1; // display side: request sent -> tiles arrived
     uint64_t droppedTotal = 0;
     uint64_t wireBytes = 0, pixelBytes = 0, clientBytes = 0; // FrameStats
+    uint64_t liarsDropped = 0, jobsExpired = 0;              // server totals
+    std::string lastLiar;
 };
 
 class DisplayLink {
   public:
     // encodings: the tile encodings to ask the server for, preferred first (rgb8 is always taken).
-    DisplayLink(const std::string& endpoint, const std::vector<TileEncoding>& encodings);
+    // keys: CURVE (own pair, server's public key), or none for local endpoints.
+    DisplayLink(const std::string& endpoint, const std::vector<TileEncoding>& encodings,
+                const CurvePeerKeys& keys = {});
     ~DisplayLink();
 
     // Sends a camera; returns its request id. Tiles of earlier frames are ignored from now on.
@@ -64,7 +69,8 @@ class DisplayLink {
 
     zmq::context_t context_;
     zmq::socket_t socket_;
-    SocketWaiter waiter_; // one poll(2) per wait
+    std::optional<KeyRefusalWatch> refusal_; // CURVE only
+    SocketWaiter waiter_;                    // one poll(2) per wait
     DecodeLimits limits_;
     uint64_t nextRequest_ = 1, pendingRequest_ = 0;
     uint64_t currentFrame_ = 0; // frame id of the latest request, once the server started it

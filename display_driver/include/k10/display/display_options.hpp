@@ -2,6 +2,7 @@
 #include <string>
 #include <vector>
 
+#include "k10/net/curve_security.hpp"
 #include "k10/net/tile_codec.hpp"
 #include "k10/view/render_types.hpp"
 
@@ -9,6 +10,7 @@ namespace k10 {
 
 struct DisplayOptions {
     std::string server;
+    CurvePeerKeys keys; // CURVE: own pair and the server's public key
     int width = 512, height = 512;
     int level = 0;
     RenderMode mode = RenderMode::Blend;

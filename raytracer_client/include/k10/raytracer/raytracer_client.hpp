@@ -9,6 +9,7 @@
 #include <vector>
 #include <zmq.hpp>
 
+#include "k10/net/curve_security.hpp"
 #include "k10/net/messaging.hpp"
 #include "k10/net/tile_codec.hpp"
 
@@ -22,6 +23,7 @@ struct RaytracerClientOptions {
     int heartbeatMs = kHeartbeatMs;
     std::string cacheDir; // fetched models by hash; empty: $XDG_CACHE_HOME/k10 or ~/.cache/k10
     std::vector<TileEncoding> encodings{TileEncoding::Lz4, TileEncoding::Rgb8}; // offered
+    CurvePeerKeys keys; // CURVE: own pair and the server's public key (none: local endpoints)
 };
 
 class RaytracerClient {

@@ -1,8 +1,7 @@
 #pragma once
 // Where K10 programs listen and connect: parsing and the one gate every endpoint passes through
-// (checkEndpoint), so the rule "beyond loopback only when asked for" lives in one place. The
-// security issue (CURVE) plugs in here: encrypted links will satisfy the policy without
-// --insecure.
+// (checkEndpoint), so the rule "beyond loopback only when asked for" lives in one place: a link
+// beyond this machine needs CURVE keys (encrypted, allowlisted) or --insecure.
 #include <string>
 #include <zmq.hpp>
 
@@ -10,7 +9,8 @@ namespace k10 {
 
 struct EndpointPolicy {
     bool bind = false;        // the program binds (the server): "*" hosts and bare ports allowed
-    bool allowRemote = false; // --insecure: non-loopback traffic without encryption
+    bool allowRemote = false; // non-loopback traffic allowed: --insecure or CURVE keys given
+    bool encrypted = false;   // CURVE keys given: no warning about plain traffic
 };
 
 struct Endpoint {
@@ -28,8 +28,8 @@ struct Endpoint {
 Endpoint parseEndpoint(const std::string& text, const std::string& what, bool bind);
 
 // parseEndpoint, then the host is resolved (an unknown host is an InputError) and a
-// non-loopback endpoint is refused unless the policy allows it, in which case one warning line
-// is logged (once per process).
+// non-loopback endpoint is refused unless the policy allows it; allowed without encryption,
+// one warning line is logged (once per process).
 Endpoint checkEndpoint(const std::string& text, const std::string& what,
                        const EndpointPolicy& policy);
 
