@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# CURVE beyond loopback: the server binds tcp://127.0.0.2 (not a local endpoint by the plain
-# check, so it needs keys), a listed client and display render frames identical to k10-render,
+# CURVE beyond loopback: the server binds tcp://*:PORT (every interface: beyond this machine, so
+# it needs keys or --insecure; the peers here connect over 127.0.0.1), a listed client and
+# display render frames identical to k10-render,
 # and the ZAP handler keeps everyone else out: an unknown key gets no welcome, no job, no frame
 # and no model; a listed client key cannot act as a display; a peer without CURVE gets nothing.
 source "$(dirname "$0")/cluster_lib.bash" "$1"
@@ -13,24 +14,32 @@ for who in server clients/c1 displays/d1 stranger; do
     "$BIN/k10-keygen" "$K/$who" > /dev/null || fail "k10-keygen $who failed"
 done
 [ "$(stat -c %a "$K/server.key")" = 600 ] || fail "secret key file is not mode 0600"
-free_port() { "$PY" -c 'import socket; s=socket.socket(); s.bind(("127.0.0.2",0)); print(s.getsockname()[1])'; }
-CLIENTS_EP=tcp://127.0.0.2:$(free_port)
-DISPLAY_EP=tcp://127.0.0.2:$(free_port)
-# Without keys such an endpoint is refused, with exit 2 and one line.
-"$BIN/k10-image-server" --clients "$CLIENTS_EP" --display "$DISPLAY_EP" > "$LOGS/nokeys.log" 2>&1
+p1=$(free_tcp_port)
+p2=$(free_tcp_port)
+CLIENTS_BIND="tcp://*:$p1"
+DISPLAY_BIND="tcp://*:$p2"
+CLIENTS_EP=tcp://127.0.0.1:$p1
+DISPLAY_EP=tcp://127.0.0.1:$p2
+# Without keys (and without --insecure) such an endpoint is refused, with exit 2 and one line.
+timeout 20 "$BIN/k10-image-server" --clients "$CLIENTS_BIND" --display "$DISPLAY_BIND" \
+    > "$LOGS/nokeys.log" 2>&1
 rc=$?
 [ "$rc" = 2 ] || fail "a non-local endpoint without keys exited $rc, not 2"
-grep -q "is not local" "$LOGS/nokeys.log" || fail "no clear line for a non-local endpoint"
+[ "$(wc -l < "$LOGS/nokeys.log")" = 1 ] && grep -q "reaches beyond this machine: give CURVE keys" \
+    "$LOGS/nokeys.log" || fail "no clear line for a non-local endpoint: $(cat "$LOGS/nokeys.log")"
 # A secret key others can read is refused too.
 cp "$K/server.key" "$K/loose.key" && chmod 644 "$K/loose.key"
-"$BIN/k10-image-server" --clients "$CLIENTS_EP" --display "$DISPLAY_EP" --key "$K/loose.key" \
-    --client-keys "$K/clients" --display-keys "$K/displays" > "$LOGS/loose.log" 2>&1
+timeout 20 "$BIN/k10-image-server" --clients "$CLIENTS_BIND" --display "$DISPLAY_BIND" \
+    --key "$K/loose.key" --client-keys "$K/clients" --display-keys "$K/displays" \
+    > "$LOGS/loose.log" 2>&1
 rc=$?
 [ "$rc" = 2 ] || fail "a readable secret key file exited $rc, not 2"
 
-start_server --key "$K/server.key" --client-keys "$K/clients" --display-keys "$K/displays" \
+start server "$BIN/k10-image-server" --clients "$CLIENTS_BIND" --display "$DISPLAY_BIND" --key "$K/server.key" --client-keys "$K/clients" --display-keys "$K/displays" \
     --model "$WORK/torus.k10"
+SERVER_PID=$LAST_PID
 wait_for_log server "serving clients" 10
+! grep -q "neither encrypted" "$LOGS/server.log" || fail "a keyed server warned about plain traffic"
 start_client 1 --key "$K/clients/c1.key" --server-key "$K/server.pub"
 wait_for_log server "client .* ready" 15
 hash=$(grep -o "hash [0-9a-f]*" "$LOGS/server.log" | head -1 | cut -d' ' -f2)
@@ -47,7 +56,7 @@ probe() { # NAME ENDPOINT ARGS...: runs the probe, keeps its output in $LOGS/NAM
     cat "$LOGS/$name.log"
 }
 S="--server-key $K/server.pub"
-probe stranger-client "$CLIENTS_EP" --key "$K/stranger.key" $S --hash "$hash" hello model-request
+probe stranger-client "$CLIENTS_EP" --key "$K/stranger.key" $S --hash "$hash" hello-fetch model-request
 probe stranger-lasting "$CLIENTS_EP" --key "$K/stranger.key" $S --hash "$hash" --for 1.5 hoarder
 probe stranger-display "$DISPLAY_EP" --key "$K/stranger.key" $S display-hello frame-request
 probe client-as-display "$DISPLAY_EP" --key "$K/clients/c1.key" $S display-hello frame-request
@@ -60,8 +69,8 @@ done
 grep -q "^hoarder welcomes=0 jobs=0 answered=0 started=0 tiles=0 " "$LOGS/stranger-lasting.log" \
     || fail "the stranger was welcomed or given jobs"
 # Positive control: the same probe with the listed client key is answered, model included.
-probe listed-client "$CLIENTS_EP" --key "$K/clients/c1.key" $S --hash "$hash" hello model-request
-grep -q "^hello welcome accepted=1" "$LOGS/listed-client.log" || fail "the listed key was not welcomed"
+probe listed-client "$CLIENTS_EP" --key "$K/clients/c1.key" $S --hash "$hash" hello-fetch model-request
+grep -q "^hello-fetch welcome accepted=1" "$LOGS/listed-client.log" || fail "the listed key was not welcomed"
 grep -q "^model-request model-chunk [1-9]" "$LOGS/listed-client.log" || fail "the listed key got no model"
 grep -q "refused a CURVE connection" "$LOGS/server.log" || fail "the server did not log the refusals"
 # A real client or display with an unlisted key says so and exits 2 instead of retrying silently.

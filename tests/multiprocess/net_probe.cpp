@@ -179,14 +179,15 @@ Lasting runLasting(zmq::socket_t& s, const std::string& kind, const std::string&
 
 int main(int argc, char** argv) {
     if (argc < 3) {
-        std::fprintf(stderr, "usage: k10-net-probe ENDPOINT [--hash H] KIND...\n"
-                             "kinds: garbage truncated oversized huge wrong-version multipart "
-                             "hello unknown-frame bad-tile bad-frame-request bye display-hello "
-                             "frame-request model-request\n"
-                             "       hoard N (hello, N model requests, never read, hold 5 s)\n"
-                             "       flood N (N garbage messages, never read)\n"
-                             "lasting (--for S): liar hoarder display; options --hash H "
-                             "--key K.key --server-key S.pub\n");
+        std::fprintf(stderr,
+                     "usage: k10-net-probe ENDPOINT [--hash H] KIND...\n"
+                     "kinds: garbage truncated oversized huge wrong-version multipart "
+                     "hello hello-fetch unknown-frame bad-tile bad-frame-request bye display-hello "
+                     "frame-request model-request\n"
+                     "       hoard N (hello, N model requests, never read, hold 5 s)\n"
+                     "       flood N (N garbage messages, never read)\n"
+                     "lasting (--for S): liar hoarder display; options --hash H "
+                     "--key K.key --server-key S.pub\n");
         return 2;
     }
     std::string endpoint = argv[1], hash = "probe", keyFile, serverKeyFile;
@@ -248,10 +249,11 @@ int main(int argc, char** argv) {
             s.send(a, zmq::send_flags::sndmore);
             zmq::message_t b = envelopeWithVersion(proto::PROTOCOL_VERSION);
             s.send(b, zmq::send_flags::none);
-        } else if (kind == "hello") {
+        } else if (kind == "hello" || kind == "hello-fetch") {
+            // hello-fetch: a client without the model, which may then ask for it.
             OutgoingMessage m;
             auto h = m.body().initClientHello();
-            h.setModelHash(hash);
+            h.setModelHash(kind == "hello" ? hash : "");
             h.setMaxInFlight(1);
             h.setName("k10-net-probe");
             sendMessage(s, m.toZmq());
