@@ -113,6 +113,7 @@ for i in "${!hosts[@]}"; do
     pids+=($!)
     ssh_pid[$i]=$!
     ssh_log[$i]=$log
+    watch $! "the clients on $h (their ssh session)" "$log"
 done
 # Collect the remote pids; a host whose session dies here is reported and everything stops.
 for i in "${!hosts[@]}"; do

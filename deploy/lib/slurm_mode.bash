@@ -77,5 +77,7 @@ while [ -z "$endpoint" ]; do
     sleep 0.1
 done
 echo "k10-cluster: the job's display endpoint is $endpoint" >&2
+job_watch() { job_alive || die "--slurm: the job ended on its own: $(tail -n 1 "$job_log" 2>/dev/null)"; }
+watch_hook=job_watch
 if [ "$curve" = 1 ]; then run_display "$endpoint"; else run_display "$endpoint" --insecure; fi
 exit $?
