@@ -4,7 +4,8 @@
 # dropped, the server keeps serving, and the next frames still render correctly. Then hostile
 # peers during a run: a liar (answers white tiles), a hoarder (takes jobs, heartbeats, never
 # answers) and a second display asking for frames of its own. The real display must get every
-# frame right, and the liar must be caught (by the spot checks) within 100 frames.
+# frame right, and the liar (answering in LZ4, as real clients do) must be caught (by the spot
+# checks) within 100 frames, and no honest client with it.
 source "$(dirname "$0")/cluster_lib.bash" "$1"
 [ -x "$BIN/k10-net-probe" ] || fail "$BIN/k10-net-probe is not built"
 make_model torus torus
@@ -64,6 +65,12 @@ wait "$DISPLAY_PID" || fail "the real display failed among hostile peers (rc $?)
 [ "$owner_alive" = 1 ] || fail "the real display ended before the second one was done"
 check_identical "$WORK/torus.k10" "$WORK/hostile"
 grep -q "dropped as a liar" "$LOGS/server.log" || fail "the liar was not caught"
+# The liar answered as a real client does today, in LZ4 (the display asks for it): copies are
+# compared as pixels, so its LZ4 lies are caught and the honest clients' LZ4 tiles agree.
+grep -q "^liar .* dropped=1 lz4=[1-9]" "$LOGS/liar.log" \
+    || fail "the liar did not answer in LZ4 before it was dropped: $(cat "$LOGS/liar.log")"
+! grep "dropped as a liar" "$LOGS/server.log" | grep -qv "k10-net-probe liar" \
+    || fail "an honest client was taken for a liar"
 grep "dropped as a liar" "$LOGS/server.log" | grep -q "k10-net-probe liar" \
     || fail "the wrong client was named a liar"
 grep -q "k10-net-probe hoarder.* missed the deadline" "$LOGS/server.log" \

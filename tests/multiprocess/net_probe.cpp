@@ -13,6 +13,7 @@
 
 #include "k10/net/curve_security.hpp"
 #include "k10/net/messaging.hpp"
+#include "k10/net/tile_codec.hpp"
 
 using namespace k10;
 using Body = proto::Envelope::Body;
@@ -64,6 +65,7 @@ zmq::message_t envelopeWithVersion(uint32_t version) {
 // A peer that stays: handles what arrives for `seconds`, heartbeating like a real one.
 struct Lasting {
     uint64_t jobs = 0, answered = 0, started = 0, tiles = 0, rejected = 0, welcomes = 0;
+    uint64_t lz4 = 0; // answers sent LZ4-encoded
     bool dropped = false;
     std::string lastReason;
 };
@@ -82,6 +84,8 @@ Lasting runLasting(zmq::socket_t& s, const std::string& kind, const std::string&
         h.setMaxInFlight(3);
         h.setThreads(1);
         h.setName("k10-net-probe " + kind);
+        // Like a real client it offers lz4, so the liar answers in what each job asks for.
+        writeEncodings(h.initEncodings(2), {TileEncoding::Lz4, TileEncoding::Rgb8});
         sendMessage(s, m.toZmq());
     }
     auto start = std::chrono::steady_clock::now(), nextBeat = start, nextRequest = start;
@@ -150,12 +154,17 @@ Lasting runLasting(zmq::socket_t& s, const std::string& kind, const std::string&
                             if (rect.width <= 0 || rect.height <= 0 || rect.width > 512 ||
                                 rect.height > 512)
                                 continue;
-                            std::vector<uint8_t> white(size_t(3) * rect.width * rect.height, 255);
+                            TileEncoding encoding = fromProto(jobs[i].getEncoding());
+                            std::vector<uint8_t> white(size_t(3) * rect.width * rect.height, 255),
+                                encoded;
+                            encodeTile(encoding, white.data(), rect.width, rect.height, encoded);
                             list[i].setFrameId(jobs[i].getFrameId());
                             list[i].setTileId(jobs[i].getTileId());
                             writeRect(list[i].initRect(), rect);
-                            list[i].setPixels(kj::arrayPtr(white.data(), white.size()));
+                            list[i].setEncoding(toProto(encoding));
+                            list[i].setPixels(kj::arrayPtr(encoded.data(), encoded.size()));
                             list[i].setRenderMs(1.0);
+                            r.lz4 += encoding == TileEncoding::Lz4;
                         }
                         sendMessage(s, out.toZmq());
                         r.answered += jobs.size();
@@ -307,11 +316,11 @@ int main(int argc, char** argv) {
         } else if (kind == "liar" || kind == "hoarder" || kind == "display") {
             Lasting r = runLasting(s, kind, hash, seconds);
             std::printf("%s welcomes=%llu jobs=%llu answered=%llu started=%llu tiles=%llu "
-                        "rejected=%llu dropped=%d reason=%s\n",
+                        "rejected=%llu dropped=%d lz4=%llu reason=%s\n",
                         kind.c_str(), (unsigned long long)r.welcomes, (unsigned long long)r.jobs,
                         (unsigned long long)r.answered, (unsigned long long)r.started,
                         (unsigned long long)r.tiles, (unsigned long long)r.rejected, int(r.dropped),
-                        r.lastReason.c_str());
+                        (unsigned long long)r.lz4, r.lastReason.c_str());
             std::fflush(stdout);
             continue;
         } else if (kind == "display-hello") {
