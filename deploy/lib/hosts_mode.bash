@@ -97,7 +97,9 @@ for i in "${!hosts[@]}"; do
     h=${hosts[$i]}
     log="$logs/${h//[^A-Za-z0-9_.-]/_}.log"
     # One session per host starts its clients, prints their pids (stop_remote kills them on
-    # their host: ending the ssh does not reach processes without a terminal) and waits.
+    # their host: ending the ssh does not reach processes without a terminal) and waits; a
+    # watcher per client prints K10GONE PID when it has ended (plain sh: no wait -n needed), so
+    # the launcher sees a remote client that dies on its own.
     client="'$remote_bin/k10-raytracer' --server 'tcp://$advertise:$port' --threads $threads"
     if [ "$curve" = 1 ]; then
         d=${remote_keys[$i]}
@@ -108,7 +110,7 @@ for i in "${!hosts[@]}"; do
         cleanup=""
     fi
     ssh "${ssh_opts[@]}" -n "$h" \
-        "p=; for i in \$(seq 1 ${counts[$i]}); do $client & p=\"\$p \$!\"; done; echo K10PID\$p; trap 'kill -TERM \$p' TERM HUP INT; wait$cleanup" \
+        "p=; for i in \$(seq 1 ${counts[$i]}); do $client & p=\"\$p \$!\"; done; echo K10PID\$p; for q in \$p; do (while kill -0 \$q 2>/dev/null; do sleep 0.3; done; echo K10GONE \$q) & done; trap 'kill -TERM \$p' TERM HUP INT; wait$cleanup" \
         > "$log" 2>&1 &
     pids+=($!)
     ssh_pid[$i]=$!
@@ -127,6 +129,15 @@ for i in "${!hosts[@]}"; do
     for r in $rpids; do remote_stop+=("${hosts[$i]} $r"); done
 done
 echo "${pids[*]}" > "$logs/pids"
+hosts_watch() {
+    local i line
+    for i in "${!hosts[@]}"; do
+        grep -q '^K10GONE ' "${ssh_log[$i]}" 2>/dev/null || continue
+        line=$(grep -v -e '^K10PID ' -e '^K10GONE ' -e '^[[:space:]]*$' "${ssh_log[$i]}" | tail -n 1)
+        die "--hosts: a client on ${hosts[$i]} ended on its own: ${line:-its log is empty} (see ${ssh_log[$i]})"
+    done
+}
+watch_hook=hosts_watch
 echo "k10-cluster: server on tcp://$advertise:$port, $total clients on ${#hosts[@]} hosts, logs in $logs" >&2
 run_display "tcp://127.0.0.1:$((port + 1))"
 exit $?

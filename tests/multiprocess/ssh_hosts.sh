@@ -123,6 +123,30 @@ for ((i = 0; i < 150; i++)); do [ "$(remote_clients)" = 0 ] && break; sleep 0.02
 [ "$(remote_clients)" = 0 ] || fail "$(remote_clients) remote clients survived the launcher's SIGTERM"
 note "SIGTERM to the launcher stopped every remote client"
 
+# A remote client that dies on its own (kill -9 on its host) ends the launcher: exit 2, one line
+# naming the host, every other remote client stopped.
+$(on_host ws) "$LAUNCHER" "$WORK/torus.k10" --hosts "$WORK/hosts" --ssh-config "$S/config" \
+    --remote-bin "$BIN" --headless --frames 100000 --size 64x64 --out "$WORK/out-kill" \
+    --logs "$WORK/kill-logs" > "$LOGS/launcher-kill.log" 2>&1 &
+launcher=$!
+PIDS+=($launcher)
+wait_for_file "$WORK/out-kill/frame_0002.png" 30
+victim=""
+for p in $(ip netns pids "$(netns_name h2)" 2> /dev/null); do
+    [ "$(cat /proc/$p/comm 2> /dev/null)" = k10-raytracer ] && victim=$p
+done
+[ -n "$victim" ] || fail "no remote client on h2 to kill"
+kill -KILL "$victim"
+for ((i = 0; i < 500; i++)); do kill -0 "$launcher" 2>/dev/null || break; sleep 0.02; done
+kill -0 "$launcher" 2>/dev/null && fail "the launcher did not notice a remote client died"
+rc=0
+wait "$launcher" || rc=$?
+[ "$rc" = 2 ] && grep -q "^k10-cluster: --hosts: a client on h2 ended on its own" "$LOGS/launcher-kill.log" \
+    || fail "a dead remote client: exit $rc: $(cat "$LOGS/launcher-kill.log")"
+for ((i = 0; i < 150; i++)); do [ "$(remote_clients)" = 0 ] && break; sleep 0.02; done
+[ "$(remote_clients)" = 0 ] || fail "$(remote_clients) remote clients survived after one died"
+note "a dead remote client: $(tail -n 1 "$LOGS/launcher-kill.log")"
+
 # bad_hosts NAME EXPECTED-TEXT: the launcher with hosts file NAME exits 2 with one line naming it.
 bad_hosts() {
     local rc=0
