@@ -85,7 +85,7 @@ struct Model {
   levels        @5 :List(Level);
   topology      @6 :Topology;   # of the input object
   voxelsInside  @7 :UInt64;
-  contentHash   @8 :Text;       # hex BLAKE2b-256 of everything above (common/src/model_io.cpp);
+  contentHash   @8 :Text;       # hex BLAKE2b-256 of everything above (common/model model_hash);
                                 # files written before it: 16-digit XXH3-64
   createdBy     @9 :Text;
 }
