@@ -32,6 +32,9 @@ int main(int argc, char** argv) {
     app.add_option("--encoding", encoding,
                    "tile encoding to ask for: lz4 or rgb8 (raw; always accepted too)")
         ->capture_default_str();
+    std::string keyFile, serverKeyFile;
+    app.add_option("--key", keyFile, "CURVE: this display's key pair (k10-keygen BASE: BASE.key)");
+    app.add_option("--server-key", serverKeyFile, "CURVE: the server's public key (BASE.pub)");
     k10::addLogFlags(app, log);
     return k10::runMain("k10-display", app, argc, argv, log, [&] {
         k10::keepFreedMessageMemory();
@@ -45,7 +48,11 @@ int main(int argc, char** argv) {
         if (opt.level < 0)
             throw k10::InputError("--level", "must be >= 0");
         opt.encodings = k10::parseEncodingList(encoding, "--encoding");
-        k10::checkEndpoint(opt.server, "--server", {.bind = false, .allowRemote = insecure});
+        opt.keys = k10::loadPeerKeys(keyFile, serverKeyFile);
+        k10::checkEndpoint(opt.server, "--server",
+                           {.bind = false,
+                            .allowRemote = insecure || opt.keys.enabled(),
+                            .encrypted = opt.keys.enabled()});
         return opt.headless ? k10::runHeadless(opt) : k10::runWindow(opt);
     });
 }

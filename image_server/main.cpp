@@ -27,7 +27,23 @@ int main(int argc, char** argv) {
                    "until the server's input is drained)")
         ->capture_default_str();
     app.add_flag("--insecure", opt.insecure,
-                 "allow endpoints beyond loopback (a bare port, tcp://*:PORT), unencrypted");
+                 "allow endpoints beyond loopback (a bare port, tcp://*:PORT) without CURVE "
+                 "keys, unencrypted");
+    app.add_option("--key", opt.keyFile,
+                   "CURVE: this server's key pair (k10-keygen BASE writes BASE.key)");
+    app.add_option("--client-keys", opt.clientKeys,
+                   "CURVE: allowlist of client public keys (a file of keys or a folder of .pub)");
+    app.add_option("--display-keys", opt.displayKeys,
+                   "CURVE: allowlist of display public keys (a file of keys or a folder of .pub)");
+    app.add_option("--job-deadline-ms", opt.jobDeadlineMs,
+                   "shortest time a client gets for a job before it is re-issued")
+        ->capture_default_str();
+    app.add_option("--spot-check", opt.spotCheckShare,
+                   "share of tiles rendered by two clients and compared")
+        ->capture_default_str();
+    app.add_option("--probation-tiles", opt.probationTiles,
+                   "tiles of each new client that are all checked")
+        ->capture_default_str();
     k10::addLogFlags(app, log);
     return k10::runMain("k10-image-server", app, argc, argv, log, [&] {
         k10::keepFreedMessageMemory();

@@ -6,9 +6,11 @@
 
 $import "/capnp/c++.capnp".namespace("k10::proto");
 
-const protocolVersion :UInt32 = 3;
+const protocolVersion :UInt32 = 4;
 # 2: tile jobs and tile results travel in lists (TileJobs, TileResults), several per message.
 # 3: pixel encodings negotiated in the hellos (lz4 beside rgb8); FrameStats has wire bytes.
+# 4: model hashes are BLAKE2b (64 hex digits); FrameStats has the trust counters (liars, expired
+#    jobs); CURVE and the ZAP allowlist (outside the schema) guard the ports.
 
 struct View {
   # Same meaning as --view AZ,EL,DIST,PANX,PANY (k10/render_types.hpp ViewSpec).
@@ -152,10 +154,15 @@ struct FrameStats {
   elapsedMs     @4 :Float64;     # request received -> last tile forwarded
   firstTileMs   @5 :Float64;     # request received -> first tile forwarded
   droppedTiles  @6 :UInt64;      # late results of superseded frames (server total)
-  requeuedTiles @7 :UInt32;      # tiles of this frame re-queued after a client died
+  requeuedTiles @7 :UInt32;      # tiles of this frame re-queued after a client died or missed
+                                 # a job's deadline
   wireBytes     @8 :UInt64;      # bytes of the tile-result messages sent to the display
   pixelBytes    @9 :UInt64;      # the same tiles as raw RGB8 (3 * width * height)
   clientBytes   @10 :UInt64;     # encoded pixel bytes of this frame's tiles from the clients
+  # Trust (server totals since start).
+  liarsDropped  @11 :UInt64;     # clients dropped because spot checks caught them
+  lastLiar      @12 :Text;       # the name of the last of them
+  jobsExpired   @13 :UInt64;     # jobs re-issued after their deadline
 }
 
 struct LevelInfo {

@@ -1,5 +1,6 @@
 // k10-raytracer: a stateless ray-tracer client of the K10 cluster.
 #include "k10/cli/run_main.hpp"
+#include "k10/net/curve_security.hpp"
 #include "k10/net/endpoint.hpp"
 #include "k10/net/messaging.hpp"
 #include "k10/net/tile_codec.hpp"
@@ -22,11 +23,18 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     bool insecure = false;
     app.add_flag("--insecure", insecure, "allow a server beyond loopback, unencrypted");
+    std::string keyFile, serverKeyFile;
+    app.add_option("--key", keyFile, "CURVE: this client's key pair (k10-keygen BASE: BASE.key)");
+    app.add_option("--server-key", serverKeyFile, "CURVE: the server's public key (BASE.pub)");
     k10::addLogFlags(app, log);
     return k10::runMain("k10-raytracer", app, argc, argv, log, [&] {
         k10::keepFreedMessageMemory();
         const auto& stop = k10::stopOnSignals();
-        k10::checkEndpoint(opt.server, "--server", {.bind = false, .allowRemote = insecure});
+        opt.keys = k10::loadPeerKeys(keyFile, serverKeyFile);
+        k10::checkEndpoint(opt.server, "--server",
+                           {.bind = false,
+                            .allowRemote = insecure || opt.keys.enabled(),
+                            .encrypted = opt.keys.enabled()});
         if (opt.threads < 1 || opt.threads > 256)
             throw k10::InputError("--threads", "must be in [1, 256]");
         if (opt.inFlight < 1 || opt.inFlight > 3)

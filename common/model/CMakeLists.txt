@@ -4,7 +4,7 @@
 add_library(k10_model STATIC src/level_edges.cpp src/model.cpp src/model_hash.cpp
                              src/model_reader.cpp src/model_validation.cpp)
 target_include_directories(k10_model PUBLIC include)
-target_link_libraries(k10_model PUBLIC k10_util PRIVATE k10_proto_model PkgConfig::XXHASH)
+target_link_libraries(k10_model PUBLIC k10_util PRIVATE k10_proto_model PkgConfig::XXHASH PkgConfig::SODIUM)
 
 add_library(k10_model_writer STATIC src/model_writer.cpp)
 target_link_libraries(k10_model_writer PUBLIC k10_model PRIVATE k10_proto_model)

@@ -11,10 +11,12 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <thread>
 #include <unistd.h>
 
 #include "k10/model/model_reader.hpp"
+#include "k10/net/curve_security.hpp"
 #include "k10/net/messaging.hpp"
 #include "k10/net/tile_results.hpp"
 #include "k10/render/tile_renderer.hpp"
@@ -97,6 +99,11 @@ class ClientLoop {
     SessionEnd session() {
         zmq::socket_t sock(context_, zmq::socket_type::dealer);
         k10::configureSocket(sock, false);
+        std::optional<k10::KeyRefusalWatch> refusal;
+        if (opt_.keys.enabled()) {
+            k10::makeCurveClient(sock, opt_.keys);
+            refusal.emplace(context_, sock);
+        }
         sock.connect(opt_.server);
         jobs_.clear(); // jobs of an earlier session belong to frames this server never made
         results_.clear();
@@ -126,6 +133,14 @@ class ClientLoop {
             if (!jobs_.empty()) {
                 renderJobs(sock);
                 waiter.touched(0);
+            }
+            if (refusal && refusal->refused()) {
+                std::fprintf(stderr,
+                             "k10-raytracer: --key: the server refused this key (is its .pub on "
+                             "the server's --client-keys?)\n");
+                exitCode_ = 2;
+                refused_ = true;
+                return SessionEnd::Stop;
             }
             auto now = Clock::now();
             if (now - lastHeard > deadAfter) {

@@ -24,6 +24,7 @@ find_library(NIFTI_IO_LIBRARY niftiio REQUIRED)
 find_library(NIFTI_ZNZ_LIBRARY znz REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 
 # The schemas, compiled as the main build does.
 file(GLOB_RECURSE K10_SCHEMA_FILES ${K10_ROOT}/proto/*.capnp)
@@ -69,7 +70,7 @@ target_include_directories(k10_fuzz_core PUBLIC ${K10_INCLUDE_DIRS})
 target_compile_definitions(k10_fuzz_core PUBLIC K10_VERSION="fuzz")
 target_link_libraries(k10_fuzz_core PUBLIC k10_fuzz_proto spdlog::spdlog cppzmq Threads::Threads
                       ${NIFTI_IO_LIBRARY} ${NIFTI_ZNZ_LIBRARY} ZLIB::ZLIB m
-                      PkgConfig::XXHASH)
+                      PkgConfig::XXHASH PkgConfig::SODIUM)
 target_include_directories(k10_fuzz_core PUBLIC ${NIFTI_INCLUDE_DIR})
 
 # k10_fuzz_target(NAME SOURCE [DEFINITIONS...])

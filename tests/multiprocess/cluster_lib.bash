@@ -21,7 +21,7 @@ cleanup() {
     for p in "${PIDS[@]}"; do kill -KILL "$p" 2>/dev/null; done
     wait "${PIDS[@]}" 2>/dev/null # (not a bare wait: daemons the hooks stop are children too)
     for ((hook_i = ${#CLEANUP_HOOKS[@]} - 1; hook_i >= 0; hook_i--)); do "${CLEANUP_HOOKS[$hook_i]}"; done
-    if [ "$rc" -ne 0 ] && [ "$rc" -ne 77 ]; then
+    if [ "$rc" -ne 0 ] && [ "$rc" -ne 77 ]; then # 77: skipped
         echo "---- $TEST_NAME failed (rc $rc); logs:"
         for f in "$LOGS"/*.log; do echo "== $f"; tail -n 25 "$f"; done
     fi

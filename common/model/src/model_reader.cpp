@@ -173,11 +173,16 @@ Model readModel(const std::string& path) {
         spdlog::debug("{}: Cap'n Proto: {}", path, e.getDescription().cStr());
         throw InputError(path, "truncated or corrupt model file (its structure does not decode)");
     }
-    const std::string actual = computeContentHash(m);
+    // An old file is verified with the hash it carries, then given the BLAKE2b one, so peers
+    // always compare (and fetch by) the cryptographic hash.
+    const bool legacy = m.contentHash.size() == kLegacyHashDigits;
+    const std::string actual = legacy ? computeLegacyContentHash(m) : computeContentHash(m);
     if (actual != m.contentHash)
         throw InputError(path, "content hash mismatch (stored " + m.contentHash + ", computed " +
                                    actual + "): the file is corrupt");
     validateModel(m, path);
+    if (legacy)
+        m.contentHash = computeContentHash(m);
     return m;
 }
 

@@ -137,10 +137,10 @@ Endpoint checkEndpoint(const std::string& text, const std::string& what,
     if (!e.loopback) {
         if (!policy.allowRemote)
             throw InputError(what, "endpoint '" + text +
-                                       "' reaches beyond this machine; K10 links are not "
-                                       "encrypted yet, so pass --insecure to allow it");
+                                       "' reaches beyond this machine: give CURVE keys (see "
+                                       "k10-keygen) or pass --insecure to allow plain traffic");
         static std::atomic<bool> warned{false};
-        if (!warned.exchange(true))
+        if (!policy.encrypted && !warned.exchange(true))
             spdlog::warn("{} {}: traffic beyond this machine is neither encrypted nor "
                          "authenticated (--insecure)",
                          what, text);

@@ -38,6 +38,9 @@ std::optional<Received> receiveMessage(zmq::socket_t& socket, bool router) {
     } else {
         r.body = std::move(first);
     }
+    // Under CURVE the ZAP handler's user id rides on every frame of the connection.
+    if (const char* uid = zmq_msg_gets(router ? first.handle() : r.body.handle(), "User-Id"))
+        r.userId = uid;
     while (more) {
         zmq::message_t extra;
         (void)socket.recv(extra);

@@ -2,16 +2,23 @@
 
 #include <spdlog/spdlog.h>
 
+#include "k10/util/input_error.hpp"
+
 namespace k10 {
 
 namespace {
 using Body = proto::Envelope::Body;
 }
 
-DisplayLink::DisplayLink(const std::string& endpoint, const std::vector<TileEncoding>& encodings)
+DisplayLink::DisplayLink(const std::string& endpoint, const std::vector<TileEncoding>& encodings,
+                         const CurvePeerKeys& keys)
     : context_(1), socket_(context_, zmq::socket_type::dealer) {
     // The endpoint passed checkEndpoint (k10-display's main) before it got here.
     configureSocket(socket_, false);
+    if (keys.enabled()) {
+        makeCurveClient(socket_, keys);
+        refusal_.emplace(context_, socket_);
+    }
     limits_.maxBytes = size_t(16) << 20;
     socket_.connect(endpoint);
     waiter_.add(socket_, false);
@@ -65,6 +72,9 @@ std::optional<std::string> DisplayLink::takeRejection() {
 
 bool DisplayLink::poll(int timeoutMs) {
     completedNow_ = false;
+    if (refusal_ && refusal_->refused())
+        throw InputError("--key", "the server refused this key (is its .pub on the server's "
+                                  "--display-keys?)");
     waiter_.wait(timeoutMs); // returns at once while the socket may still hold input
     for (int i = 0; i < 4096; ++i) {
         auto msg = waiter_.receive(0);
@@ -194,6 +204,9 @@ void DisplayLink::handle(const Received& msg) {
             inProgress_.wireBytes = s.getWireBytes();
             inProgress_.pixelBytes = s.getPixelBytes();
             inProgress_.clientBytes = s.getClientBytes();
+            inProgress_.liarsDropped = s.getLiarsDropped();
+            inProgress_.jobsExpired = s.getJobsExpired();
+            inProgress_.lastLiar = s.getLastLiar().cStr();
             inProgress_.displayMs = (steadyMicros() - requestSentUs_) / 1000.0;
             liveClients_ = s.getLiveClients();
             last_ = inProgress_;

@@ -38,7 +38,7 @@ int runHeadless(const DisplayOptions& opt) {
     if (opt.frames < 1 || opt.frames > 100000)
         throw InputError("--frames", "must be >= 1");
     std::filesystem::create_directories(opt.outDir);
-    DisplayLink link(opt.server, opt.encodings);
+    DisplayLink link(opt.server, opt.encodings, opt.keys);
     pollUntil(link, opt.frameTimeoutS, "contact with the image server",
               [&] { return link.hasServerInfo(); });
     if (!link.levels().empty() && opt.level >= int(link.levels().size()))
@@ -104,7 +104,9 @@ int runHeadless(const DisplayOptions& opt) {
             {"display_first_tile_ms", r.displayFirstTileMs},
             {"wire_bytes", r.wireBytes},
             {"pixel_bytes", r.pixelBytes},
-            {"client_bytes", r.clientBytes}};
+            {"client_bytes", r.clientBytes},
+            {"liars_dropped", r.liarsDropped},
+            {"jobs_expired", r.jobsExpired}};
         const std::string line = (entryCount++ ? ",\n    " : "\n    ") + entry.dump();
         if (std::fwrite(line.data(), 1, line.size(), entries) != line.size())
             throw std::runtime_error("cannot write the scratch file for frames.json");
@@ -117,6 +119,9 @@ int runHeadless(const DisplayOptions& opt) {
                           {"stale_tiles_after_start", link.staleTilesAfterStart()},
                           {"server_dropped_tiles", link.lastCompleted().droppedTotal},
                           {"undecodable_tiles", link.undecodableTiles()},
+                          {"server_liars_dropped", link.lastCompleted().liarsDropped},
+                          {"server_last_liar", link.lastCompleted().lastLiar},
+                          {"server_jobs_expired", link.lastCompleted().jobsExpired},
                           {"total_ms", total.elapsedMs()}};
     writeFileAtomically((std::filesystem::path(opt.outDir) / "frames.json").string(),
                         [&](std::ostream& os) {

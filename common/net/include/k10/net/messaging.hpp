@@ -28,6 +28,7 @@ void configureSocket(zmq::socket_t& socket, bool router);
 struct Received {
     std::string peer;
     zmq::message_t body;
+    std::string userId;     // ZAP user id of the connection ("ROLE:KEY" under CURVE, else empty)
     size_t extraFrames = 0; // frames beyond the expected ones (rejected by callers)
 };
 
