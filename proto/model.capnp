@@ -6,8 +6,9 @@
 
 $import "/capnp/c++.capnp".namespace("k10::proto");
 
-const modelFormatVersion :UInt32 = 2;
+const modelFormatVersion :UInt32 = 3;
 # Version 1 (still read) stored every level's full edge list in edgeA/edgeB.
+# Version 3 adds upAxis (versions 1 and 2 read as z up).
 
 struct Grid {
   dims    @0 :List(UInt32);    # x, y, z voxel counts
@@ -87,4 +88,5 @@ struct Model {
   voxelsInside  @7 :UInt64;
   contentHash   @8 :Text;       # hex XXH3-64 of everything above, see common/model_hash
   createdBy     @9 :Text;
+  upAxis        @10 :UInt8;     # the input's up: 0 z, 1 y, 2 x, 3 -z, 4 -y, 5 -x (k10/up_axis.hpp)
 }

@@ -2,7 +2,7 @@
 # Writing is a separate library (k10_model_writer) that only the preprocess (and tools that
 # make test models) link.
 add_library(k10_model STATIC src/level_edges.cpp src/model.cpp src/model_hash.cpp
-                             src/model_reader.cpp src/model_validation.cpp)
+                             src/model_reader.cpp src/model_validation.cpp src/up_axis.cpp)
 target_include_directories(k10_model PUBLIC include)
 target_link_libraries(k10_model PUBLIC k10_util PRIVATE k10_proto_model PkgConfig::XXHASH)
 

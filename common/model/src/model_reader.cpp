@@ -15,6 +15,7 @@
 #include "k10/model/level_edges.hpp"
 #include "k10/model/model_hash.hpp"
 #include "k10/model/model_validation.hpp"
+#include "k10/model/up_axis.hpp"
 #include "k10/proto/model.capnp.h"
 #include "k10/util/input_error.hpp"
 
@@ -82,12 +83,15 @@ Model readModel(const std::string& path) {
             throw InputError(path, "trailing bytes after the model message");
         auto root = message.getRoot<proto::Model>();
         const uint32_t version = root.getFormatVersion();
-        if (version != 1 && version != proto::MODEL_FORMAT_VERSION)
+        if (version < 1 || version > proto::MODEL_FORMAT_VERSION)
             throw InputError(path, fmt::format("model format version {} is not supported (this "
                                                "build reads versions 1 to {})",
                                                version, proto::MODEL_FORMAT_VERSION));
         m.source = root.getSource();
         m.createdBy = root.getCreatedBy();
+        m.upAxis = root.getUpAxis(); // 0 (z) in files before version 3
+        if (m.upAxis > kUpAxisCount - 1)
+            throw InputError(path, fmt::format("up axis code {} is not one of 0..5", m.upAxis));
         auto grid = root.getGrid();
         if (grid.getDims().size() != 3 || grid.getSpacing().size() != 3 ||
             grid.getOrigin().size() != 3)

@@ -40,6 +40,7 @@ void writeModel(Model& m, const std::string& path) {
     root.setFormatVersion(proto::MODEL_FORMAT_VERSION);
     root.setSource(m.source);
     root.setCreatedBy(m.createdBy);
+    root.setUpAxis(m.upAxis);
     auto grid = root.initGrid();
     auto dims = grid.initDims(3);
     auto spacing = grid.initSpacing(3);

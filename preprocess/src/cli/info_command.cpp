@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "k10/model/model_reader.hpp"
+#include "k10/model/up_axis.hpp"
 #include "k10/preprocess/pyramid/level_figures.hpp"
 
 namespace k10 {
@@ -28,6 +29,7 @@ int InfoCommand::run() const {
         {"spacing", {g.spacing[0], g.spacing[1], g.spacing[2]}},
         {"origin", {g.origin[0], g.origin[1], g.origin[2]}},
         {"voxels_inside", m.voxelsInside},
+        {"up", upAxisName(UpAxis(m.upAxis))},
         {"topology", {{"b0", m.topology.b0}, {"b1", m.topology.b1}, {"b2", m.topology.b2}}},
         {"kernel",
          {{"type", "blob"},
@@ -42,11 +44,11 @@ int InfoCommand::run() const {
     }
     // Text for people: six significant digits (the JSON keeps every digit).
     std::cout << fmt::format("{}\n  source {}\n  hash {}\n  grid {}x{}x{}, spacing {:.6g} {:.6g} "
-                             "{:.6g}\n"
+                             "{:.6g}, {} up\n"
                              "  object: {} voxels, b0={} b1={} b2={}\n"
                              "  kernel: blob, k={:.6g} eps={:.6g}{}\n  {} balls, {} level(s)\n",
                              path, m.source, m.contentHash, g.dims[0], g.dims[1], g.dims[2],
-                             g.spacing[0], g.spacing[1], g.spacing[2], m.voxelsInside,
+                             g.spacing[0], g.spacing[1], g.spacing[2], upAxisName(UpAxis(m.upAxis)), m.voxelsInside,
                              m.topology.b0, m.topology.b1, m.topology.b2, m.kernel.radiusFactor,
                              m.kernel.threshold, m.kernel.fitted ? " (fitted)" : "", m.balls.size(),
                              m.levelCount());

@@ -1,5 +1,7 @@
 #include "k10/preprocess/pipeline/build_pipeline.hpp"
 
+#include "k10/model/up_axis.hpp"
+
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
@@ -65,6 +67,8 @@ BuildOutcome buildModel(const BuildRequest& request) {
     out.model.topology = out.topology;
     out.model.voxelsInside = object.countInside();
     out.model.createdBy = request.createdBy;
+    // Meshes (the bunny, the armadillo) are modelled y-up; volumes and synth: shapes are z-up.
+    out.model.upAxis = uint8_t(loaded.kind == "mesh" ? UpAxis::Y : UpAxis::Z);
 
     const PyramidTimings pyramid = buildPyramid(out.model, object, out.topology, request.pyramid);
     out.timingsMs["graph"] = pyramid.graph;

@@ -53,6 +53,7 @@ struct Model {
     uint64_t voxelsInside = 0;
     std::string contentHash; // filled by writeModel / checked by readModel
     std::string createdBy;
+    uint8_t upAxis = 0; // UpAxis code of the input's convention (up_axis.hpp): meshes y, else z
 
     int levelCount() const { return int(levels.size()); }
     // The balls of one level with its relaxed values applied, and their indices in `balls`.

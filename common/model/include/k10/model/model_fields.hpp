@@ -65,6 +65,7 @@ template <class M, class Visit> void visitModelFields(M& m, Visit&& visit) {
     visit("topology.b2", m.topology.b2, InHash::No);
     visit("voxelsInside", m.voxelsInside, InHash::No);
     visit("createdBy", m.createdBy, InHash::No);
+    visit("upAxis", m.upAxis, InHash::No); // a viewing convention, not geometry
 }
 
 } // namespace k10
