@@ -11,13 +11,16 @@ int main(int argc, char** argv) {
     CLI::App app{"K10 display driver: a trackball window (or --headless orbit) fed by the image "
                  "server"};
     k10::DisplayOptions opt;
-    std::string size = "512x512", view, mode = "blend";
+    std::string size = "512x512", view, up, mode = "blend";
     k10::LogFlags log;
     app.add_option("--server", opt.server, "the image server's display endpoint")->required();
     app.add_option("--size", size, "image size WxH")->capture_default_str();
     app.add_option("--level", opt.level, "level of detail to start with")->capture_default_str();
     app.add_option("--mode", mode, "blend or union")->capture_default_str();
-    app.add_option("--view", view, "first view AZ,EL,DIST (default 30,20,3)");
+    app.add_option("--view", view,
+                   "first view AZ,EL,DIST[,PANX,PANY[,ROLL]], DIST in bounding-sphere radii or fit "
+                   "(default 30,20,fit: the whole object in the picture)");
+    app.add_option("--up", up, "x|y|z|-x|-y|-z (default: the model's, y for meshes, else z)");
     app.add_flag("--headless", opt.headless, "no window: render an orbit into --out");
     app.add_option("--frames", opt.frames, "headless: views of the orbit")->capture_default_str();
     app.add_option("--out", opt.outDir, "headless output folder (also where P saves screenshots)");
@@ -36,8 +39,7 @@ int main(int argc, char** argv) {
     return k10::runMain("k10-display", app, argc, argv, log, [&] {
         k10::keepFreedMessageMemory();
         k10::parseSize(size, opt.width, opt.height);
-        if (!view.empty())
-            opt.home = k10::parseView(view);
+        opt.homeRequest = k10::parseViewRequest(view, up);
         if (mode == "union")
             opt.mode = k10::RenderMode::Union;
         else if (mode != "blend")

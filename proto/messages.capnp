@@ -6,9 +6,10 @@
 
 $import "/capnp/c++.capnp".namespace("k10::proto");
 
-const protocolVersion :UInt32 = 3;
+const protocolVersion :UInt32 = 4;
 # 2: tile jobs and tile results travel in lists (TileJobs, TileResults), several per message.
 # 3: pixel encodings negotiated in the hellos (lz4 beside rgb8); FrameStats has wire bytes.
+# 4: View has an up axis and a roll; ServerInfo has the model's up axis and bounding box.
 
 struct View {
   # Same meaning as --view AZ,EL,DIST,PANX,PANY (k10/render_types.hpp ViewSpec).
@@ -17,6 +18,8 @@ struct View {
   distance     @2 :Float64;
   panX         @3 :Float64;    # 0 from senders that do not pan
   panY         @4 :Float64;
+  up           @5 :UInt8;      # UpAxis code (k10/up_axis.hpp): 0 z, 1 y, 2 x, 3 -z, 4 -y, 5 -x
+  rollDeg      @6 :Float64;
 }
 
 enum RenderMode {
@@ -156,6 +159,8 @@ struct FrameStats {
   wireBytes     @8 :UInt64;      # bytes of the tile-result messages sent to the display
   pixelBytes    @9 :UInt64;      # the same tiles as raw RGB8 (3 * width * height)
   clientBytes   @10 :UInt64;     # encoded pixel bytes of this frame's tiles from the clients
+  clientNames   @11 :List(Text);   # the clients that rendered tiles of this frame (host:pid),
+  clientTiles   @12 :List(UInt32); # and how many each (same order), for the HUD's load bars
 }
 
 struct LevelInfo {
@@ -177,6 +182,9 @@ struct ServerInfo {
   levels    @1 :List(LevelInfo);
   tileSize  @2 :UInt32;
   clients   @3 :UInt32;
+  upAxis    @4 :UInt8;           # the model's up convention (UpAxis code)
+  boundsMin @5 :List(Float64);   # the model grid's bounding box (x, y, z), for framing the view
+  boundsMax @6 :List(Float64);
 }
 
 struct Reject {

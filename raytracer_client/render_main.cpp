@@ -33,7 +33,7 @@ void checkWritable(const std::string& path, const char* flag) {
 }
 
 struct RenderArgs {
-    std::string modelPath, mode = "blend", size = "512x512", view = "30,20,3", outPath, maskPath;
+    std::string modelPath, mode = "blend", size = "512x512", view, up, outPath, maskPath;
     int level = 0, threads = 0;
     bool json = false;
 };
@@ -53,10 +53,10 @@ void checkExtension(const std::string& path, const char* flag, const char* exten
 }
 
 int render(const RenderArgs& args) {
-    const auto& [modelPath, mode, size, view, outPath, maskPath, level, threads, json] = args;
+    const auto& [modelPath, mode, size, view, up, outPath, maskPath, level, threads, json] = args;
     FrameSettings fs;
     parseSize(size, fs.width, fs.height);
-    fs.view = parseView(view);
+    const ViewRequest viewRequest = parseViewRequest(view, up);
     fs.mode = parseMode(mode);
     fs.level = level;
     if (threads < 0)
@@ -74,6 +74,8 @@ int render(const RenderArgs& args) {
     Timer loadTimer;
     const Model model = readModel(modelPath);
     const double loadMs = loadTimer.elapsedMs();
+    fs.view = resolveView(viewRequest, UpAxis(model.upAxis), model.grid.boundsMin(),
+                          model.grid.boundsMax(), fs.width, fs.height);
     Timer prepTimer;
     const auto prepared = prepareLevel(model, level);
     const double prepareMs = prepTimer.elapsedMs();
@@ -116,7 +118,8 @@ int render(const RenderArgs& args) {
         j["size"] = {fs.width, fs.height};
         j["mode"] = mode;
         j["view"] = {fs.view.azimuthDeg, fs.view.elevationDeg, fs.view.distance, fs.view.panX,
-                     fs.view.panY};
+                     fs.view.panY, fs.view.rollDeg};
+        j["up"] = upAxisName(fs.view.up);
         j["threads"] = threadCount();
         j["prepare_ms"] = prepareMs;
         j["load_ms"] = loadMs;
@@ -135,7 +138,10 @@ int main(int argc, char** argv) {
     app.add_option("--level", a.level, "level of detail (0 = finest)");
     app.add_option("--mode", a.mode, "blend (implicit surface) or union (exact union of balls)");
     app.add_option("--size", a.size, "image size WxH");
-    app.add_option("--view", a.view, "AZ,EL,DIST: degrees, degrees, bounding-sphere radii");
+    app.add_option("--view", a.view,
+                   "AZ,EL,DIST[,PANX,PANY[,ROLL]]: degrees, degrees, bounding-sphere radii or fit "
+                   "(default 30,20,fit: the whole object in the picture)");
+    app.add_option("--up", a.up, "x|y|z|-x|-y|-z (default: the model's, y for meshes, else z)");
     app.add_option("--out", a.outPath, "shaded image (PNG)");
     app.add_option("--mask", a.maskPath, "silhouette mask (binary PGM, white object on black)");
     app.add_option("--threads", a.threads, "worker threads (default: all cores)");

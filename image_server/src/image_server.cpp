@@ -57,6 +57,9 @@ ImageServer::ImageServer(zmq::context_t& context, ImageServerOptions options)
     if (!options_.modelPath.empty()) {
         Model model = readModel(options_.modelPath);
         modelHash_ = model.contentHash;
+        modelUp_ = model.upAxis;
+        boundsMin_ = model.grid.boundsMin();
+        boundsMax_ = model.grid.boundsMax();
         for (const Level& l : model.levels)
             levelStats_.push_back(l.stats);
         modelBytes_ = readAllBytes(options_.modelPath);
@@ -432,6 +435,7 @@ bool ImageServer::acceptTileResult(Client& client, proto::TileResult::Reader res
     frame_.done[tileId] = 1;
     frame_.doneCount++;
     frame_.contributors.insert(client.peer);
+    frame_.tilesByClient[client.name.empty() ? client.peer : client.name]++;
     counters_.tilesCompleted++;
     frame_.clientBytes += pixels.size();
     if (std::isfinite(renderMs) && renderMs >= 0 && tileId < tileCostMs_.size())
@@ -496,6 +500,13 @@ void ImageServer::finishFrame() {
     s.setWireBytes(frame_.wireBytes);
     s.setPixelBytes(frame_.pixelBytes);
     s.setClientBytes(frame_.clientBytes);
+    auto names = s.initClientNames(uint32_t(frame_.tilesByClient.size()));
+    auto counts = s.initClientTiles(uint32_t(frame_.tilesByClient.size()));
+    uint32_t k = 0;
+    for (const auto& [name, tiles] : frame_.tilesByClient) {
+        names.set(k, name.substr(0, 64));
+        counts.set(k++, tiles);
+    }
     post(display_, frame_.display, out.toZmq());
     frame_.active = false;
     counters_.framesCompleted++;
@@ -735,6 +746,12 @@ void ImageServer::sendServerInfo(const std::string& peer) {
     info.setModelHash(modelHash_);
     info.setTileSize(uint32_t(options_.tileSize));
     info.setClients(uint32_t(clientMap_.size()));
+    info.setUpAxis(modelUp_);
+    auto lo = info.initBoundsMin(3), hi = info.initBoundsMax(3);
+    for (unsigned a = 0; a < 3; ++a) {
+        lo.set(a, boundsMin_[int(a)]);
+        hi.set(a, boundsMax_[int(a)]);
+    }
     auto levels = info.initLevels(uint32_t(levelStats_.size()));
     for (size_t i = 0; i < levelStats_.size(); ++i) {
         auto l = levels[uint32_t(i)];

@@ -136,7 +136,7 @@ check_identical() {
 import json, sys
 for f in json.load(open(sys.argv[1]))["frames"]:
     view = ",".join(repr(float(v)) for v in f["view"])
-    print(f["file"], "--view", view, "--level", f["level"], "--mode", f["mode"],
+    print(f["file"], "--view", view, "--up", f.get("up", "z"), "--level", f["level"], "--mode", f["mode"],
           "--size", "%dx%d" % tuple(f["size"]))
 PYEOF
 ) || fail "cannot read $out/frames.json"

@@ -124,3 +124,111 @@ TEST_CASE("bad views and sizes are input errors") {
     CHECK(h == 480);
     CHECK_THROWS_AS(makeCamera(unitGrid(), ViewSpec{}, 0, 10), InputError);
 }
+
+TEST_CASE("the up axis: every convention is a right-handed frame whose e3 is the image's up") {
+    const GridGeometry g = unitGrid();
+    const struct {
+        UpAxis up;
+        Vec3 sky;
+    } cases[] = {{UpAxis::Z, {0, 0, 1}},  {UpAxis::Y, {0, 1, 0}},  {UpAxis::X, {1, 0, 0}},
+                 {UpAxis::NegZ, {0, 0, -1}}, {UpAxis::NegY, {0, -1, 0}}, {UpAxis::NegX, {-1, 0, 0}}};
+    for (const auto& tc : cases) {
+        CAPTURE(upAxisName(tc.up));
+        const Vec3 e1 = orbitToWorld(tc.up, {1, 0, 0}), e2 = orbitToWorld(tc.up, {0, 1, 0});
+        const Vec3 e3 = orbitToWorld(tc.up, {0, 0, 1});
+        CHECK(length(e3 - tc.sky) == 0);
+        CHECK(length(cross(e1, e2) - e3) == 0); // right-handed: no mirrored pictures
+        const Vec3 w{0.3, -0.7, 0.2};
+        CHECK(length(worldToOrbit(tc.up, orbitToWorld(tc.up, w)) - w) == 0);
+        ViewSpec v{30, 20, 3};
+        v.up = tc.up;
+        const Camera c = makeCamera(g, v, 64, 64);
+        // The sky projects upwards on the image (elevation < 90), and the camera frame is
+        // orthonormal.
+        CHECK(dot(c.up, tc.sky) > 0.9);
+        CHECK(dot(c.right, tc.sky) == doctest::Approx(0.0).epsilon(1e-12));
+        CHECK(dot(c.forward, c.right) == doctest::Approx(0.0).epsilon(1e-12));
+    }
+    // z up is exactly the frame it always was (same bytes for every existing view).
+    ViewSpec z{30, 20, 3};
+    const Camera c = makeCamera(g, z, 64, 64);
+    const double az = 30 * M_PI / 180, el = 20 * M_PI / 180;
+    CHECK(c.forward.x == -(std::cos(el) * std::cos(az)));
+    CHECK(c.forward.z == -std::sin(el));
+}
+
+TEST_CASE("roll turns the image about the line of sight") {
+    const GridGeometry g = unitGrid();
+    ViewSpec v{30, 20, 3};
+    const Camera c0 = makeCamera(g, v, 64, 64);
+    v.rollDeg = 90;
+    const Camera c1 = makeCamera(g, v, 64, 64);
+    CHECK(length(c1.forward - c0.forward) == doctest::Approx(0.0));
+    // Counter-clockwise by 90 degrees: the new right is the old up, the new up the old left.
+    CHECK(length(c1.right - c0.up) == doctest::Approx(0.0).epsilon(1e-12));
+    CHECK(length(c1.up + c0.right) == doctest::Approx(0.0).epsilon(1e-12));
+}
+
+TEST_CASE("fit: the whole bounding box is in the picture, touching the margin") {
+    GridGeometry g;
+    g.dims = {20, 20, 200}; // a long object, like the femur
+    g.spacing = {1, 1, 1};
+    g.origin = {0.5, 0.5, 0.5};
+    const Vec3 lo = g.boundsMin(), hi = g.boundsMax();
+    for (double az : {0.0, 30.0, 77.0})
+        for (double el : {-40.0, 0.0, 20.0, 60.0})
+            for (auto [w, h] : {std::pair{512, 512}, std::pair{640, 360}, std::pair{200, 400}}) {
+                ViewSpec v{az, el, 3};
+                v.distance = fitDistance(lo, hi, v, w, h);
+                CAPTURE(az);
+                CAPTURE(el);
+                CAPTURE(w);
+                const Camera c = makeCamera(g, v, w, h);
+                double minX = 1e9, maxX = -1e9, minY = 1e9, maxY = -1e9;
+                for (int k = 0; k < 8; ++k) {
+                    const Vec3 p{(k & 1) ? hi.x : lo.x, (k & 2) ? hi.y : lo.y,
+                                 (k & 4) ? hi.z : lo.z};
+                    double px, py;
+                    project(c, p, px, py);
+                    minX = std::min(minX, px), maxX = std::max(maxX, px);
+                    minY = std::min(minY, py), maxY = std::max(maxY, py);
+                }
+                CHECK(minX >= 0);
+                CHECK(maxX <= w);
+                CHECK(minY >= 0);
+                CHECK(maxY <= h);
+                // Tight: some corner reaches the margin on one axis.
+                const double mx = 0.5 * w * kFitMargin, my = 0.5 * h * kFitMargin;
+                const bool touches = std::fabs(minX - mx) < 0.5 || std::fabs(maxX - (w - mx)) < 0.5 ||
+                                     std::fabs(minY - my) < 0.5 || std::fabs(maxY - (h - my)) < 0.5;
+                CHECK(touches);
+            }
+    // The old default (3 radii) crops this object seen from the side; the fit is further.
+    CHECK(fitDistance(lo, hi, ViewSpec{30, 20, 3}, 512, 512) > 3.0);
+}
+
+TEST_CASE("view requests: fit, roll and --up") {
+    const ViewRequest d = parseViewRequest("", "");
+    CHECK(d.fit);
+    CHECK(!d.up);
+    CHECK(d.view.azimuthDeg == 30);
+    const ViewRequest f = parseViewRequest("10,5,fit,0.1,0,15", "-y");
+    CHECK(f.fit);
+    CHECK(f.view.rollDeg == 15);
+    CHECK(f.view.panX == 0.1);
+    CHECK(*f.up == UpAxis::NegY);
+    const ViewRequest n = parseViewRequest("10,5,4", "");
+    CHECK(!n.fit);
+    CHECK(n.view.distance == 4);
+    CHECK_THROWS_AS(parseViewRequest("", "w"), InputError);
+    CHECK_THROWS_AS(parseViewRequest("1,2,fit,3", ""), InputError);
+    CHECK_THROWS_AS(parseViewRequest("1,2,3,0,0,inf", ""), InputError);
+    CHECK_THROWS_AS(parseView("1,2,fit"), InputError); // a plain view is numbers only
+    const GridGeometry g = unitGrid();
+    const ViewSpec r = resolveView(n, UpAxis::Y, g.boundsMin(), g.boundsMax(), 64, 64);
+    CHECK(r.up == UpAxis::Y); // the model's convention without --up
+    CHECK(r.distance == 4);
+    const ViewSpec rf = resolveView(f, UpAxis::Y, g.boundsMin(), g.boundsMax(), 64, 64);
+    CHECK(rf.up == UpAxis::NegY);
+    CHECK(rf.distance == fitDistance(g.boundsMin(), g.boundsMax(), rf, 64, 64));
+}

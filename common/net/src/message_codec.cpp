@@ -182,13 +182,20 @@ void writeView(proto::View::Builder out, const ViewSpec& view) {
     out.setDistance(view.distance);
     out.setPanX(view.panX);
     out.setPanY(view.panY);
+    out.setUp(uint8_t(view.up));
+    out.setRollDeg(view.rollDeg);
 }
 
 ViewSpec readView(proto::View::Reader in) {
     ViewSpec v{in.getAzimuthDeg(), in.getElevationDeg(), in.getDistance(), in.getPanX(),
                in.getPanY()};
+    if (in.getUp() >= kUpAxisCount)
+        throw DecodeError("view up axis " + std::to_string(in.getUp()) + " out of range");
+    v.up = UpAxis(in.getUp());
+    v.rollDeg = in.getRollDeg();
     if (!std::isfinite(v.azimuthDeg) || !std::isfinite(v.elevationDeg) ||
-        !std::isfinite(v.distance) || !std::isfinite(v.panX) || !std::isfinite(v.panY))
+        !std::isfinite(v.distance) || !std::isfinite(v.panX) || !std::isfinite(v.panY) ||
+        !std::isfinite(v.rollDeg))
         throw DecodeError("view has a non-finite value");
     if (std::fabs(v.panX) > kMaxPan || std::fabs(v.panY) > kMaxPan)
         throw DecodeError("view pan out of range");

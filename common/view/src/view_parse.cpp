@@ -31,7 +31,9 @@ void parseSize(const std::string& text, int& width, int& height) {
     height = int(h);
 }
 
-ViewSpec parseView(const std::string& text) {
+namespace {
+
+ViewSpec parseViewText(const std::string& text, bool* fit) {
     std::vector<std::string> parts;
     size_t start = 0;
     for (;;) {
@@ -42,15 +44,54 @@ ViewSpec parseView(const std::string& text) {
         start = comma + 1;
     }
     ViewSpec v;
-    if ((parts.size() != 3 && parts.size() != 5) || !parseNumber(parts[0], v.azimuthDeg) ||
-        !parseNumber(parts[1], v.elevationDeg) || !parseNumber(parts[2], v.distance) ||
-        (parts.size() == 5 && (!parseNumber(parts[3], v.panX) || !parseNumber(parts[4], v.panY))))
+    const bool fitted = fit && parts.size() >= 3 && parts[2] == "fit";
+    if (fitted)
+        *fit = true;
+    if ((parts.size() != 3 && parts.size() != 5 && parts.size() != 6) ||
+        !parseNumber(parts[0], v.azimuthDeg) || !parseNumber(parts[1], v.elevationDeg) ||
+        (!fitted && !parseNumber(parts[2], v.distance)) ||
+        (parts.size() >= 5 && (!parseNumber(parts[3], v.panX) || !parseNumber(parts[4], v.panY))) ||
+        (parts.size() == 6 && !parseNumber(parts[5], v.rollDeg)))
         throw InputError("--view " + text,
-                         "expected AZ,EL,DIST or AZ,EL,DIST,PANX,PANY (degrees, degrees, radii, "
-                         "radii, radii)");
+                         std::string("expected AZ,EL,DIST[,PANX,PANY[,ROLL]] (degrees, degrees, ") +
+                             (fit ? "radii or fit, " : "radii, ") +
+                             "radii, radii, degrees)");
     const std::string problem = viewProblem(v);
     if (!problem.empty())
         throw InputError("--view " + text, problem);
+    return v;
+}
+
+} // namespace
+
+ViewSpec parseView(const std::string& text) {
+    return parseViewText(text, nullptr);
+}
+
+UpAxis parseUp(const std::string& text) {
+    UpAxis up;
+    if (!upAxisFromName(text, up))
+        throw InputError("--up " + text, "expected x, y, z, -x, -y or -z");
+    return up;
+}
+
+ViewRequest parseViewRequest(const std::string& viewText, const std::string& upText) {
+    ViewRequest r;
+    if (!viewText.empty()) {
+        r.fit = false;
+        r.view = parseViewText(viewText, &r.fit);
+    }
+    if (!upText.empty())
+        r.up = parseUp(upText);
+    return r;
+}
+
+ViewSpec resolveView(const ViewRequest& request, UpAxis modelUp, const Vec3& lo, const Vec3& hi,
+                     int width, int height) {
+    ViewSpec v = request.view;
+    v.up = request.up.value_or(modelUp);
+    if (request.fit)
+        v.distance = fitDistance(lo, hi, v, width, height);
     return v;
 }
 

@@ -1,5 +1,6 @@
 #include "k10/display/display_link.hpp"
 
+#include <cmath>
 #include <spdlog/spdlog.h>
 
 namespace k10 {
@@ -100,6 +101,18 @@ void DisplayLink::handle(const Received& msg) {
                 levels_.push_back({l.getPrimitives(), l.getIou(), l.getHausdorffVox(),
                                    l.getHausdorffRel(), l.getMeasured()});
             liveClients_ = info.getClients();
+            if (info.getUpAxis() >= kUpAxisCount)
+                throw DecodeError("server info: up axis out of range");
+            model_.up = UpAxis(info.getUpAxis());
+            if (info.getBoundsMin().size() == 3 && info.getBoundsMax().size() == 3) {
+                auto lo = info.getBoundsMin(), hi = info.getBoundsMax();
+                model_.boundsMin = {lo[0], lo[1], lo[2]};
+                model_.boundsMax = {hi[0], hi[1], hi[2]};
+                for (int a = 0; a < 3; ++a)
+                    if (!std::isfinite(model_.boundsMin[a]) || !std::isfinite(model_.boundsMax[a]) ||
+                        !(model_.boundsMin[a] <= model_.boundsMax[a]))
+                        throw DecodeError("server info: bad bounding box");
+            }
             hasInfo_ = true;
             break;
         }
@@ -194,10 +207,20 @@ void DisplayLink::handle(const Received& msg) {
             inProgress_.wireBytes = s.getWireBytes();
             inProgress_.pixelBytes = s.getPixelBytes();
             inProgress_.clientBytes = s.getClientBytes();
+            inProgress_.clientTiles.clear();
+            if (s.getClientNames().size() == s.getClientTiles().size())
+                for (uint32_t k = 0; k < s.getClientTiles().size() && k < 256; ++k)
+                    inProgress_.clientTiles.emplace_back(s.getClientNames()[k].cStr(),
+                                                         s.getClientTiles()[k]);
             inProgress_.displayMs = (steadyMicros() - requestSentUs_) / 1000.0;
             liveClients_ = s.getLiveClients();
             last_ = inProgress_;
             completedNow_ = true;
+            // The whole frame of one camera, kept until the next is whole (no tearing).
+            completed_.width = canvas_.width();
+            completed_.height = canvas_.height();
+            completed_.pixels = canvas_.pixels();
+            completed_.requestId = last_.requestId;
             break;
         }
         case Body::FRAME_REJECTED:

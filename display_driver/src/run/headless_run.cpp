@@ -55,6 +55,9 @@ int runHeadless(const DisplayOptions& opt) {
         std::FILE* f;
         ~CloseFile() { std::fclose(f); }
     } closeEntries{entries};
+    const ModelFrame& space = link.modelFrame();
+    const ViewSpec home = resolveView(opt.homeRequest, space.up, space.boundsMin, space.boundsMax,
+                                      opt.width, opt.height);
     size_t entryCount = 0;
     uint64_t superseded = 0;
     Timer total;
@@ -64,8 +67,8 @@ int runHeadless(const DisplayOptions& opt) {
         s.height = opt.height;
         s.level = opt.level;
         s.mode = opt.mode;
-        s.view = opt.home;
-        s.view.azimuthDeg = opt.home.azimuthDeg + 360.0 * i / opt.frames;
+        s.view = home;
+        s.view.azimuthDeg = home.azimuthDeg + 360.0 * i / opt.frames;
         if (opt.supersedeAfter >= 0) {
             // A decoy camera from the other side, replaced while its tiles are still coming.
             FrameSettings decoy = s;
@@ -91,7 +94,9 @@ int runHeadless(const DisplayOptions& opt) {
         const nlohmann::json entry = {
             {"file", name},
             {"view",
-             {s.view.azimuthDeg, s.view.elevationDeg, s.view.distance, s.view.panX, s.view.panY}},
+             {s.view.azimuthDeg, s.view.elevationDeg, s.view.distance, s.view.panX, s.view.panY,
+              s.view.rollDeg}},
+            {"up", upAxisName(s.view.up)},
             {"level", s.level},
             {"mode", s.mode == RenderMode::Union ? "union" : "blend"},
             {"size", {s.width, s.height}},

@@ -25,7 +25,7 @@ const char* kHelp = "K10 display\n"
                     "  right/middle drag pan\n"
                     "  wheel            zoom\n"
                     "  [ ] or - +       coarser / finer level of detail\n"
-                    "  R reset view, P screenshot, H help, Q/Esc quit\n";
+                    "  F fit the object, R reset view, P screenshot, H help, Q/Esc quit\n";
 
 struct WindowState {
     Trackball trackball;
@@ -36,6 +36,8 @@ struct WindowState {
     Clock::time_point lastMotion = Clock::now();
     int level = 0, levelCount = 1;
     bool screenshot = false;
+    bool fit = false;     // F: frame the object from the current direction
+    bool homeSet = false; // the first view is framed once the server told the model's box
 };
 
 WindowState* stateOf(GLFWwindow* w) {
@@ -88,6 +90,9 @@ void onKey(GLFWwindow* w, int key, int, int action, int) {
         s.trackball.reset();
         s.needFull = true;
         break;
+    case GLFW_KEY_F:
+        s.fit = true;
+        break;
     case GLFW_KEY_LEFT_BRACKET:
     case GLFW_KEY_MINUS:
     case GLFW_KEY_KP_SUBTRACT:
@@ -126,7 +131,7 @@ int runWindow(const DisplayOptions& opt) {
     }
     glfwMakeContextCurrent(win);
     glfwSwapInterval(1);
-    WindowState st{Trackball(opt.home)};
+    WindowState st{Trackball(opt.homeRequest.view)};
     st.level = opt.level;
     glfwSetWindowUserPointer(win, &st);
     glfwSetMouseButtonCallback(win, onMouseButton);
@@ -182,6 +187,23 @@ int runWindow(const DisplayOptions& opt) {
 
         int fbw, fbh;
         glfwGetFramebufferSize(win, &fbw, &fbh);
+        const ModelFrame& space = link.modelFrame();
+        if (!st.homeSet && link.hasServerInfo()) {
+            st.trackball.setHome(resolveView(opt.homeRequest, space.up, space.boundsMin,
+                                             space.boundsMax, std::max(fbw, 1),
+                                             std::max(fbh, 1)));
+            st.homeSet = true;
+            st.needFull = true;
+        }
+        if (st.fit && st.homeSet) {
+            st.trackball.fit(space.boundsMin, space.boundsMax, std::max(fbw, 1), std::max(fbh, 1));
+            st.needFull = true;
+        }
+        st.fit = false;
+        if (!st.homeSet) { // nothing to ask for before the model's box is known
+            glfwSwapBuffers(win);
+            continue;
+        }
         auto now = Clock::now();
         FrameSettings s;
         s.width = std::max(fbw, 1);

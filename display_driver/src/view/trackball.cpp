@@ -53,12 +53,14 @@ Vec3 arcballPoint(double nx, double ny) {
 
 Vec3 eyeDirection(const ViewSpec& view) {
     double az = view.azimuthDeg * kDeg, el = view.elevationDeg * kDeg;
-    return {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
+    return orbitToWorld(view.up,
+                        {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)});
 }
 
-ViewSpec viewFromEyeDirection(const Vec3& dir, double distance) {
-    Vec3 d = normalize(dir);
+ViewSpec viewFromEyeDirection(const Vec3& dir, double distance, UpAxis up) {
+    Vec3 d = worldToOrbit(up, normalize(dir));
     ViewSpec v;
+    v.up = up;
     v.azimuthDeg = std::atan2(d.y, d.x) / kDeg;
     v.elevationDeg = std::asin(std::clamp(d.z, -1.0, 1.0)) / kDeg;
     v.distance = distance;
@@ -75,22 +77,22 @@ void Trackball::rotate(double x0, double y0, double x1, double y1, int width, in
     Vec3 a = lift(x0, y0), b = lift(x1, y1);
     if (length(a - b) < 1e-12)
         return;
-    // Camera basis of the current view, as in makeCamera (z-up orbit).
-    Vec3 toEye = eyeDirection(view_);
-    Vec3 forward = -toEye;
-    Vec3 right = normalize(cross(forward, Vec3{0, 0, 1}));
-    Vec3 up = cross(right, forward);
+    // Camera basis of the current view, as in makeCamera (its up axis and roll).
+    Vec3 toEye, right, up;
+    viewBasis(view_, toEye, right, up);
     auto toWorld = [&](const Vec3& c) { return right * c.x + up * c.y + toEye * c.z; };
     // The object turns by q; the eye therefore turns by q's inverse around the centre.
     Quat q = quatBetween(toWorld(a), toWorld(b));
     Vec3 eye = ::k10::rotate(conjugate(q), toEye);
-    ViewSpec next = viewFromEyeDirection(eye, view_.distance);
+    ViewSpec next = viewFromEyeDirection(eye, view_.distance, view_.up);
     next.panX = view_.panX; // turning keeps the pan (the centre stays where it was slid)
     next.panY = view_.panY;
+    next.rollDeg = view_.rollDeg;
     // Near a pole the azimuth of a z-up orbit is ill-defined: keep the old one there.
     if (std::fabs(next.elevationDeg) > kMaxElevationDeg) {
         next.elevationDeg = std::copysign(kMaxElevationDeg, next.elevationDeg);
-        if (std::hypot(eye.x, eye.y) < 1e-9)
+        const Vec3 local = worldToOrbit(view_.up, eye);
+        if (std::hypot(local.x, local.y) < 1e-9)
             next.azimuthDeg = view_.azimuthDeg;
     }
     view_ = next;
@@ -116,6 +118,12 @@ void Trackball::zoom(double wheelSteps) {
 
 void Trackball::reset() {
     view_ = home_;
+}
+
+void Trackball::fit(const Vec3& lo, const Vec3& hi, int width, int height) {
+    view_.panX = view_.panY = 0;
+    view_.distance = std::clamp(fitDistance(lo, hi, view_, width, height), kMinDistance,
+                                kMaxDistance);
 }
 
 } // namespace k10

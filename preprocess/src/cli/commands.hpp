@@ -36,7 +36,7 @@ struct InfoCommand {
 };
 
 struct ExportCommand {
-    std::string model, format, output, size = "512x512", view = "30,20,3", surface = "blend";
+    std::string model, format, output, size = "512x512", view, up, surface = "blend";
     int level = 0;
     std::optional<double> meshResolution;
     CLI::App* command = nullptr;

@@ -37,8 +37,10 @@ void ExportCommand::add(CLI::App& app) {
                         "obj, stl, ply-mesh: lattice step in model units (default: the model's "
                         "voxel size)");
     command->add_option("--size", size, "image size WxH (pov, pov-mask)")->capture_default_str();
-    command->add_option("--view", view, "AZ,EL,DIST as in k10-render (pov, pov-mask)")
-        ->capture_default_str();
+    command->add_option("--view", view,
+                        "AZ,EL,DIST[,PANX,PANY[,ROLL]] as in k10-render (pov, pov-mask; default "
+                        "30,20,fit)");
+    command->add_option("--up", up, "x|y|z|-x|-y|-z as in k10-render (default: the model's)");
     command->add_option("-o,--output", output, "file to write")->required();
 }
 
@@ -77,7 +79,8 @@ int ExportCommand::run() const {
     } else if (format == "pov" || format == "pov-mask") {
         FrameSettings frame;
         parseSize(size, frame.width, frame.height);
-        frame.view = parseView(view);
+        frame.view = resolveView(parseViewRequest(view, up), UpAxis(m.upAxis), m.grid.boundsMin(),
+                                 m.grid.boundsMax(), frame.width, frame.height);
         frame.level = level;
         frame.mask = format == "pov-mask";
         writePovScene(m, level, frame, output);

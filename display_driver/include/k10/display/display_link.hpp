@@ -12,6 +12,7 @@
 #include "k10/display/frame_canvas.hpp"
 #include "k10/net/messaging.hpp"
 #include "k10/util/log_limiter.hpp"
+#include "k10/util/vec3.hpp"
 #include "k10/view/render_types.hpp"
 
 namespace k10 {
@@ -22,6 +23,13 @@ struct LevelInfo {
     bool measured = false;
 };
 
+// What the display knows of the model's space (ServerInfo): its up convention and its grid's
+// bounding box, to frame the camera.
+struct ModelFrame {
+    UpAxis up = UpAxis::Z;
+    Vec3 boundsMin{-1, -1, -1}, boundsMax{1, 1, 1};
+};
+
 struct FrameResult {
     uint64_t frameId = 0, requestId = 0;
     FrameSettings settings;
@@ -30,6 +38,14 @@ struct FrameResult {
     double displayMs = 0, displayFirstTileMs = -1; // display side: request sent -> tiles arrived
     uint64_t droppedTotal = 0;
     uint64_t wireBytes = 0, pixelBytes = 0, clientBytes = 0; // FrameStats
+    std::vector<std::pair<std::string, uint32_t>> clientTiles; // tiles per client, by name
+};
+
+// The latest frame whose every tile arrived: one camera pose, never a mix.
+struct CompletedImage {
+    int width = 0, height = 0;
+    uint64_t requestId = 0;
+    std::vector<uint8_t> pixels; // RGB8, rows top to bottom
 };
 
 class DisplayLink {
@@ -46,9 +62,11 @@ class DisplayLink {
 
     FrameCanvas& canvas() { return canvas_; }
     const std::vector<LevelInfo>& levels() const { return levels_; }
+    const ModelFrame& modelFrame() const { return model_; }
     bool hasServerInfo() const { return hasInfo_; }
     uint32_t liveClients() const { return liveClients_; }
     const FrameResult& lastCompleted() const { return last_; }
+    const CompletedImage& completedImage() const { return completed_; }
     uint64_t currentRequest() const { return inProgress_.requestId; } // started by the server
     bool serverSilent() const; // no message for three heartbeats
     // Tiles of an older frame that arrived after the newer frame had started: must stay 0.
@@ -74,7 +92,9 @@ class DisplayLink {
     bool completedNow_ = false;
     FrameCanvas canvas_;
     FrameResult inProgress_, last_;
+    CompletedImage completed_;
     std::vector<LevelInfo> levels_;
+    ModelFrame model_;
     bool hasInfo_ = false;
     uint32_t liveClients_ = 0;
     uint64_t staleAfterStart_ = 0, lastHeardUs_ = 0, nextBeatUs_ = 0;

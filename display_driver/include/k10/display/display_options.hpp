@@ -4,6 +4,7 @@
 
 #include "k10/net/tile_codec.hpp"
 #include "k10/view/render_types.hpp"
+#include "k10/view/view_parse.hpp"
 
 namespace k10 {
 
@@ -12,7 +13,9 @@ struct DisplayOptions {
     int width = 512, height = 512;
     int level = 0;
     RenderMode mode = RenderMode::Blend;
-    ViewSpec home; // the first view (and the orbit's start)
+    // The first view (and the orbit's start) as --view and --up gave it; framed (DIST fit, the
+    // default) and given the model's up once the server has told its box and convention.
+    ViewRequest homeRequest;
     bool headless = false;
     int frames = 8;            // headless orbit length
     std::string outDir;        // headless output folder; window screenshots (P) go here too

@@ -2,8 +2,9 @@
 // The display's virtual trackball. Left drag is an arcball (Shoemake): the two cursor positions
 // are lifted onto a unit sphere in front of the camera and the object turns by the rotation that
 // carries one onto the other. The network camera is the orbit ViewSpec (azimuth, elevation,
-// distance, z up; k10/camera.hpp), so the rotation is applied to the eye direction and read back
-// as azimuth/elevation; the roll an arcball could add has no place in a z-up orbit and is dropped.
+// distance, around the view's up axis; k10/view/camera.hpp), so the rotation is applied to the eye
+// direction and read back as azimuth/elevation; the roll an arcball could add has no place in an
+// orbit and is dropped (the view's own --view roll is kept).
 // Pan slides the orbit centre in the image plane (ViewSpec::panX/panY) so the object follows the
 // cursor at the centre's depth and the newly visible parts are rendered; the wheel changes the
 // distance.
@@ -25,9 +26,10 @@ Quat conjugate(const Quat& q);
 // continuous at the rim). Returns a unit vector in camera space (z towards the viewer).
 Vec3 arcballPoint(double nx, double ny);
 
-// Unit vector from the orbit centre to the eye for a view, and back.
+// Unit vector (world) from the orbit centre to the eye for a view, and back (in the orbit frame
+// of `up`, k10/view/camera.hpp).
 Vec3 eyeDirection(const ViewSpec& view);
-ViewSpec viewFromEyeDirection(const Vec3& dir, double distance);
+ViewSpec viewFromEyeDirection(const Vec3& dir, double distance, UpAxis up = UpAxis::Z);
 
 class Trackball {
   public:
@@ -42,6 +44,12 @@ class Trackball {
     void pan(double dx, double dy, int width, int height);
     void zoom(double wheelSteps); // positive: closer
     void reset();
+    // F: the whole bounding box [lo, hi] in a width x height picture from the current direction
+    // (pan cleared, up and roll kept).
+    void fit(const Vec3& lo, const Vec3& hi, int width, int height);
+    // A new home (the framed first view, once the model's box and up are known); also goes there.
+    void setHome(const ViewSpec& home) { home_ = view_ = home; }
+    const ViewSpec& home() const { return home_; }
 
   private:
     ViewSpec home_, view_;

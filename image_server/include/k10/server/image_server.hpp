@@ -97,6 +97,7 @@ class ImageServer {
         std::vector<uint8_t> done;
         uint32_t doneCount = 0, requeued = 0;
         std::set<std::string> contributors;
+        std::map<std::string, uint32_t> tilesByClient; // client name -> tiles of this frame
         Clock::time_point start;
         double firstTileMs = -1;
         std::vector<TileEncoding> displayEncodings{TileEncoding::Rgb8}; // preferred first
@@ -142,6 +143,8 @@ class ImageServer {
     ImageServerOptions options_;
     zmq::socket_t clients_, display_;
     std::string modelHash_;
+    uint8_t modelUp_ = 0;            // the model's UpAxis code, told to displays
+    Vec3 boundsMin_, boundsMax_;     // the model grid's box, told to displays
     std::vector<char> modelBytes_;
     std::vector<LevelStats> levelStats_;
     std::map<std::string, Client> clientMap_;

@@ -2,11 +2,16 @@
 // The orbit camera shared by k10-render, the ray-tracer clients, the display and the POV-Ray
 // export, so that the same --view gives the same image everywhere (pixel for pixel).
 //
-// Conventions (right-handed world, z up):
+// Conventions (right-handed world, the view's `up` axis up, z unless --up says otherwise):
+//  - the orbit frame (e1, e2, e3) is a right-handed permutation of the world axes with e3 = up
+//    (z: x y z; y: z x y; x: y z x; -z: x -y -z; -y: z -x -y; -x: y -z -x); below, "x", "y" and
+//    "z" are e1, e2 and e3, so a z-up view is exactly the world's axes;
 //  - the camera orbits the centre of the grid's bounding box at distance
 //    view.distance * (half the bounding-box diagonal); a pan moves that centre by
 //    (panX * right + panY * up) * (half the diagonal), right and up being the image's axes;
 //  - azimuth is measured from +x towards +y, elevation up from the xy plane (|elevation| < 90);
+//  - ROLL turns the image's right and up about the line of sight, counter-clockwise by rollDeg
+//    (after the orbit frame, before the pan);
 //  - perspective with a fixed VERTICAL field of view of kVerticalFovDeg; the horizontal field
 //    follows from the aspect ratio width / height (square pixels);
 //  - pixel (x, y) is sampled at its centre (x + 0.5, y + 0.5); row 0 is the top of the image.
@@ -50,5 +55,19 @@ std::string viewProblem(const ViewSpec& view);
 // non-positive image size.
 void validateView(const ViewSpec& view);
 Camera makeCamera(const GridGeometry& grid, const ViewSpec& view, int width, int height);
+
+// A vector given in the orbit frame of `up` (e1, e2, e3 above), in world coordinates.
+Vec3 orbitToWorld(UpAxis up, const Vec3& local);
+Vec3 worldToOrbit(UpAxis up, const Vec3& world); // the inverse
+// The camera's directions for a view, as makeCamera sets them: unit vector from the orbit centre
+// to the eye, and the image's right and up (roll applied).
+void viewBasis(const ViewSpec& view, Vec3& toEye, Vec3& right, Vec3& up);
+
+// The distance (bounding-sphere radii) at which the whole bounding box [lo, hi] is in the
+// picture, seen from view's direction, up, roll and pan at width x height, with a margin of
+// kFitMargin of the half field each side: what --view AZ,EL,fit (the tools' default) and F
+// choose. At least kMinFitDistance.
+inline constexpr double kFitMargin = 0.08, kMinFitDistance = 1.1;
+double fitDistance(const Vec3& lo, const Vec3& hi, const ViewSpec& view, int width, int height);
 
 } // namespace k10

@@ -4,19 +4,27 @@
 #include <cstdint>
 #include <vector>
 
+#include "k10/model/up_axis.hpp"
+
 namespace k10 {
 
 enum class RenderMode : uint8_t { Blend = 0, Union = 1 };
 
-// --view AZ,EL,DIST[,PANX,PANY]: degrees, degrees, distance in bounding-sphere radii, orbiting
-// the centre of the model grid's bounding box (z is up), that centre moved by the pan along the
-// image's right and up directions (in bounding-sphere radii; 0, 0 by default).
+// --view AZ,EL,DIST[,PANX,PANY[,ROLL]] and --up: degrees, degrees, distance in bounding-sphere
+// radii, orbiting the centre of the model grid's bounding box around the `up` axis, that centre
+// moved by the pan along the image's right and up directions (in bounding-sphere radii; 0, 0 by
+// default), the camera then turned by ROLL degrees about its line of sight (counter-clockwise:
+// the picture turns clockwise). The command-line tools fill DIST in (`fit`, their default) with
+// fitDistance (k10/view/camera.hpp); the numbers below are the defaults of code that builds a
+// ViewSpec itself.
 struct ViewSpec {
     double azimuthDeg = 30.0;
     double elevationDeg = 20.0;
     double distance = 3.0;
     double panX = 0.0;
     double panY = 0.0;
+    UpAxis up = UpAxis::Z;
+    double rollDeg = 0.0;
 };
 
 struct FrameSettings {
