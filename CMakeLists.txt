@@ -42,6 +42,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd) # k10-bench-tile-codec compares it with LZ4
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui) # the display's HUD (Debian libimgui-dev)
 
 add_subdirectory(proto)
 add_subdirectory(common)

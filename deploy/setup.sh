@@ -11,7 +11,7 @@ packages=(
   libspdlog-dev libfmt-dev doctest-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libpng-dev zlib1g-dev libxxhash-dev liblz4-dev libzstd-dev
   libniftiio-dev libznz-dev libnifti2-dev
-  povray xvfb xdotool xauth imagemagick
+  povray xvfb xdotool xauth imagemagick libimgui-dev ffmpeg
   clang-14 libclang-rt-14-dev ccache
   python3 python3-scipy python3-numpy python3-matplotlib
   openssh-client openssh-server slurm-wlm munge iproute2

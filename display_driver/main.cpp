@@ -22,7 +22,16 @@ int main(int argc, char** argv) {
                    "(default 30,20,fit: the whole object in the picture)");
     app.add_option("--up", up, "x|y|z|-x|-y|-z (default: the model's, y for meshes, else z)");
     app.add_flag("--headless", opt.headless, "no window: render an orbit into --out");
-    app.add_option("--frames", opt.frames, "headless: views of the orbit")->capture_default_str();
+    auto* framesOption =
+        app.add_option("--frames", opt.frames,
+                       "views of the orbit written to --out (headless; in the window too when "
+                       "given)")
+            ->capture_default_str();
+    app.add_option("--record", opt.recordPath,
+                   "FILE.mp4: record the window as shown (V toggles), or the headless orbit, "
+                   "through ffmpeg");
+    app.add_option("--record-fps", opt.recordFps, "frames per second of --record")
+        ->capture_default_str();
     app.add_option("--out", opt.outDir, "headless output folder (also where P saves screenshots)");
     app.add_option("--frame-timeout", opt.frameTimeoutS, "headless: seconds allowed per frame")
         ->capture_default_str();
@@ -40,6 +49,14 @@ int main(int argc, char** argv) {
         k10::keepFreedMessageMemory();
         k10::parseSize(size, opt.width, opt.height);
         opt.homeRequest = k10::parseViewRequest(view, up);
+        opt.framesGiven = framesOption->count() > 0;
+        if (opt.recordFps < 1 || opt.recordFps > 240)
+            throw k10::InputError("--record-fps", "must be in 1..240");
+        if (!opt.recordPath.empty()) {
+            const std::string why = k10::recordingProblem(opt.recordPath);
+            if (!why.empty())
+                throw k10::InputError("--record " + opt.recordPath, why);
+        }
         if (mode == "union")
             opt.mode = k10::RenderMode::Union;
         else if (mode != "blend")

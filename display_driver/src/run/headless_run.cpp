@@ -7,8 +7,7 @@
 
 #include "k10/display/display_link.hpp"
 #include "k10/display/display_options.hpp"
-#include "k10/util/atomic_file.hpp"
-#include "k10/util/image_io.hpp"
+#include "orbit_log.hpp"
 #include "k10/util/input_error.hpp"
 #include "k10/util/timer.hpp"
 
@@ -45,20 +44,10 @@ int runHeadless(const DisplayOptions& opt) {
         throw InputError("--level", "level " + std::to_string(opt.level) +
                                         " out of range (model has " +
                                         std::to_string(link.levels().size()) + ")");
-    // The frames' entries go to a scratch file as they are made (a JSON array in memory grew
-    // the display by about 3 KB a frame: 20 MB over 7,000 frames); frames.json is assembled
-    // from it at the end, atomically as before.
-    std::FILE* entries = std::tmpfile();
-    if (!entries)
-        throw std::runtime_error("cannot create a scratch file for frames.json");
-    struct CloseFile {
-        std::FILE* f;
-        ~CloseFile() { std::fclose(f); }
-    } closeEntries{entries};
     const ModelFrame& space = link.modelFrame();
     const ViewSpec home = resolveView(opt.homeRequest, space.up, space.boundsMin, space.boundsMax,
                                       opt.width, opt.height);
-    size_t entryCount = 0;
+    OrbitLog orbit(opt.outDir, opt.recordPath, opt.recordFps);
     uint64_t superseded = 0;
     Timer total;
     for (int i = 0; i < opt.frames; ++i) {
@@ -86,56 +75,14 @@ int runHeadless(const DisplayOptions& opt) {
         uint64_t id = link.request(s);
         pollUntil(link, opt.frameTimeoutS, "frame " + std::to_string(i),
                   [&] { return link.lastCompleted().requestId == id; });
-        const FrameResult& r = link.lastCompleted();
-        char name[32];
-        std::snprintf(name, sizeof(name), "frame_%04d.png", i);
-        writePng((std::filesystem::path(opt.outDir) / name).string(), link.canvas().width(),
-                 link.canvas().height(), link.canvas().pixels());
-        const nlohmann::json entry = {
-            {"file", name},
-            {"view",
-             {s.view.azimuthDeg, s.view.elevationDeg, s.view.distance, s.view.panX, s.view.panY,
-              s.view.rollDeg}},
-            {"up", upAxisName(s.view.up)},
-            {"level", s.level},
-            {"mode", s.mode == RenderMode::Union ? "union" : "blend"},
-            {"size", {s.width, s.height}},
-            {"tiles", r.tiles},
-            {"clients", r.clients},
-            {"requeued_tiles", r.requeued},
-            {"server_ms", r.elapsedMs},
-            {"server_first_tile_ms", r.firstTileMs},
-            {"display_ms", r.displayMs},
-            {"display_first_tile_ms", r.displayFirstTileMs},
-            {"wire_bytes", r.wireBytes},
-            {"pixel_bytes", r.pixelBytes},
-            {"client_bytes", r.clientBytes}};
-        const std::string line = (entryCount++ ? ",\n    " : "\n    ") + entry.dump();
-        if (std::fwrite(line.data(), 1, line.size(), entries) != line.size())
-            throw std::runtime_error("cannot write the scratch file for frames.json");
-        spdlog::info("frame {}: {} tiles from {} clients, {:.1f} ms (first tile {:.1f} ms), {} "
-                     "bytes on the wire for {} of pixels",
-                     i, r.tiles, r.clients, r.displayMs, r.displayFirstTileMs, r.wireBytes,
-                     r.pixelBytes);
+        orbit.add(i, s, link.lastCompleted(), link.completedImage());
     }
     nlohmann::json doc = {{"superseded_frames", superseded},
                           {"stale_tiles_after_start", link.staleTilesAfterStart()},
                           {"server_dropped_tiles", link.lastCompleted().droppedTotal},
                           {"undecodable_tiles", link.undecodableTiles()},
                           {"total_ms", total.elapsedMs()}};
-    writeFileAtomically((std::filesystem::path(opt.outDir) / "frames.json").string(),
-                        [&](std::ostream& os) {
-                            os << "{\n  \"frames\": [";
-                            std::rewind(entries);
-                            char buffer[65536];
-                            size_t n;
-                            while ((n = std::fread(buffer, 1, sizeof buffer, entries)) > 0)
-                                os.write(buffer, std::streamsize(n));
-                            os << "\n  ]";
-                            for (const auto& [key, value] : doc.items())
-                                os << ",\n  \"" << key << "\": " << value.dump();
-                            os << "\n}\n";
-                        });
+    orbit.finish(doc);
     if (link.staleTilesAfterStart() != 0)
         spdlog::error("{} tiles of superseded frames arrived after their successor started",
                       link.staleTilesAfterStart());

@@ -1,18 +1,26 @@
-// The interactive display: a GLFW window whose texture receives the tiles as they stream in,
-// painted as one textured quad with legacy OpenGL (which Mesa's llvmpipe supports), and driven
-// by the virtual trackball.
+// The interactive display: a GLFW window showing the latest COMPLETE frame of the cluster (one
+// camera pose, never tiles of two: a frame in progress stays off screen until its last tile),
+// painted as one textured quad with legacy OpenGL (which Mesa's llvmpipe supports), driven by the
+// virtual trackball, with the Dear ImGui HUD, help and messages over it (hud/), recordings
+// through ffmpeg (record/) and, with --frames N, the orbit written to --out as in --headless.
 #include <GLFW/glfw3.h>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <deque>
 #include <filesystem>
+#include <memory>
+#include <optional>
 #include <spdlog/spdlog.h>
 
+#include "../hud/hud.hpp"
+#include "../record/video_recorder.hpp"
 #include "k10/display/display_link.hpp"
 #include "k10/display/display_options.hpp"
 #include "k10/display/trackball.hpp"
 #include "k10/util/image_io.hpp"
 #include "k10/util/input_error.hpp"
+#include "orbit_log.hpp"
 
 namespace k10 {
 
@@ -20,24 +28,20 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-const char* kHelp = "K10 display\n"
-                    "  left drag        rotate (arcball)\n"
-                    "  right/middle drag pan\n"
-                    "  wheel            zoom\n"
-                    "  [ ] or - +       coarser / finer level of detail\n"
-                    "  F fit the object, R reset view, P screenshot, H help, Q/Esc quit\n";
-
 struct WindowState {
     Trackball trackball;
+    Hud* hud = nullptr;
     int button = -1; // GLFW mouse button held, -1 none
     double lastX = 0, lastY = 0;
     bool motion = false;  // the camera changed since the last request
     bool needFull = true; // a full-quality frame is due (level change, reset, start)
     Clock::time_point lastMotion = Clock::now();
-    int level = 0, levelCount = 1;
-    bool screenshot = false;
+    HudControls controls;
+    int levelCount = 1;
+    bool screenshot = false, toggleRecording = false;
     bool fit = false;     // F: frame the object from the current direction
     bool homeSet = false; // the first view is framed once the server told the model's box
+    bool orbiting = false; // --frames in the window: input waits until the orbit is written
 };
 
 WindowState* stateOf(GLFWwindow* w) {
@@ -47,6 +51,8 @@ WindowState* stateOf(GLFWwindow* w) {
 void onMouseButton(GLFWwindow* w, int button, int action, int) {
     WindowState& s = *stateOf(w);
     if (action == GLFW_PRESS) {
+        if (s.orbiting || (s.hud && s.hud->wantsMouse()))
+            return; // a click on the HUD is the HUD's
         s.button = button;
         glfwGetCursorPos(w, &s.lastX, &s.lastY);
     } else if (button == s.button) {
@@ -72,6 +78,8 @@ void onCursor(GLFWwindow* w, double x, double y) {
 
 void onScroll(GLFWwindow* w, double, double dy) {
     WindowState& s = *stateOf(w);
+    if (s.orbiting || (s.hud && s.hud->wantsMouse()))
+        return;
     s.trackball.zoom(dy);
     s.motion = true;
     s.lastMotion = Clock::now();
@@ -81,6 +89,9 @@ void onKey(GLFWwindow* w, int key, int, int action, int) {
     if (action != GLFW_PRESS && action != GLFW_REPEAT)
         return;
     WindowState& s = *stateOf(w);
+    if (s.hud && s.hud->wantsKeyboard())
+        return;
+    const float top = float(std::max(s.levelCount - 1, 0));
     switch (key) {
     case GLFW_KEY_Q:
     case GLFW_KEY_ESCAPE:
@@ -93,27 +104,67 @@ void onKey(GLFWwindow* w, int key, int, int action, int) {
     case GLFW_KEY_F:
         s.fit = true;
         break;
+    case GLFW_KEY_TAB:
+        if (action == GLFW_PRESS)
+            s.hud->toggle();
+        break;
     case GLFW_KEY_LEFT_BRACKET:
     case GLFW_KEY_MINUS:
     case GLFW_KEY_KP_SUBTRACT:
         // Higher level numbers are coarser (fewer primitives).
-        if (s.level + 1 < s.levelCount)
-            ++s.level, s.needFull = true;
+        s.controls.level = std::min(top, std::floor(s.controls.level) + 1.0f);
+        s.needFull = true;
         break;
     case GLFW_KEY_RIGHT_BRACKET:
     case GLFW_KEY_EQUAL:
     case GLFW_KEY_KP_ADD:
-        if (s.level > 0)
-            --s.level, s.needFull = true;
+        s.controls.level = std::max(0.0f, std::ceil(s.controls.level) - 1.0f);
+        s.needFull = true;
         break;
     case GLFW_KEY_P:
         s.screenshot = true;
         break;
+    case GLFW_KEY_V:
+        if (action == GLFW_PRESS)
+            s.toggleRecording = true;
+        break;
     case GLFW_KEY_H:
-        std::fputs(kHelp, stdout), std::fflush(stdout);
+        if (action == GLFW_PRESS) {
+            std::fputs(kDisplayHelp, stdout), std::fflush(stdout);
+            s.hud->toggleHelp();
+        }
         break;
     default:
         break;
+    }
+}
+
+// The picture as the window shows it (HUD included), rows top to bottom.
+void readWindow(int width, int height, std::vector<uint8_t>& rgb, std::vector<uint8_t>& row) {
+    rgb.resize(size_t(3) * width * height);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadBuffer(GL_BACK);
+    glReadPixels(0, 0, width, height, GL_RGB, GL_UNSIGNED_BYTE, rgb.data());
+    const size_t stride = size_t(3) * width;
+    row.resize(stride);
+    for (int y = 0; y < height / 2; ++y) { // OpenGL's row 0 is the bottom
+        uint8_t* a = &rgb[size_t(y) * stride];
+        uint8_t* b = &rgb[size_t(height - 1 - y) * stride];
+        std::copy(a, a + stride, row.data());
+        std::copy(b, b + stride, a);
+        std::copy(row.data(), row.data() + stride, b);
+    }
+}
+
+std::string nextFreeName(const std::filesystem::path& dir, const char* pattern, int& counter) {
+    for (;; ++counter) {
+        char name[64];
+        std::snprintf(name, sizeof(name), pattern, counter);
+        std::error_code ec;
+        if (!std::filesystem::exists(dir / name, ec)) {
+            ++counter;
+            return (dir / name).string();
+        }
     }
 }
 
@@ -131,14 +182,19 @@ int runWindow(const DisplayOptions& opt) {
     }
     glfwMakeContextCurrent(win);
     glfwSwapInterval(1);
-    WindowState st{Trackball(opt.homeRequest.view)};
-    st.level = opt.level;
+    WindowState st;
+    st.trackball = Trackball(opt.homeRequest.view);
+    st.controls.level = float(opt.level);
+    st.controls.mode = int(opt.mode);
     glfwSetWindowUserPointer(win, &st);
     glfwSetMouseButtonCallback(win, onMouseButton);
     glfwSetCursorPosCallback(win, onCursor);
     glfwSetScrollCallback(win, onScroll);
     glfwSetKeyCallback(win, onKey);
-    std::fputs(kHelp, stdout);
+    auto hud = std::make_unique<Hud>(win); // after ours: ImGui chains to them
+    st.hud = hud.get();
+    std::fputs(kDisplayHelp, stdout);
+    std::fflush(stdout);
 
     DisplayLink link(opt.server, opt.encodings);
     GLuint tex = 0;
@@ -150,16 +206,38 @@ int runWindow(const DisplayOptions& opt) {
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
     int texW = 0, texH = 0;
-    uint64_t uploadedTiles = ~0ull, uploadedRequest = 0;
+    uint64_t shownRequest = 0; // the complete frame on screen
 
     bool coarseInFlight = false, requestDone = true;
     uint64_t refineRequest = 0; // the full-quality frame that follows a motion
     Clock::time_point motionStopped;
     uint64_t lastRequest = 0;
     Clock::time_point lastRequestTime = Clock::now(), lastTitle = Clock::now();
+    Clock::time_point lastHudLog = Clock::now();
     std::deque<Clock::time_point> completions;
-    int screenshots = 0;
+    int screenshots = 0, recordings = 0;
     const auto stillAfter = std::chrono::duration<double>(opt.refineDelayS * 0.25);
+    const std::filesystem::path outDir = opt.outDir.empty() ? "." : opt.outDir;
+
+    VideoRecorder recorder;
+    bool recordAtStart = !opt.recordPath.empty();
+    Clock::time_point recordStart;
+    std::vector<uint8_t> readBack, rowScratch;
+
+    // --frames N: the orbit of the headless mode, shown and written, before the interaction.
+    std::unique_ptr<OrbitLog> orbit;
+    int orbitNext = 0;
+    uint64_t orbitRequest = 0;
+    FrameSettings orbitSettings;
+    if (opt.framesGiven) {
+        if (opt.outDir.empty())
+            throw InputError("--frames", "writing an orbit needs an output folder (--out)");
+        if (opt.frames < 1 || opt.frames > 100000)
+            throw InputError("--frames", "must be >= 1");
+        orbit = std::make_unique<OrbitLog>(opt.outDir, "", opt.recordFps);
+        st.orbiting = true;
+    }
+    Clock::time_point orbitStart = Clock::now();
 
     while (!glfwWindowShouldClose(win)) {
         glfwPollEvents();
@@ -180,44 +258,77 @@ int runWindow(const DisplayOptions& opt) {
             requestDone = true;
         if (link.hasServerInfo() && !link.levels().empty()) {
             st.levelCount = int(link.levels().size());
-            st.level = std::min(st.level, st.levelCount - 1);
+            st.controls.level = std::clamp(st.controls.level, 0.0f, float(st.levelCount - 1));
         }
-        if (auto r = link.takeRejection())
+        if (auto r = link.takeRejection()) {
             spdlog::warn("frame refused: {}", *r);
+            hud->message("frame refused: " + *r);
+        }
 
         int fbw, fbh;
         glfwGetFramebufferSize(win, &fbw, &fbh);
+        fbw = std::max(fbw, 1);
+        fbh = std::max(fbh, 1);
         const ModelFrame& space = link.modelFrame();
         if (!st.homeSet && link.hasServerInfo()) {
-            st.trackball.setHome(resolveView(opt.homeRequest, space.up, space.boundsMin,
-                                             space.boundsMax, std::max(fbw, 1),
-                                             std::max(fbh, 1)));
+            st.trackball.setHome(
+                resolveView(opt.homeRequest, space.up, space.boundsMin, space.boundsMax, fbw, fbh));
             st.homeSet = true;
             st.needFull = true;
+            orbitStart = Clock::now();
         }
         if (st.fit && st.homeSet) {
-            st.trackball.fit(space.boundsMin, space.boundsMax, std::max(fbw, 1), std::max(fbh, 1));
+            st.trackball.fit(space.boundsMin, space.boundsMax, fbw, fbh);
             st.needFull = true;
         }
         st.fit = false;
-        if (!st.homeSet) { // nothing to ask for before the model's box is known
-            glfwSwapBuffers(win);
-            continue;
-        }
+
         auto now = Clock::now();
+        // While levels are integers the slider's value is rounded here (one line to change).
+        const int level = std::clamp(int(std::lround(st.controls.level)), 0, st.levelCount - 1);
         FrameSettings s;
-        s.width = std::max(fbw, 1);
-        s.height = std::max(fbh, 1);
-        s.level = st.level;
-        s.mode = opt.mode;
+        s.width = fbw;
+        s.height = fbh;
+        s.level = level;
+        s.mode = st.controls.mode == 1 ? RenderMode::Union : RenderMode::Blend;
         s.view = st.trackball.view();
         bool still = now - st.lastMotion > stillAfter;
-        if (st.motion && (requestDone || now - lastRequestTime > std::chrono::milliseconds(100))) {
-            // Moving: a coarser level at half resolution keeps the frame rate up.
+        if (!st.homeSet) {
+            // Nothing to ask for before the model's box is known.
+        } else if (orbit) {
+            if (orbitRequest != 0 && link.lastCompleted().requestId == orbitRequest) {
+                orbit->add(orbitNext++, orbitSettings, link.lastCompleted(), link.completedImage());
+                orbitRequest = 0;
+            }
+            if (orbitNext >= opt.frames) {
+                orbit->finish({{"superseded_frames", 0},
+                               {"stale_tiles_after_start", link.staleTilesAfterStart()},
+                               {"server_dropped_tiles", link.lastCompleted().droppedTotal},
+                               {"undecodable_tiles", link.undecodableTiles()},
+                               {"total_ms", std::chrono::duration<double, std::milli>(
+                                                Clock::now() - orbitStart)
+                                                .count()}});
+                hud->message(std::to_string(opt.frames) + " frames written to " + opt.outDir);
+                orbit.reset();
+                st.orbiting = false;
+                st.needFull = true;
+            } else if (orbitRequest == 0) {
+                orbitSettings = s;
+                orbitSettings.width = opt.width; // the orbit has the --size of the headless mode
+                orbitSettings.height = opt.height;
+                orbitSettings.view = st.trackball.home();
+                orbitSettings.view.azimuthDeg += 360.0 * orbitNext / opt.frames;
+                orbitRequest = lastRequest = link.request(orbitSettings);
+                requestDone = false;
+            }
+        } else if (st.motion &&
+                   (requestDone || now - lastRequestTime > std::chrono::milliseconds(100))) {
+            // Moving: half resolution, and in auto a coarser level, keep the frame rate up.
             FrameSettings c = s;
             c.width = std::max(1, s.width / 2);
             c.height = std::max(1, s.height / 2);
-            c.level = std::min(st.level + 1, st.levelCount - 1);
+            if (st.controls.autoLevel)
+                c.level = std::min(level + 1, st.levelCount - 1);
             lastRequest = link.request(c);
             lastRequestTime = now;
             requestDone = false;
@@ -238,21 +349,20 @@ int runWindow(const DisplayOptions& opt) {
             }
         }
 
-        FrameCanvas& canvas = link.canvas();
-        if (canvas.width() > 0 &&
-            (canvas.received() != uploadedTiles || link.currentRequest() != uploadedRequest)) {
+        // Only a complete frame reaches the screen: the last one stays until the next is whole.
+        const CompletedImage& image = link.completedImage();
+        if (image.width > 0 && image.requestId != shownRequest) {
             glBindTexture(GL_TEXTURE_2D, tex);
-            if (canvas.width() != texW || canvas.height() != texH) {
-                texW = canvas.width();
-                texH = canvas.height();
+            if (image.width != texW || image.height != texH) {
+                texW = image.width;
+                texH = image.height;
                 glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB, texW, texH, 0, GL_RGB, GL_UNSIGNED_BYTE,
-                             canvas.pixels().data());
+                             image.pixels.data());
             } else {
                 glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, texW, texH, GL_RGB, GL_UNSIGNED_BYTE,
-                                canvas.pixels().data());
+                                image.pixels.data());
             }
-            uploadedTiles = canvas.received();
-            uploadedRequest = link.currentRequest();
+            shownRequest = image.requestId;
         }
         glViewport(0, 0, fbw, fbh);
         glClearColor(41 / 255.f, 44 / 255.f, 52 / 255.f, 1.f);
@@ -264,6 +374,7 @@ int runWindow(const DisplayOptions& opt) {
             glLoadIdentity();
             glMatrixMode(GL_MODELVIEW);
             glLoadIdentity();
+            glColor4f(1, 1, 1, 1);
             // Row 0 of the image is the top: flip t.
             glBegin(GL_QUADS);
             glTexCoord2f(0, 1), glVertex2f(-1, -1);
@@ -273,27 +384,94 @@ int runWindow(const DisplayOptions& opt) {
             glEnd();
             glDisable(GL_TEXTURE_2D);
         }
-        glfwSwapBuffers(win);
-
-        if (st.screenshot && canvas.width() > 0) {
-            std::filesystem::path dir = opt.outDir.empty() ? "." : opt.outDir;
-            std::filesystem::create_directories(dir);
-            char name[48];
-            std::snprintf(name, sizeof(name), "k10-screenshot-%03d.png", screenshots++);
-            writePng((dir / name).string(), canvas.width(), canvas.height(), canvas.pixels());
-            spdlog::info("saved {}", (dir / name).string());
-        }
-        st.screenshot = false;
 
         while (!completions.empty() && now - completions.front() > std::chrono::seconds(1))
             completions.pop_front();
+        HudFigures figures;
+        figures.framesPerSecond = double(completions.size());
+        figures.last = &link.lastCompleted();
+        figures.levels = &link.levels();
+        figures.liveClients = link.liveClients();
+        figures.serverSilent = link.serverSilent();
+        figures.moving = coarseInFlight || st.button >= 0;
+        if (recorder.recording())
+            figures.recording = recorder.path();
+        const HudControls before = st.controls;
+        if (hud->draw(figures, st.controls) &&
+            (std::lround(before.level) != std::lround(st.controls.level) ||
+             before.mode != st.controls.mode || before.autoLevel != st.controls.autoLevel))
+            st.needFull = true;
+        if (hud->visible() && now - lastHudLog > std::chrono::seconds(5)) {
+            lastHudLog = now;
+            spdlog::info("HUD: {:.3f} ms per frame drawn (mean {:.3f} ms)", hud->lastMs(),
+                         hud->meanMs());
+        }
+
+        // Recording: what the window shows, at a steady --record-fps (frames repeat while the
+        // picture waits for the cluster, so the video plays in real time).
+        if (recordAtStart && texW > 0) {
+            recordAtStart = false;
+            st.toggleRecording = false;
+            try {
+                recorder.start(opt.recordPath, fbw, fbh, opt.recordFps, "--record");
+                recordStart = now;
+                hud->message("recording to " + opt.recordPath + " (V stops)");
+            } catch (const InputError& e) {
+                hud->message(e.what());
+            }
+        }
+        if (st.toggleRecording) {
+            st.toggleRecording = false;
+            if (recorder.recording()) {
+                hud->message(recorder.stop());
+            } else {
+                const std::string path = nextFreeName(outDir, "k10-recording-%03d.mp4", recordings);
+                try {
+                    recorder.start(path, fbw, fbh, opt.recordFps, "V");
+                    recordStart = now;
+                    hud->message("recording to " + path + " (V stops)");
+                } catch (const InputError& e) {
+                    hud->message(e.what()); // the window keeps running
+                }
+            }
+        }
+        if (recorder.recording()) {
+            if (fbw != recorder.width() || fbh != recorder.height()) {
+                hud->message("window resized: " + recorder.stop());
+            } else {
+                const double elapsed = std::chrono::duration<double>(now - recordStart).count();
+                const uint64_t due = uint64_t(elapsed * opt.recordFps) + 1;
+                if (due > recorder.frames()) {
+                    readWindow(fbw, fbh, readBack, rowScratch);
+                    for (uint64_t k = recorder.frames(); k < due && recorder.recording(); ++k)
+                        if (!recorder.add(readBack))
+                            hud->message("recording stopped: ffmpeg is gone");
+                }
+            }
+        }
+        glfwSwapBuffers(win);
+
+        if (st.screenshot && image.width > 0) {
+            std::error_code ec;
+            std::filesystem::create_directories(outDir, ec);
+            const std::string path = nextFreeName(outDir, "k10-screenshot-%03d.png", screenshots);
+            try {
+                writePng(path, image.width, image.height, image.pixels);
+                spdlog::info("saved {}", path);
+                hud->message("screenshot saved to " + path);
+            } catch (const std::exception& e) {
+                hud->message(std::string("screenshot not saved: ") + e.what());
+            }
+        }
+        st.screenshot = false;
+
         if (now - lastTitle > std::chrono::milliseconds(250)) {
             lastTitle = now;
             char title[256];
             std::string err = "IoU n/a | Hausdorff n/a";
             uint32_t prims = 0;
-            if (st.level < int(link.levels().size())) {
-                const LevelInfo& li = link.levels()[size_t(st.level)];
+            if (level < int(link.levels().size())) {
+                const LevelInfo& li = link.levels()[size_t(level)];
                 prims = li.primitives;
                 if (li.measured) {
                     char e[96];
@@ -304,15 +482,18 @@ int runWindow(const DisplayOptions& opt) {
             }
             std::snprintf(title, sizeof(title),
                           "K10 | %d fps | level %d/%d | %u primitives | %u clients | %s%s",
-                          int(completions.size()), st.level, st.levelCount - 1, prims,
+                          int(completions.size()), level, st.levelCount - 1, prims,
                           link.liveClients(), err.c_str(),
                           link.serverSilent() ? " | server not answering" : "");
             glfwSetWindowTitle(win, title);
         }
     }
+    if (recorder.recording())
+        spdlog::info("{}", recorder.stop());
     link.sayBye();
     link.poll(0);
     glDeleteTextures(1, &tex);
+    hud.reset();
     glfwDestroyWindow(win);
     glfwTerminate();
     return 0;

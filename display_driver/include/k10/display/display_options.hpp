@@ -18,6 +18,9 @@ struct DisplayOptions {
     ViewRequest homeRequest;
     bool headless = false;
     int frames = 8;            // headless orbit length
+    bool framesGiven = false;  // --frames on the command line: the window plays and writes it too
+    std::string recordPath;    // --record FILE.mp4: the window as shown, or the headless orbit
+    int recordFps = 30;
     std::string outDir;        // headless output folder; window screenshots (P) go here too
     int supersedeAfter = -1;   // headless test aid: supersede a decoy view after this many tiles
     double frameTimeoutS = 60; // headless: a frame that takes longer is an error
@@ -25,6 +28,9 @@ struct DisplayOptions {
     // Tile encodings asked of the server, preferred first (--encoding).
     std::vector<TileEncoding> encodings{TileEncoding::Lz4, TileEncoding::Rgb8};
 };
+
+// Why --record PATH cannot work (not *.mp4, folder missing or read-only, no ffmpeg), or empty.
+std::string recordingProblem(const std::string& path);
 
 // Both return the process exit code.
 int runHeadless(const DisplayOptions& options);

@@ -1,0 +1,78 @@
+#pragma once
+// The display's on-screen layer, drawn with Dear ImGui (Debian libimgui-dev, its GLFW and
+// OpenGL 2 backends built from the package's sources) over the rendered picture:
+//  - the HUD (Tab): frame rate and times, the level slider and the auto/fixed choice, the mode,
+//    the level's primitives, IoU and Hausdorff, live clients and the tiles each rendered (a bar
+//    per client), dropped and re-queued tiles, the error-versus-level curve with the level marked;
+//  - the help (H) and short messages ("screenshot saved to ...", recordings), also printed on
+//    the terminal.
+// When none of them is showing, ImGui is not run at all (no cost per frame).
+#include <chrono>
+#include <deque>
+#include <string>
+#include <vector>
+
+#include "k10/display/display_link.hpp"
+
+struct GLFWwindow;
+
+namespace k10 {
+
+// What the HUD shows.
+struct HudFigures {
+    double framesPerSecond = 0;
+    const FrameResult* last = nullptr;         // the latest complete frame
+    const std::vector<LevelInfo>* levels = nullptr;
+    uint32_t liveClients = 0;
+    bool serverSilent = false;
+    bool moving = false;
+    std::string recording; // the file being recorded, empty when not
+};
+
+// What the HUD lets the user change.
+struct HudControls {
+    float level = 0;        // continuous slider; the display rounds it while levels are integers
+    bool autoLevel = true;  // auto: a coarser level while the camera moves; fixed: always `level`
+    int mode = 0;           // RenderMode
+};
+
+class Hud {
+  public:
+    // Installs ImGui on the window after the display's own callbacks (ImGui chains to them).
+    explicit Hud(GLFWwindow* window);
+    ~Hud();
+    Hud(const Hud&) = delete;
+    Hud& operator=(const Hud&) = delete;
+
+    void toggle() { visible_ = !visible_; }
+    bool visible() const { return visible_; }
+    void toggleHelp() { help_ = !help_; }
+    // Shown on screen for a few seconds and printed on the terminal.
+    void message(const std::string& text);
+    // The pointer or keyboard is over a HUD window: the trackball must not see the event.
+    bool wantsMouse() const;
+    bool wantsKeyboard() const;
+    // Draws over the current GL frame (call before swapping). True when a control changed.
+    bool draw(const HudFigures& figures, HudControls& controls);
+    // Time spent in the last draw() and its running mean, milliseconds.
+    double lastMs() const { return lastMs_; }
+    double meanMs() const { return draws_ ? totalMs_ / double(draws_) : 0.0; }
+
+  private:
+    using Clock = std::chrono::steady_clock;
+    struct Message {
+        std::string text;
+        Clock::time_point until;
+    };
+    bool drawPanel(const HudFigures& figures, HudControls& controls);
+
+    bool visible_ = false, help_ = false;
+    std::deque<Message> messages_;
+    double lastMs_ = 0, totalMs_ = 0;
+    uint64_t draws_ = 0;
+    std::vector<float> curve_; // scratch for the error curve
+};
+
+extern const char* const kDisplayHelp;
+
+} // namespace k10
