@@ -41,6 +41,13 @@ Hud::~Hud() {
     ImGui::DestroyContext();
 }
 
+double Hud::median(std::vector<double> v) {
+    if (v.empty())
+        return 0;
+    std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+    return v[v.size() / 2];
+}
+
 void Hud::message(const std::string& text) {
     std::fprintf(stdout, "%s\n", text.c_str());
     std::fflush(stdout);
@@ -63,6 +70,9 @@ bool Hud::draw(const HudFigures& f, HudControls& controls) {
         messages_.pop_front();
     if (!visible_ && !help_ && messages_.empty())
         return false; // nothing on screen: ImGui does not run
+    const bool finish = draws_ % 30 == 15;
+    if (finish)
+        glFinish(); // the picture's own GL work is not the HUD's
     const auto t0 = Clock::now();
     ImGui_ImplOpenGL2_NewFrame();
     ImGui_ImplGlfw_NewFrame();
@@ -94,8 +104,20 @@ bool Hud::draw(const HudFigures& f, HudControls& controls) {
     }
     ImGui::Render();
     ImGui_ImplOpenGL2_RenderDrawData(ImGui::GetDrawData());
+    if (finish)
+        glFinish();
     lastMs_ = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-    totalMs_ += lastMs_;
+    if (draws_ > 0) { // the first builds the font atlas, once
+        auto keep = [&](std::vector<double>& ring, uint64_t at) {
+            if (ring.size() < 240)
+                ring.push_back(lastMs_);
+            else
+                ring[size_t(at % 240)] = lastMs_;
+        };
+        keep(recent_, draws_);
+        if (finish)
+            keep(finished_, draws_ / 30);
+    }
     ++draws_;
     return changed;
 }
@@ -180,7 +202,8 @@ bool Hud::drawPanel(const HudFigures& f, HudControls& c) {
                     static_cast<unsigned long long>(last->droppedTotal));
     if (!f.recording.empty())
         ImGui::TextColored(ImVec4(1, 0.3f, 0.3f, 1), "REC %s", f.recording.c_str());
-    ImGui::TextDisabled("HUD %.2f ms (mean %.2f)", lastMs_, meanMs());
+    ImGui::TextDisabled("HUD %.2f ms (median %.2f, with GL %.2f)", lastMs_, medianMs(),
+                        finishedMs());
     ImGui::End();
     return changed;
 }

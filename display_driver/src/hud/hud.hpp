@@ -54,9 +54,13 @@ class Hud {
     bool wantsKeyboard() const;
     // Draws over the current GL frame (call before swapping). True when a control changed.
     bool draw(const HudFigures& figures, HudControls& controls);
-    // Time spent in the last draw() and its running mean, milliseconds.
+    // Time spent in the last draw() and the median of the last 240 draws, milliseconds (a
+    // median: on a shared machine a draw preempted by another process says nothing of the HUD).
+    // Every 30th draw is timed to completion of its GL work (glFinish before and after, so
+    // llvmpipe's deferred rasterisation is counted too): finishedMs is the median of those.
     double lastMs() const { return lastMs_; }
-    double meanMs() const { return draws_ ? totalMs_ / double(draws_) : 0.0; }
+    double medianMs() const { return median(recent_); }
+    double finishedMs() const { return median(finished_); }
 
   private:
     using Clock = std::chrono::steady_clock;
@@ -68,8 +72,10 @@ class Hud {
 
     bool visible_ = false, help_ = false;
     std::deque<Message> messages_;
-    double lastMs_ = 0, totalMs_ = 0;
+    static double median(std::vector<double> v);
+    double lastMs_ = 0;
     uint64_t draws_ = 0;
+    std::vector<double> recent_, finished_; // rings of the last draw times
     std::vector<float> curve_; // scratch for the error curve
 };
 

@@ -403,8 +403,9 @@ int runWindow(const DisplayOptions& opt) {
             st.needFull = true;
         if (hud->visible() && now - lastHudLog > std::chrono::seconds(5)) {
             lastHudLog = now;
-            spdlog::info("HUD: {:.3f} ms per frame drawn (mean {:.3f} ms)", hud->lastMs(),
-                         hud->meanMs());
+            spdlog::info("HUD: {:.3f} ms per frame drawn (median {:.3f} ms; {:.3f} ms with its GL "
+                         "work finished)",
+                         hud->lastMs(), hud->medianMs(), hud->finishedMs());
         }
 
         // Recording: what the window shows, at a steady --record-fps (frames repeat while the
@@ -425,6 +426,8 @@ int runWindow(const DisplayOptions& opt) {
             if (recorder.recording()) {
                 hud->message(recorder.stop());
             } else {
+                std::error_code ec;
+                std::filesystem::create_directories(outDir, ec); // as P does
                 const std::string path = nextFreeName(outDir, "k10-recording-%03d.mp4", recordings);
                 try {
                     recorder.start(path, fbw, fbh, opt.recordFps, "V");
