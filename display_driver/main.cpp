@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
         if (opt.recordFps < 1 || opt.recordFps > 240)
             throw k10::InputError("--record-fps", "must be in 1..240");
         if (!opt.recordPath.empty()) {
-            const std::string why = k10::recordingProblem(opt.recordPath);
+            const std::string why = k10::recordingProblem(opt.recordPath, opt.outDir);
             if (!why.empty())
                 throw k10::InputError("--record " + opt.recordPath, why);
         }

@@ -48,7 +48,7 @@ VideoRecorder::~VideoRecorder() {
         spdlog::info("{}", stop());
 }
 
-std::string VideoRecorder::problem(const std::string& path) {
+std::string VideoRecorder::problem(const std::string& path, const std::string& comingFolder) {
     namespace fs = std::filesystem;
     if (path.empty())
         return "no file name";
@@ -58,6 +58,18 @@ std::string VideoRecorder::problem(const std::string& path) {
     if (fs::is_directory(path, ec))
         return "is a folder";
     const fs::path parent = fs::absolute(path, ec).parent_path();
+    const bool coming = !comingFolder.empty() &&
+                        fs::absolute(comingFolder, ec).lexically_normal() == parent.lexically_normal();
+    if (coming && !fs::exists(parent, ec)) {
+        // Created with the frames: the nearest existing folder above must be writable.
+        fs::path up = parent;
+        while (!up.empty() && !fs::exists(up, ec) && up != up.parent_path())
+            up = up.parent_path();
+        if (::access(up.c_str(), W_OK) != 0)
+            return "its folder " + parent.string() + " cannot be created (" + up.string() +
+                   " is not writable)";
+        return ffmpegOnPath() ? std::string() : "ffmpeg is not installed (apt-get install ffmpeg) or not on PATH";
+    }
     if (!fs::is_directory(parent, ec))
         return "its folder " + parent.string() + " does not exist";
     if (::access(parent.c_str(), W_OK) != 0)
@@ -126,8 +138,8 @@ std::string VideoRecorder::stop() {
     return "recording saved to " + path_ + " (" + std::to_string(frames_) + " frames)";
 }
 
-std::string recordingProblem(const std::string& path) {
-    return VideoRecorder::problem(path);
+std::string recordingProblem(const std::string& path, const std::string& outDir) {
+    return VideoRecorder::problem(path, outDir);
 }
 
 } // namespace k10

@@ -18,7 +18,9 @@ class VideoRecorder {
 
     // Why `path` cannot be recorded to (no ffmpeg on PATH, not *.mp4, folder missing or not
     // writable), or empty.
-    static std::string problem(const std::string& path);
+    // `comingFolder`: a folder the display creates before recording (--out), accepted as the
+    // file's folder although it does not exist yet.
+    static std::string problem(const std::string& path, const std::string& comingFolder = {});
     // Starts ffmpeg for width x height frames at fps frames per second. Throws InputError
     // naming `flag` and the path when problem() says so or ffmpeg cannot be started.
     void start(const std::string& path, int width, int height, int fps, const std::string& flag);

@@ -414,6 +414,9 @@ int runWindow(const DisplayOptions& opt) {
             recordAtStart = false;
             st.toggleRecording = false;
             try {
+                std::error_code ec;
+                if (!opt.outDir.empty())
+                    std::filesystem::create_directories(opt.outDir, ec); // --record may lie in it
                 recorder.start(opt.recordPath, fbw, fbh, opt.recordFps, "--record");
                 recordStart = now;
                 hud->message("recording to " + opt.recordPath + " (V stops)");

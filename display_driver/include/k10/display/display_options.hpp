@@ -29,8 +29,9 @@ struct DisplayOptions {
     std::vector<TileEncoding> encodings{TileEncoding::Lz4, TileEncoding::Rgb8};
 };
 
-// Why --record PATH cannot work (not *.mp4, folder missing or read-only, no ffmpeg), or empty.
-std::string recordingProblem(const std::string& path);
+// Why --record PATH cannot work (not *.mp4, folder missing or read-only, no ffmpeg), or empty;
+// the --out folder counts as existing (it is created with the frames).
+std::string recordingProblem(const std::string& path, const std::string& outDir);
 
 // Both return the process exit code.
 int runHeadless(const DisplayOptions& options);
