@@ -28,13 +28,13 @@ step "building the bunny model"
 step "building the liver model"
 "$bin/k10-preprocess" build "$data/volumes/liver.inr.gz" --label 255 \
     -o "$work/liver.k10" --quiet
-"$bin/k10-preprocess" info "$work/bunny.k10" > "$out/bunny-info.txt"
+"$bin/k10-preprocess" info "$work/bunny.k10" > "$work/bunny-info.txt"
 
 # 2. The error plot of the bunny's levels.
 "$bin/k10-preprocess" plot "$work/bunny.k10" -o "$out/bunny-errors.png"
 
 # 3. The bunny at four levels (finest, two in between, coarsest), one strip.
-levels=$(grep -c "^  level" "$out/bunny-info.txt")
+levels=$(grep -c "^  level" "$work/bunny-info.txt")
 last=$((levels - 1))
 picks="0 $((last / 3)) $((2 * last / 3)) $last"
 files=()
