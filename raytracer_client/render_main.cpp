@@ -117,8 +117,8 @@ int render(const RenderArgs& args) {
         j["level"] = level;
         j["size"] = {fs.width, fs.height};
         j["mode"] = mode;
-        j["view"] = {fs.view.azimuthDeg, fs.view.elevationDeg, fs.view.distance, fs.view.panX,
-                     fs.view.panY, fs.view.rollDeg};
+        j["view"] = {fs.view.azimuthDeg, fs.view.elevationDeg, fs.view.distance,
+                     fs.view.panX,       fs.view.panY,         fs.view.rollDeg};
         j["up"] = upAxisName(fs.view.up);
         j["threads"] = threadCount();
         j["prepare_ms"] = prepareMs;

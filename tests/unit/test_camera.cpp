@@ -130,8 +130,9 @@ TEST_CASE("the up axis: every convention is a right-handed frame whose e3 is the
     const struct {
         UpAxis up;
         Vec3 sky;
-    } cases[] = {{UpAxis::Z, {0, 0, 1}},  {UpAxis::Y, {0, 1, 0}},  {UpAxis::X, {1, 0, 0}},
-                 {UpAxis::NegZ, {0, 0, -1}}, {UpAxis::NegY, {0, -1, 0}}, {UpAxis::NegX, {-1, 0, 0}}};
+    } cases[] = {{UpAxis::Z, {0, 0, 1}},     {UpAxis::Y, {0, 1, 0}},
+                 {UpAxis::X, {1, 0, 0}},     {UpAxis::NegZ, {0, 0, -1}},
+                 {UpAxis::NegY, {0, -1, 0}}, {UpAxis::NegX, {-1, 0, 0}}};
     for (const auto& tc : cases) {
         CAPTURE(upAxisName(tc.up));
         const Vec3 e1 = orbitToWorld(tc.up, {1, 0, 0}), e2 = orbitToWorld(tc.up, {0, 1, 0});
@@ -199,7 +200,8 @@ TEST_CASE("fit: the whole bounding box is in the picture, touching the margin") 
                 CHECK(maxY <= h);
                 // Tight: some corner reaches the margin on one axis.
                 const double mx = 0.5 * w * kFitMargin, my = 0.5 * h * kFitMargin;
-                const bool touches = std::fabs(minX - mx) < 0.5 || std::fabs(maxX - (w - mx)) < 0.5 ||
+                const bool touches = std::fabs(minX - mx) < 0.5 ||
+                                     std::fabs(maxX - (w - mx)) < 0.5 ||
                                      std::fabs(minY - my) < 0.5 || std::fabs(maxY - (h - my)) < 0.5;
                 CHECK(touches);
             }

@@ -78,8 +78,8 @@ Vec3 worldToOrbit(UpAxis up, const Vec3& w) {
 
 void viewBasis(const ViewSpec& view, Vec3& toEye, Vec3& right, Vec3& up) {
     const double az = view.azimuthDeg * kDeg, el = view.elevationDeg * kDeg;
-    toEye = orbitToWorld(view.up,
-                         Vec3{std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)});
+    toEye = orbitToWorld(
+        view.up, Vec3{std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)});
     const Vec3 forward = -toEye;
     right = normalize(cross(forward, orbitToWorld(view.up, Vec3{0, 0, 1})));
     up = cross(right, forward);

@@ -54,8 +54,7 @@ ViewSpec parseViewText(const std::string& text, bool* fit) {
         (parts.size() == 6 && !parseNumber(parts[5], v.rollDeg)))
         throw InputError("--view " + text,
                          std::string("expected AZ,EL,DIST[,PANX,PANY[,ROLL]] (degrees, degrees, ") +
-                             (fit ? "radii or fit, " : "radii, ") +
-                             "radii, radii, degrees)");
+                             (fit ? "radii or fit, " : "radii, ") + "radii, radii, degrees)");
     const std::string problem = viewProblem(v);
     if (!problem.empty())
         throw InputError("--view " + text, problem);

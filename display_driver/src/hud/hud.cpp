@@ -173,8 +173,8 @@ bool Hud::drawPanel(const HudFigures& f, HudControls& c) {
     if (f.levels && levelCount > 1) {
         curve_.assign(size_t(levelCount), 0.f);
         for (int l = 0; l < levelCount; ++l)
-            curve_[size_t(l)] = (*f.levels)[size_t(l)].measured ? float((*f.levels)[size_t(l)].iou)
-                                                                 : 0.f;
+            curve_[size_t(l)] =
+                (*f.levels)[size_t(l)].measured ? float((*f.levels)[size_t(l)].iou) : 0.f;
         const float lo = *std::min_element(curve_.begin(), curve_.end());
         ImGui::PlotLines("##iou", curve_.data(), levelCount, 0, "IoU by level",
                          std::min(lo, 0.999f) - 0.001f, 1.0f, ImVec2(270, 70));

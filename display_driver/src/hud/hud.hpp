@@ -21,7 +21,7 @@ namespace k10 {
 // What the HUD shows.
 struct HudFigures {
     double framesPerSecond = 0;
-    const FrameResult* last = nullptr;         // the latest complete frame
+    const FrameResult* last = nullptr; // the latest complete frame
     const std::vector<LevelInfo>* levels = nullptr;
     uint32_t liveClients = 0;
     bool serverSilent = false;
@@ -31,9 +31,9 @@ struct HudFigures {
 
 // What the HUD lets the user change.
 struct HudControls {
-    float level = 0;        // continuous slider; the display rounds it while levels are integers
-    bool autoLevel = true;  // auto: a coarser level while the camera moves; fixed: always `level`
-    int mode = 0;           // RenderMode
+    float level = 0;       // continuous slider; the display rounds it while levels are integers
+    bool autoLevel = true; // auto: a coarser level while the camera moves; fixed: always `level`
+    int mode = 0;          // RenderMode
 };
 
 class Hud {
@@ -76,7 +76,7 @@ class Hud {
     double lastMs_ = 0;
     uint64_t draws_ = 0;
     std::vector<double> recent_, finished_; // rings of the last draw times
-    std::vector<float> curve_; // scratch for the error curve
+    std::vector<float> curve_;              // scratch for the error curve
 };
 
 extern const char* const kDisplayHelp;

@@ -109,7 +109,8 @@ void DisplayLink::handle(const Received& msg) {
                 model_.boundsMin = {lo[0], lo[1], lo[2]};
                 model_.boundsMax = {hi[0], hi[1], hi[2]};
                 for (int a = 0; a < 3; ++a)
-                    if (!std::isfinite(model_.boundsMin[a]) || !std::isfinite(model_.boundsMax[a]) ||
+                    if (!std::isfinite(model_.boundsMin[a]) ||
+                        !std::isfinite(model_.boundsMax[a]) ||
                         !(model_.boundsMin[a] <= model_.boundsMax[a]))
                         throw DecodeError("server info: bad bounding box");
             }

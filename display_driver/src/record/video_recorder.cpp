@@ -22,7 +22,8 @@ bool ffmpegOnPath() {
     size_t start = 0;
     while (start <= dirs.size()) {
         const size_t colon = dirs.find(':', start);
-        const std::string dir = dirs.substr(start, colon == std::string::npos ? colon : colon - start);
+        const std::string dir =
+            dirs.substr(start, colon == std::string::npos ? colon : colon - start);
         const std::string exe = (dir.empty() ? std::string(".") : dir) + "/ffmpeg";
         if (::access(exe.c_str(), X_OK) == 0)
             return true;
@@ -58,8 +59,9 @@ std::string VideoRecorder::problem(const std::string& path, const std::string& c
     if (fs::is_directory(path, ec))
         return "is a folder";
     const fs::path parent = fs::absolute(path, ec).parent_path();
-    const bool coming = !comingFolder.empty() &&
-                        fs::absolute(comingFolder, ec).lexically_normal() == parent.lexically_normal();
+    const bool coming =
+        !comingFolder.empty() &&
+        fs::absolute(comingFolder, ec).lexically_normal() == parent.lexically_normal();
     if (coming && !fs::exists(parent, ec)) {
         // Created with the frames: the nearest existing folder above must be writable.
         fs::path up = parent;
@@ -68,7 +70,8 @@ std::string VideoRecorder::problem(const std::string& path, const std::string& c
         if (::access(up.c_str(), W_OK) != 0)
             return "its folder " + parent.string() + " cannot be created (" + up.string() +
                    " is not writable)";
-        return ffmpegOnPath() ? std::string() : "ffmpeg is not installed (apt-get install ffmpeg) or not on PATH";
+        return ffmpegOnPath() ? std::string()
+                              : "ffmpeg is not installed (apt-get install ffmpeg) or not on PATH";
     }
     if (!fs::is_directory(parent, ec))
         return "its folder " + parent.string() + " does not exist";

@@ -7,9 +7,9 @@
 
 #include "k10/display/display_link.hpp"
 #include "k10/display/display_options.hpp"
-#include "orbit_log.hpp"
 #include "k10/util/input_error.hpp"
 #include "k10/util/timer.hpp"
+#include "orbit_log.hpp"
 
 namespace k10 {
 

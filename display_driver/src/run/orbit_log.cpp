@@ -40,25 +40,24 @@ void OrbitLog::add(int i, const FrameSettings& s, const FrameResult& r,
         if (image.width == video_->width() && image.height == video_->height())
             video_->add(image.pixels);
     }
-    const nlohmann::json entry = {
-        {"file", name},
-        {"view",
-         {s.view.azimuthDeg, s.view.elevationDeg, s.view.distance, s.view.panX, s.view.panY,
-          s.view.rollDeg}},
-        {"up", upAxisName(s.view.up)},
-        {"level", s.level},
-        {"mode", s.mode == RenderMode::Union ? "union" : "blend"},
-        {"size", {s.width, s.height}},
-        {"tiles", r.tiles},
-        {"clients", r.clients},
-        {"requeued_tiles", r.requeued},
-        {"server_ms", r.elapsedMs},
-        {"server_first_tile_ms", r.firstTileMs},
-        {"display_ms", r.displayMs},
-        {"display_first_tile_ms", r.displayFirstTileMs},
-        {"wire_bytes", r.wireBytes},
-        {"pixel_bytes", r.pixelBytes},
-        {"client_bytes", r.clientBytes}};
+    const nlohmann::json entry = {{"file", name},
+                                  {"view",
+                                   {s.view.azimuthDeg, s.view.elevationDeg, s.view.distance,
+                                    s.view.panX, s.view.panY, s.view.rollDeg}},
+                                  {"up", upAxisName(s.view.up)},
+                                  {"level", s.level},
+                                  {"mode", s.mode == RenderMode::Union ? "union" : "blend"},
+                                  {"size", {s.width, s.height}},
+                                  {"tiles", r.tiles},
+                                  {"clients", r.clients},
+                                  {"requeued_tiles", r.requeued},
+                                  {"server_ms", r.elapsedMs},
+                                  {"server_first_tile_ms", r.firstTileMs},
+                                  {"display_ms", r.displayMs},
+                                  {"display_first_tile_ms", r.displayFirstTileMs},
+                                  {"wire_bytes", r.wireBytes},
+                                  {"pixel_bytes", r.pixelBytes},
+                                  {"client_bytes", r.clientBytes}};
     const std::string line = (count_++ ? ",\n    " : "\n    ") + entry.dump();
     if (std::fwrite(line.data(), 1, line.size(), entries_) != line.size())
         throw std::runtime_error("cannot write the scratch file for frames.json");

@@ -39,8 +39,8 @@ struct WindowState {
     HudControls controls;
     int levelCount = 1;
     bool screenshot = false, toggleRecording = false;
-    bool fit = false;     // F: frame the object from the current direction
-    bool homeSet = false; // the first view is framed once the server told the model's box
+    bool fit = false;      // F: frame the object from the current direction
+    bool homeSet = false;  // the first view is framed once the server told the model's box
     bool orbiting = false; // --frames in the window: input waits until the orbit is written
 };
 
@@ -305,9 +305,9 @@ int runWindow(const DisplayOptions& opt) {
                                {"stale_tiles_after_start", link.staleTilesAfterStart()},
                                {"server_dropped_tiles", link.lastCompleted().droppedTotal},
                                {"undecodable_tiles", link.undecodableTiles()},
-                               {"total_ms", std::chrono::duration<double, std::milli>(
-                                                Clock::now() - orbitStart)
-                                                .count()}});
+                               {"total_ms",
+                                std::chrono::duration<double, std::milli>(Clock::now() - orbitStart)
+                                    .count()}});
                 hud->message(std::to_string(opt.frames) + " frames written to " + opt.outDir);
                 orbit.reset();
                 st.orbiting = false;

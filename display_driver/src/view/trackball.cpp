@@ -122,8 +122,8 @@ void Trackball::reset() {
 
 void Trackball::fit(const Vec3& lo, const Vec3& hi, int width, int height) {
     view_.panX = view_.panY = 0;
-    view_.distance = std::clamp(fitDistance(lo, hi, view_, width, height), kMinDistance,
-                                kMaxDistance);
+    view_.distance =
+        std::clamp(fitDistance(lo, hi, view_, width, height), kMinDistance, kMaxDistance);
 }
 
 } // namespace k10

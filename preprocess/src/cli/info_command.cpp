@@ -48,10 +48,10 @@ int InfoCommand::run() const {
                              "  object: {} voxels, b0={} b1={} b2={}\n"
                              "  kernel: blob, k={:.6g} eps={:.6g}{}\n  {} balls, {} level(s)\n",
                              path, m.source, m.contentHash, g.dims[0], g.dims[1], g.dims[2],
-                             g.spacing[0], g.spacing[1], g.spacing[2], upAxisName(UpAxis(m.upAxis)), m.voxelsInside,
-                             m.topology.b0, m.topology.b1, m.topology.b2, m.kernel.radiusFactor,
-                             m.kernel.threshold, m.kernel.fitted ? " (fitted)" : "", m.balls.size(),
-                             m.levelCount());
+                             g.spacing[0], g.spacing[1], g.spacing[2], upAxisName(UpAxis(m.upAxis)),
+                             m.voxelsInside, m.topology.b0, m.topology.b1, m.topology.b2,
+                             m.kernel.radiusFactor, m.kernel.threshold,
+                             m.kernel.fitted ? " (fitted)" : "", m.balls.size(), m.levelCount());
     for (int l = 0; l < m.levelCount(); ++l) {
         const LevelStats& s = m.levels[size_t(l)].stats;
         std::cout << fmt::format("  level {:3d}: {:7d} primitives", l, s.primitives);

@@ -17,9 +17,9 @@ struct DisplayOptions {
     // default) and given the model's up once the server has told its box and convention.
     ViewRequest homeRequest;
     bool headless = false;
-    int frames = 8;            // headless orbit length
-    bool framesGiven = false;  // --frames on the command line: the window plays and writes it too
-    std::string recordPath;    // --record FILE.mp4: the window as shown, or the headless orbit
+    int frames = 8;           // headless orbit length
+    bool framesGiven = false; // --frames on the command line: the window plays and writes it too
+    std::string recordPath;   // --record FILE.mp4: the window as shown, or the headless orbit
     int recordFps = 30;
     std::string outDir;        // headless output folder; window screenshots (P) go here too
     int supersedeAfter = -1;   // headless test aid: supersede a decoy view after this many tiles

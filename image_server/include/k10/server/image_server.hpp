@@ -143,8 +143,8 @@ class ImageServer {
     ImageServerOptions options_;
     zmq::socket_t clients_, display_;
     std::string modelHash_;
-    uint8_t modelUp_ = 0;            // the model's UpAxis code, told to displays
-    Vec3 boundsMin_, boundsMax_;     // the model grid's box, told to displays
+    uint8_t modelUp_ = 0;        // the model's UpAxis code, told to displays
+    Vec3 boundsMin_, boundsMax_; // the model grid's box, told to displays
     std::vector<char> modelBytes_;
     std::vector<LevelStats> levelStats_;
     std::map<std::string, Client> clientMap_;

@@ -16,7 +16,7 @@ UpAxis parseUp(const std::string& text);     // --up x|y|z|-x|-y|-z
 // What --view and --up ask for, before the model is known: DIST may be `fit` (also the default
 // when --view is absent: 30,20,fit), and without --up the model's convention applies.
 struct ViewRequest {
-    ViewSpec view;            // its distance is unused when fit
+    ViewSpec view; // its distance is unused when fit
     bool fit = true;
     std::optional<UpAxis> up; // --up given
 };
