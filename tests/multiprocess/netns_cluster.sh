@@ -33,16 +33,17 @@ in_host display timeout 120 "$BIN/k10-display" --server "tcp://$srv:5600" --inse
 check_identical "$WORK/torus.k10" "$WORK/out1"
 
 # The cable of client 2 is pulled while frames are in flight (frames follow each other back to
-# back and each client holds up to 3 tiles, so it holds some when its link goes).
+# back and each client holds up to 3 tiles, so it holds some when its link goes; 24 frames, as
+# the framed default view renders 6 in about 0.2 s, before the link could go).
 start display2 $(on_host display) timeout 120 "$BIN/k10-display" --server "tcp://$srv:5600" \
-    --insecure --headless --out "$WORK/out2" --frames 6 --size 384x384
+    --insecure --headless --out "$WORK/out2" --frames 24 --size 384x384
 display=$LAST_PID
 wait_for_file "$WORK/out2/frame_0000.png" 30
 netns_link client2 down
 note "client 2's link is down"
 wait "$display" || fail "the display failed after client 2's link went down"
 wait_for_log server 'left (missed heartbeats' 10
-[ "$(json_get "$WORK/out2/frames.json" 'len(d["frames"])')" = 6 ] || fail "frames lost"
+[ "$(json_get "$WORK/out2/frames.json" 'len(d["frames"])')" = 24 ] || fail "frames lost"
 requeued=$(json_get "$WORK/out2/frames.json" 'sum(f["requeued_tiles"] for f in d["frames"])')
 note "tiles re-queued after the link went down: $requeued"
 [ "$requeued" -ge 1 ] || fail "no tile was re-queued: the link went down between frames?"

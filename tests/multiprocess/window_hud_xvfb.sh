@@ -3,7 +3,8 @@
 # driven by xdotool: Tab shows the HUD and changes the picture only inside the HUD's region; a
 # zoom then F (fit) gives back exactly the framed first view, and so does a drag then R (reset);
 # a click on the HUD's level slider changes the level; V starts and stops a recording that
-# ffprobe reads as an MP4 with the expected frame count; H shows the help on screen.
+# ffprobe reads as an MP4 with the expected frame count; H shows the help on screen; with
+# --frames N the window first writes the orbit (PNGs and frames.json, equal to k10-render).
 source "$(dirname "$0")/cluster_lib.bash" "$1"
 for tool in Xvfb xdotool import convert compare ffmpeg ffprobe; do
     command -v $tool > /dev/null || fail "$tool is missing (deploy/setup.sh installs xvfb, xdotool, imagemagick, ffmpeg)"
@@ -19,11 +20,17 @@ for ((i = 0; i < 250; i++)); do [ -s "$WORK/display-number" ] && break; sleep 0.
 [ -s "$WORK/display-number" ] || fail "Xvfb did not start"
 export DISPLAY=:$(cat "$WORK/display-number")
 
+# --frames on a desktop: the window plays the orbit and writes it as --headless would.
 start display "$BIN/k10-display" --server "$DISPLAY_EP" --size 400x400 --out "$WORK/shots" \
-    --record-fps 20
+    --record-fps 20 --frames 3
 display=$LAST_PID
 wid=$(timeout 15 xdotool search --sync --name "^K10" | head -1)
 [ -n "$wid" ] || fail "no K10 window appeared"
+wait_for_file "$WORK/shots/frames.json" 30
+[ "$(json_get "$WORK/shots/frames.json" 'len(d["frames"])')" = 3 ] || fail "the window's orbit lacks frames"
+check_identical "$WORK/torus.k10" "$WORK/shots"
+grep -q "3 frames written to" "$LOGS/display.log" || fail "no message on the terminal for the orbit"
+sleep 4.2 # the on-screen message "3 frames written to ..." lasts 4 s
 
 shot() { import -window "$wid" "$1" 2> /dev/null; }
 # differing A B: pixels that differ (beyond 2 %).

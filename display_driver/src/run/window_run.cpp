@@ -316,7 +316,9 @@ int runWindow(const DisplayOptions& opt) {
                 orbitSettings = s;
                 orbitSettings.width = opt.width; // the orbit has the --size of the headless mode
                 orbitSettings.height = opt.height;
-                orbitSettings.view = st.trackball.home();
+                // Framed for --size as the headless mode frames it: the same frames either way.
+                orbitSettings.view = resolveView(opt.homeRequest, space.up, space.boundsMin,
+                                                 space.boundsMax, opt.width, opt.height);
                 orbitSettings.view.azimuthDeg += 360.0 * orbitNext / opt.frames;
                 orbitRequest = lastRequest = link.request(orbitSettings);
                 requestDone = false;
