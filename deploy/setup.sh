@@ -13,6 +13,7 @@ packages=(
   libsodium-dev
   libniftiio-dev libznz-dev libnifti2-dev
   povray xvfb xdotool xauth imagemagick tcpdump
+  povray xvfb xdotool xauth imagemagick libimgui-dev ffmpeg
   clang-14 libclang-rt-14-dev ccache
   python3 python3-scipy python3-numpy python3-matplotlib
   openssh-client openssh-server slurm-wlm munge iproute2

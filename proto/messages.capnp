@@ -6,11 +6,13 @@
 
 $import "/capnp/c++.capnp".namespace("k10::proto");
 
-const protocolVersion :UInt32 = 4;
+const protocolVersion :UInt32 = 5;
 # 2: tile jobs and tile results travel in lists (TileJobs, TileResults), several per message.
 # 3: pixel encodings negotiated in the hellos (lz4 beside rgb8); FrameStats has wire bytes.
 # 4: model hashes are BLAKE2b (64 hex digits); FrameStats has the trust counters (liars, expired
 #    jobs); CURVE and the ZAP allowlist (outside the schema) guard the ports.
+# 5: View has an up axis and a roll; ServerInfo has the model's up axis and bounding box;
+#    FrameStats has the tiles per client.
 
 struct View {
   # Same meaning as --view AZ,EL,DIST,PANX,PANY (k10/render_types.hpp ViewSpec).
@@ -19,6 +21,8 @@ struct View {
   distance     @2 :Float64;
   panX         @3 :Float64;    # 0 from senders that do not pan
   panY         @4 :Float64;
+  up           @5 :UInt8;      # UpAxis code (k10/up_axis.hpp): 0 z, 1 y, 2 x, 3 -z, 4 -y, 5 -x
+  rollDeg      @6 :Float64;
 }
 
 enum RenderMode {
@@ -163,6 +167,8 @@ struct FrameStats {
   liarsDropped  @11 :UInt64;     # clients dropped because spot checks caught them
   lastLiar      @12 :Text;       # the name of the last of them
   jobsExpired   @13 :UInt64;     # jobs re-issued after their deadline
+  clientNames   @14 :List(Text);   # the clients that rendered tiles of this frame (host:pid),
+  clientTiles   @15 :List(UInt32); # and how many each (same order), for the HUD's load bars
 }
 
 struct LevelInfo {
@@ -184,6 +190,9 @@ struct ServerInfo {
   levels    @1 :List(LevelInfo);
   tileSize  @2 :UInt32;
   clients   @3 :UInt32;
+  upAxis    @4 :UInt8;           # the model's up convention (UpAxis code)
+  boundsMin @5 :List(Float64);   # the model grid's bounding box (x, y, z), for framing the view
+  boundsMax @6 :List(Float64);
 }
 
 struct Reject {

@@ -5,6 +5,7 @@
 #include "k10/net/curve_security.hpp"
 #include "k10/net/tile_codec.hpp"
 #include "k10/view/render_types.hpp"
+#include "k10/view/view_parse.hpp"
 
 namespace k10 {
 
@@ -14,9 +15,14 @@ struct DisplayOptions {
     int width = 512, height = 512;
     int level = 0;
     RenderMode mode = RenderMode::Blend;
-    ViewSpec home; // the first view (and the orbit's start)
+    // The first view (and the orbit's start) as --view and --up gave it; framed (DIST fit, the
+    // default) and given the model's up once the server has told its box and convention.
+    ViewRequest homeRequest;
     bool headless = false;
-    int frames = 8;            // headless orbit length
+    int frames = 8;           // headless orbit length
+    bool framesGiven = false; // --frames on the command line: the window plays and writes it too
+    std::string recordPath;   // --record FILE.mp4: the window as shown, or the headless orbit
+    int recordFps = 30;
     std::string outDir;        // headless output folder; window screenshots (P) go here too
     int supersedeAfter = -1;   // headless test aid: supersede a decoy view after this many tiles
     double frameTimeoutS = 60; // headless: a frame that takes longer is an error
@@ -24,6 +30,10 @@ struct DisplayOptions {
     // Tile encodings asked of the server, preferred first (--encoding).
     std::vector<TileEncoding> encodings{TileEncoding::Lz4, TileEncoding::Rgb8};
 };
+
+// Why --record PATH cannot work (not *.mp4, folder missing or read-only, no ffmpeg), or empty;
+// the --out folder counts as existing (it is created with the frames).
+std::string recordingProblem(const std::string& path, const std::string& outDir);
 
 // Both return the process exit code.
 int runHeadless(const DisplayOptions& options);
