@@ -44,6 +44,7 @@ set(K10_PREPROCESS_SOURCES
   src/pyramid/reference_surface.cpp
   src/pyramid/relaxation.cpp
   src/pyramid/surface_measures.cpp
+  src/pyramid/surface_probes.cpp
   # export
   src/export/blend_field.cpp
   src/export/blend_mesh.cpp

@@ -4,7 +4,9 @@
 // Without REFERENCE_MESH the reference is the smoothed iso-surface of the model's level 0 blend
 // revoxelized on its grid (as the build does for volume inputs, from the object).
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 #include "k10/model/model_reader.hpp"
@@ -24,8 +26,12 @@ int main(int argc, char** argv) {
     app.add_option("MODEL", modelPath, "model file")->required();
     app.add_option("REFERENCE_MESH", meshPath, "the input mesh the model was built from");
     app.add_option("--levels", levelList, "comma-separated levels")->capture_default_str();
+    bool probesOnly = false;
+    unsigned seeds = 5;
+    app.add_flag("--probes-only", probesOnly, "skip the meshed figures (the old path)");
+    app.add_option("--seeds", seeds, "sets of probe line offsets per level")->capture_default_str();
     CLI11_PARSE(app, argc, argv);
-    setupLogging("k10-bench-surface", true);
+    setupLogging("k10-bench-surface", false, std::getenv("K10_VERBOSE") != nullptr);
     try {
         const Model m = readModel(modelPath);
         Timer t;
@@ -45,12 +51,33 @@ int main(int argc, char** argv) {
                 throw InputError("--levels", "no level " + item);
             const BlendField field(m.levelBalls(level), m.kernel.radiusFactor, m.kernel.threshold);
             for (double step : {1.0, 2.0, 3.0}) {
+                if (probesOnly)
+                    break;
                 t.reset();
                 const SurfaceFigures f = measureSurface(field, m.grid, ref, 30000, step);
-                std::printf("%6d %7u %5.0f %9.2f %9.2f %10.4f %9.0f\n", level,
-                            m.levels[size_t(level)].stats.primitives, step, f.ndevMean, f.ndevP95,
-                            f.areaRatio, t.elapsedMs());
+                std::printf("%6d %7u %5s %9.2f %9.2f %10.4f %9.0f  mesh at %.0f voxel(s)\n", level,
+                            m.levels[size_t(level)].stats.primitives, "mesh", f.ndevMean, f.ndevP95,
+                            f.areaRatio, t.elapsedMs(), step);
             }
+            // The probe lines (what the build uses), with five sets of line offsets: their
+            // spread is the figures' sampling error.
+            double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+            for (unsigned seed = 0; seed < seeds; ++seed) {
+                t.reset();
+                const SurfaceFigures f = measureSurfaceByProbes(field, ref, 30000, seed);
+                std::printf("%6d %7u %5s %9.2f %9.2f %10.4f %9.0f  probe lines, seed %u, %zu "
+                            "crossings\n",
+                            level, m.levels[size_t(level)].stats.primitives, "lines", f.ndevMean,
+                            f.ndevP95, f.areaRatio, t.elapsedMs(), seed, f.samples);
+                const double v[3] = {f.ndevMean, f.ndevP95, f.areaRatio};
+                for (int q = 0; q < 3; ++q) {
+                    lo[q] = std::min(lo[q], v[q]);
+                    hi[q] = std::max(hi[q], v[q]);
+                }
+            }
+            std::printf("%6d spread over the seeds: ndev_mean %.3f, ndev_p95 %.3f deg, area_ratio "
+                        "%.4f\n",
+                        level, hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "k10-bench-surface: %s\n", e.what());

@@ -5,7 +5,10 @@
 #include <numbers>
 
 #include "k10/preprocess/export/blend_mesh.hpp"
+#include "k10/preprocess/pyramid/surface_probes.hpp"
+#include "k10/util/logging.hpp"
 #include "k10/util/parallel_for.hpp"
+#include "k10/util/timer.hpp"
 
 namespace k10 {
 
@@ -101,11 +104,50 @@ SurfaceFigures measureSurface(const BlendField& field, const GridGeometry& grid,
     return measureSurface(mesh, field, reference, samples);
 }
 
-void measureLevelSurfaces(Model& model, const ReferenceSurface& reference, double stepFactor) {
+SurfaceFigures measureSurfaceByProbes(const BlendField& field, const ReferenceSurface& reference,
+                                      size_t samples, unsigned seed) {
+    SurfaceFigures out;
+    if (field.size() == 0 || reference.triangleCount() == 0)
+        return out;
+    const ProbeLines lines = ProbeLines::forArea(reference.area(), samples, kProbeFamilies, seed);
+    Timer timer;
+    const std::vector<SurfaceSample> points = probeBlendSurface(field, lines);
+    const double probeMs = timer.elapsedMs();
+    timer.reset();
+    out.areaRatio = lines.areaOf(points.size()) / reference.area();
+    const size_t n = points.size();
+    if (n == 0)
+        return out;
+    std::vector<double> angle(n);
+    parallelFor(
+        n,
+        [&](size_t b, size_t e) {
+            for (size_t s = b; s < e; ++s) {
+                const Vec3 nr = reference.normal(reference.nearest(points[s].point).triangle);
+                const double c = std::min(1.0, std::fabs(dot(points[s].normal, nr)));
+                angle[s] = std::acos(c) * 180.0 / std::numbers::pi;
+            }
+        },
+        64);
+    double sum = 0;
+    for (double a : angle)
+        sum += a;
+    out.ndevMean = sum / double(n);
+    const size_t rank = std::min(n - 1, size_t(std::ceil(0.95 * double(n))) - 1);
+    std::nth_element(angle.begin(), angle.begin() + std::ptrdiff_t(rank), angle.end());
+    out.ndevP95 = angle[rank];
+    out.samples = n;
+    spdlog::debug("surface figures: {} crossings of {} probe lines in {:.0f} ms, nearest "
+                  "reference points {:.0f} ms",
+                  n, lines.families(), probeMs, timer.elapsedMs());
+    return out;
+}
+
+void measureLevelSurfaces(Model& model, const ReferenceSurface& reference) {
     for (int l = 0; l < model.levelCount(); ++l) {
         const BlendField field(model.levelBalls(l), model.kernel.radiusFactor,
                                model.kernel.threshold);
-        const SurfaceFigures f = measureSurface(field, model.grid, reference, 30000, stepFactor);
+        const SurfaceFigures f = measureSurfaceByProbes(field, reference);
         LevelStats& s = model.levels[size_t(l)].stats;
         s.ndevMean = f.ndevMean;
         s.ndevP95 = f.ndevP95;

@@ -44,6 +44,10 @@ class BlendField {
 
     // One ball's term at p (the expression every sum above uses).
     double term(size_t i, const Vec3& p) const;
+    // Ball i's centre, squared support radius R^2 and strength.
+    Vec3 centre(size_t i) const { return {cx_[i], cy_[i], cz_[i]}; }
+    double support2(size_t i) const { return r2_[i]; }
+    double strength(size_t i) const { return s_[i]; }
 
   private:
     bool meets(uint32_t ball, const Vec3& lo, const Vec3& hi) const; // support vs box

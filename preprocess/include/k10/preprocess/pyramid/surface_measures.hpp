@@ -35,8 +35,16 @@ SurfaceFigures measureSurface(const BlendField& field, const GridGeometry& grid,
                               const ReferenceSurface& reference, size_t samples = 30000,
                               double stepFactor = 1.0);
 
-// Fills the surface figures of every level of the model (stats only: the content hash and the
-// geometry do not change).
-void measureLevelSurfaces(Model& model, const ReferenceSurface& reference, double stepFactor = 1.0);
+// The figures from the crossings of isotropic probe lines with the blend (surface_probes.hpp),
+// spaced for about `samples` crossings on a surface of the reference's area: the crossings are
+// exact points of f = eps, area-uniform, and the blend's area is estimated from their count.
+// `seed` picks another set of line offsets (for the figures' sampling spread).
+constexpr size_t kProbeFamilies = 128;
+SurfaceFigures measureSurfaceByProbes(const BlendField& field, const ReferenceSurface& reference,
+                                      size_t samples = 30000, unsigned seed = 0);
+
+// Fills the surface figures of every level of the model by probe lines (stats only: the content
+// hash and the geometry do not change).
+void measureLevelSurfaces(Model& model, const ReferenceSurface& reference);
 
 } // namespace k10
