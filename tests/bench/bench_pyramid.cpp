@@ -75,7 +75,7 @@ double processCpuMs() {
 
 } // namespace
 
-int run(std::string input, int resolution, bool relax, double relaxWork);
+int run(std::string input, int resolution, bool relax, double relaxWork, bool meshFigures);
 
 int main(int argc, char** argv) {
     setupLogging("k10-bench-pyramid", false);
@@ -93,16 +93,20 @@ int main(int argc, char** argv) {
     double relaxWork = PyramidOptions{}.relaxWork;
     app.add_option("--relax-work", relaxWork, "relaxation budget (as k10-preprocess build)")
         ->capture_default_str();
+    bool meshFigures = false;
+    app.add_flag("--mesh-figures", meshFigures,
+                 "also time the surface figures the old way (each level meshed at the voxel "
+                 "size) and print both side by side");
     CLI11_PARSE(app, argc, argv);
     try {
-        return run(input, resolution, !noRelax, relaxWork);
+        return run(input, resolution, !noRelax, relaxWork, meshFigures);
     } catch (const InputError& e) {
         std::fprintf(stderr, "k10-bench-pyramid: %s\n", e.what());
         return 2;
     }
 }
 
-int run(std::string input, int resolution, bool relax, double relaxWork) {
+int run(std::string input, int resolution, bool relax, double relaxWork, bool meshFigures) {
     if (input.empty()) {
         const char* env = std::getenv("K10_DATA");
         const std::string data = env ? env : K10_SOURCE_DIR "/../shared/data";
@@ -135,18 +139,19 @@ int run(std::string input, int resolution, bool relax, double relaxWork) {
     const PyramidTimings t = buildPyramid(model, object, topo, po);
     // The surface figures of every level (as the build reports them), timed with the rest.
     Timer surfaceTimer;
+    const double surfaceCpu0 = processCpuMs();
     const ReferenceSurface reference = in.kind == "mesh" ? ReferenceSurface::fromMesh(in.mesh)
                                                          : ReferenceSurface::fromVolume(object);
     measureLevelSurfaces(model, reference);
-    const double surfaceMs = surfaceTimer.elapsedMs();
+    const double surfaceMs = surfaceTimer.elapsedMs(), surfaceCpuMs = processCpuMs() - surfaceCpu0;
     const double totalMs = total.elapsedMs(), cpuMs = processCpuMs() - cpu0;
     const Level& l0 = model.levels[0];
     std::printf("graph: nodes %zu edges %zu cycle_rank %lld\n", model.balls.size(), l0.edgeA.size(),
                 (long long)(int64_t(l0.edgeA.size()) - int64_t(model.balls.size()) + topo.b0));
     std::printf("kernel: k %.4f eps %.4f\n", model.kernel.radiusFactor, model.kernel.threshold);
     std::printf("time: graph %.0f ms, pyramid+errors %.0f ms, relax %.0f ms, surface figures "
-                "%.0f ms, total %.0f ms, cpu %.0f ms\n",
-                t.graph, t.pyramid, t.relax, surfaceMs, totalMs, cpuMs);
+                "%.0f ms (cpu %.0f ms), total %.0f ms, cpu %.0f ms\n",
+                t.graph, t.pyramid, t.relax, surfaceMs, surfaceCpuMs, totalMs, cpuMs);
 
     // File sizes: all levels vs level 0 alone.
     const auto dir = std::filesystem::temp_directory_path();
@@ -193,13 +198,38 @@ int run(std::string input, int resolution, bool relax, double relaxWork) {
                 in.kind == "mesh" ? "the input mesh" : "the smoothed object's iso-surface",
                 reference.triangleCount(), reference.area(), model.kernel.radiusFactor,
                 model.kernel.threshold);
-    std::printf("%5s %7s %8s %8s %9s %9s %10s\n", "level", "prims", "iou", "hd_rel", "ndev_mean",
+    std::vector<SurfaceFigures> meshed;
+    double meshedMs = 0, meshedCpuMs = 0;
+    if (meshFigures) {
+        // The figures as the build took them before the probe lines: each level meshed at the
+        // voxel size, 30,000 area-uniform triangle centroids.
+        Timer mt;
+        const double cpu0m = processCpuMs();
+        for (int l = 0; l < model.levelCount(); ++l)
+            meshed.push_back(measureSurface(
+                BlendField(model.levelBalls(l), model.kernel.radiusFactor, model.kernel.threshold),
+                model.grid, reference, 30000, 1.0));
+        meshedMs = mt.elapsedMs();
+        meshedCpuMs = processCpuMs() - cpu0m;
+    }
+    std::printf("%5s %7s %8s %8s %9s %9s %10s", "level", "prims", "iou", "hd_rel", "ndev_mean",
                 "ndev_p95", "area_ratio");
+    if (meshFigures)
+        std::printf(" | %9s %9s %10s  (meshed at 1 voxel)", "ndev_mean", "ndev_p95", "area_ratio");
+    std::printf("\n");
     for (int l = 0; l < model.levelCount(); ++l) {
         const LevelStats& s = model.levels[size_t(l)].stats;
-        std::printf("%5d %7u %8.4f %8.4f %9.2f %9.2f %10.4f\n", l, s.primitives, s.iou,
+        std::printf("%5d %7u %8.4f %8.4f %9.2f %9.2f %10.4f", l, s.primitives, s.iou,
                     s.hausdorffRel, s.ndevMean, s.ndevP95, s.areaRatio);
+        if (meshFigures)
+            std::printf(" | %9.2f %9.2f %10.4f", meshed[size_t(l)].ndevMean,
+                        meshed[size_t(l)].ndevP95, meshed[size_t(l)].areaRatio);
+        std::printf("\n");
     }
+    if (meshFigures)
+        std::printf("surface figures of all levels: probe lines %.0f ms (cpu %.0f ms, with the "
+                    "reference's index), meshed at 1 voxel %.0f ms (cpu %.0f ms)\n",
+                    surfaceMs, surfaceCpuMs, meshedMs, meshedCpuMs);
     // What a smoother single kernel would give at level 0 (the fit picks k by IoU alone): k
     // scanned, eps the best for IoU at that k, every figure measured the same way.
     std::printf("level 0 with other kernels (eps best for IoU at each k):\n");
@@ -213,8 +243,8 @@ int run(std::string input, int resolution, bool relax, double relaxWork) {
         PotentialGrid at(object, k, eps);
         at.build(model.balls);
         const LevelStats st = meter.measure(at.surface(), false);
-        const SurfaceFigures sf = measureSurface(BlendField(model.balls, k, eps), object.grid,
-                                                 reference, 30000, kSurfaceStepFactor);
+        const SurfaceFigures sf =
+            measureSurfaceByProbes(BlendField(model.balls, k, eps), reference);
         std::printf("%6.3f %7.4f %8.4f %8.4f %9.2f %9.2f %10.4f\n", k, eps, st.iou, st.hausdorffRel,
                     sf.ndevMean, sf.ndevP95, sf.areaRatio);
     }

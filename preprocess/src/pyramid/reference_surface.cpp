@@ -39,8 +39,6 @@ Vec3 closestOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& 
 } // namespace
 
 ReferenceSurface::ReferenceSurface(TriangleMesh mesh) : mesh_(std::move(mesh)) {
-    Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-    double edgeSum = 0;
     for (const auto& t : mesh_.triangles) {
         const Vec3 &a = mesh_.vertices[t[0]], &b = mesh_.vertices[t[1]], &c = mesh_.vertices[t[2]];
         const Vec3 n = cross(b - a, c - a);
@@ -50,53 +48,62 @@ ReferenceSurface::ReferenceSurface(TriangleMesh mesh) : mesh_(std::move(mesh)) {
         tris_.push_back(t);
         normals_.push_back(n / len);
         area_ += 0.5 * len;
-        edgeSum += length(b - a) + length(c - b) + length(a - c);
-        lo = vmin(lo, vmin(a, vmin(b, c)));
-        hi = vmax(hi, vmax(a, vmax(b, c)));
     }
     if (tris_.empty())
         return;
-    // Cells of about one mean edge (queries lie near the surface: few rings), at most 512 along
-    // the longest side.
-    const Vec3 ext = hi - lo;
-    const double longest = std::max({ext.x, ext.y, ext.z, 1e-12});
-    cell_ = std::max(edgeSum / (3.0 * double(tris_.size())), longest / 512.0);
-    lo_ = lo;
-    for (int a = 0; a < 3; ++a)
-        cells_[size_t(a)] = std::max<int64_t>(1, int64_t(std::ceil(ext[a] / cell_)) + 1);
-    auto cellRange = [&](size_t t, int64_t c0[3], int64_t c1[3]) {
+    // Median splits of the centroids along the widest axis, four triangles a leaf; ties by
+    // index, so the tree is the same on every run.
+    const size_t n = tris_.size();
+    std::vector<Vec3> tlo(n), thi(n), centroid(n);
+    for (size_t t = 0; t < n; ++t) {
         const auto& tr = tris_[t];
         const Vec3 &a = mesh_.vertices[tr[0]], &b = mesh_.vertices[tr[1]],
                    &c = mesh_.vertices[tr[2]];
-        const Vec3 tlo = vmin(a, vmin(b, c)), thi = vmax(a, vmax(b, c));
-        for (int q = 0; q < 3; ++q) {
-            c0[q] =
-                std::clamp<int64_t>(int64_t((tlo[q] - lo_[q]) / cell_), 0, cells_[size_t(q)] - 1);
-            c1[q] =
-                std::clamp<int64_t>(int64_t((thi[q] - lo_[q]) / cell_), 0, cells_[size_t(q)] - 1);
-        }
-    };
-    const size_t nc = size_t(cells_[0] * cells_[1] * cells_[2]);
-    cellStart_.assign(nc + 1, 0);
-    for (size_t t = 0; t < tris_.size(); ++t) {
-        int64_t c0[3], c1[3];
-        cellRange(t, c0, c1);
-        for (int64_t z = c0[2]; z <= c1[2]; ++z)
-            for (int64_t y = c0[1]; y <= c1[1]; ++y)
-                for (int64_t x = c0[0]; x <= c1[0]; ++x)
-                    ++cellStart_[size_t(x + cells_[0] * (y + cells_[1] * z)) + 1];
+        tlo[t] = vmin(a, vmin(b, c));
+        thi[t] = vmax(a, vmax(b, c));
+        centroid[t] = (a + b + c) / 3.0;
     }
-    for (size_t c = 0; c < nc; ++c)
-        cellStart_[c + 1] += cellStart_[c];
-    cellTris_.resize(cellStart_[nc]);
-    std::vector<uint32_t> fill(cellStart_.begin(), cellStart_.end() - 1);
-    for (size_t t = 0; t < tris_.size(); ++t) {
-        int64_t c0[3], c1[3];
-        cellRange(t, c0, c1);
-        for (int64_t z = c0[2]; z <= c1[2]; ++z)
-            for (int64_t y = c0[1]; y <= c1[1]; ++y)
-                for (int64_t x = c0[0]; x <= c1[0]; ++x)
-                    cellTris_[fill[size_t(x + cells_[0] * (y + cells_[1] * z))]++] = uint32_t(t);
+    order_.resize(n);
+    for (size_t t = 0; t < n; ++t)
+        order_[t] = uint32_t(t);
+    nodes_.reserve(2 * (n / 2 + 1));
+    nodes_.push_back({});
+    struct Task {
+        uint32_t node, first, count;
+    };
+    std::vector<Task> tasks{{0, 0, uint32_t(n)}};
+    while (!tasks.empty()) {
+        const Task task = tasks.back();
+        tasks.pop_back();
+        Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300}, clo = lo, chi = hi;
+        for (uint32_t q = task.first; q < task.first + task.count; ++q) {
+            lo = vmin(lo, tlo[order_[q]]);
+            hi = vmax(hi, thi[order_[q]]);
+            clo = vmin(clo, centroid[order_[q]]);
+            chi = vmax(chi, centroid[order_[q]]);
+        }
+        nodes_[task.node].lo = lo;
+        nodes_[task.node].hi = hi;
+        if (task.count <= 4) {
+            nodes_[task.node].first = task.first;
+            nodes_[task.node].count = task.count;
+            continue;
+        }
+        const Vec3 ext = chi - clo;
+        const int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
+        const auto begin = order_.begin() + task.first;
+        const uint32_t half = task.count / 2;
+        std::nth_element(begin, begin + half, begin + task.count, [&](uint32_t x, uint32_t y) {
+            const double cx = centroid[x][axis], cy = centroid[y][axis];
+            return cx != cy ? cx < cy : x < y;
+        });
+        const uint32_t left = uint32_t(nodes_.size());
+        nodes_.push_back({});
+        nodes_.push_back({});
+        nodes_[task.node].first = left;
+        nodes_[task.node].count = 0;
+        tasks.push_back({left, task.first, half});
+        tasks.push_back({left + 1, task.first + half, task.count - half});
     }
 }
 
@@ -178,58 +185,47 @@ ReferenceSurface::Nearest ReferenceSurface::nearest(const Vec3& p) const {
     best.distance2 = 1e300;
     if (tris_.empty())
         return best;
-    int64_t c[3];
-    bool insideBox = true;
-    for (int q = 0; q < 3; ++q) {
-        const int64_t raw = int64_t(std::floor((p[q] - lo_[q]) / cell_));
-        c[q] = std::clamp<int64_t>(raw, 0, cells_[size_t(q)] - 1);
-        insideBox = insideBox && raw == c[q];
-    }
-    // Distance from p to the faces of its own cell, to bound the rings' distance tightly.
-    double slack = cell_;
-    if (insideBox)
-        for (int q = 0; q < 3; ++q) {
-            const double f = (p[q] - lo_[q]) / cell_ - double(c[q]);
-            slack = std::min(slack, std::min(f, 1.0 - f) * cell_);
-        }
-    else
-        slack = 0;
-    const int64_t maxRing = std::max({cells_[0], cells_[1], cells_[2]});
-    for (int64_t r = 0; r <= maxRing; ++r) {
-        // Cells of ring r are at least r - 1 cells plus p's distance to its own cell's faces
-        // away from p (from p's projection on the grid's box when p lies outside it, which is
-        // no farther from any point of the box).
-        const double bound = r == 0 ? 0.0 : double(r - 1) * cell_ + slack;
-        if (best.distance2 < bound * bound)
-            break;
-        for (int64_t z = c[2] - r; z <= c[2] + r; ++z) {
-            if (z < 0 || z >= cells_[2])
-                continue;
-            for (int64_t y = c[1] - r; y <= c[1] + r; ++y) {
-                if (y < 0 || y >= cells_[1])
-                    continue;
-                const bool shellYZ = std::abs(z - c[2]) == r || std::abs(y - c[1]) == r;
-                for (int64_t x = c[0] - r; x <= c[0] + r;
-                     x += (shellYZ ? 1 : std::max<int64_t>(1, 2 * r))) {
-                    if (x < 0 || x >= cells_[0])
-                        continue;
-                    const size_t cell = size_t(x + cells_[0] * (y + cells_[1] * z));
-                    for (uint32_t s = cellStart_[cell]; s < cellStart_[cell + 1]; ++s) {
-                        const auto& t = tris_[cellTris_[s]];
-                        const Vec3 q = closestOnTriangle(
-                            p, mesh_.vertices[t[0]], mesh_.vertices[t[1]], mesh_.vertices[t[2]]);
-                        const Vec3 d = q - p;
-                        const double d2 = dot(d, d);
-                        // Ties go to the lowest triangle index: the same answer in any order.
-                        if (d2 < best.distance2 ||
-                            (d2 == best.distance2 && cellTris_[s] < best.triangle)) {
-                            best.distance2 = d2;
-                            best.triangle = cellTris_[s];
-                            best.point = q;
-                        }
-                    }
+    auto boxDistance2 = [&](const Node& node) {
+        const double dx = std::max({node.lo.x - p.x, 0.0, p.x - node.hi.x}),
+                     dy = std::max({node.lo.y - p.y, 0.0, p.y - node.hi.y}),
+                     dz = std::max({node.lo.z - p.z, 0.0, p.z - node.hi.z});
+        return dx * dx + dy * dy + dz * dz;
+    };
+    // Nearer child first; a node farther than the best so far cannot hold a nearer point (an
+    // equally near one may hold a lower index: ties go to the lowest triangle index, so the answer
+    // is the same whatever the order of the search).
+    std::pair<uint32_t, double> stack[128];
+    int top = 0;
+    stack[top++] = {0, boxDistance2(nodes_[0])};
+    while (top > 0) {
+        const auto [at, bound] = stack[--top];
+        if (bound > best.distance2)
+            continue;
+        const Node& node = nodes_[at];
+        if (node.count > 0) {
+            for (uint32_t q = node.first; q < node.first + node.count; ++q) {
+                const uint32_t t = order_[q];
+                const auto& tr = tris_[t];
+                const Vec3 c = closestOnTriangle(p, mesh_.vertices[tr[0]], mesh_.vertices[tr[1]],
+                                                 mesh_.vertices[tr[2]]);
+                const Vec3 d = c - p;
+                const double d2 = dot(d, d);
+                if (d2 < best.distance2 || (d2 == best.distance2 && t < best.triangle)) {
+                    best.distance2 = d2;
+                    best.triangle = t;
+                    best.point = c;
                 }
             }
+            continue;
+        }
+        const double dl = boxDistance2(nodes_[node.first]),
+                     dr = boxDistance2(nodes_[node.first + 1]);
+        if (dl <= dr) {
+            stack[top++] = {node.first + 1, dr};
+            stack[top++] = {node.first, dl};
+        } else {
+            stack[top++] = {node.first, dl};
+            stack[top++] = {node.first + 1, dr};
         }
     }
     return best;

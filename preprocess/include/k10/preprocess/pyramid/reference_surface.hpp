@@ -1,7 +1,7 @@
 #pragma once
 // The surface a level's blend is compared with (DESIGN.md ndev_*, area_ratio): the input mesh for
 // mesh inputs, else the iso-surface 0.5 of the object smoothed by a Gaussian of sigma = 1 voxel
-// (per axis, in voxels). Indexed on a uniform grid of cells for exact nearest-point queries.
+// (per axis, in voxels). Indexed by a bounding-box hierarchy for exact nearest-point queries.
 #include <cstdint>
 #include <vector>
 
@@ -35,10 +35,14 @@ class ReferenceSurface {
     std::vector<std::array<uint32_t, 3>> tris_; // non-degenerate triangles
     std::vector<Vec3> normals_;
     double area_ = 0;
-    Vec3 lo_;
-    double cell_ = 1;
-    std::array<int64_t, 3> cells_{1, 1, 1};
-    std::vector<uint32_t> cellStart_, cellTris_; // CSR: triangles overlapping each cell
+    // Bounding-box hierarchy over tris_: a node is a leaf of triangles order_[first, first +
+    // count) when count > 0, else its children are nodes first and first + 1.
+    struct Node {
+        Vec3 lo, hi;
+        uint32_t first = 0, count = 0;
+    };
+    std::vector<Node> nodes_;
+    std::vector<uint32_t> order_;
 };
 
 } // namespace k10
