@@ -181,10 +181,21 @@ ReferenceSurface ReferenceSurface::fromVolume(const BinaryVolume& object) {
 }
 
 ReferenceSurface::Nearest ReferenceSurface::nearest(const Vec3& p) const {
+    return nearest(p, UINT32_MAX);
+}
+
+ReferenceSurface::Nearest ReferenceSurface::nearest(const Vec3& p, uint32_t hint) const {
     Nearest best;
     best.distance2 = 1e300;
     if (tris_.empty())
         return best;
+    if (hint < tris_.size()) {
+        const auto& tr = tris_[hint];
+        best.point = closestOnTriangle(p, mesh_.vertices[tr[0]], mesh_.vertices[tr[1]],
+                                       mesh_.vertices[tr[2]]);
+        best.distance2 = dot(best.point - p, best.point - p);
+        best.triangle = hint;
+    }
     auto boxDistance2 = [&](const Node& node) {
         const double dx = std::max({node.lo.x - p.x, 0.0, p.x - node.hi.x}),
                      dy = std::max({node.lo.y - p.y, 0.0, p.y - node.hi.y}),

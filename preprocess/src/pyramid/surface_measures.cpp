@@ -118,17 +118,43 @@ SurfaceFigures measureSurfaceByProbes(const BlendField& field, const ReferenceSu
     const size_t n = points.size();
     if (n == 0)
         return out;
+    // Nearest reference points in Morton order of the samples, each search bounded by the
+    // previous answer (the same answers, found faster).
+    Vec3 lo = points[0].point, hi = lo;
+    for (const SurfaceSample& p : points) {
+        lo = vmin(lo, p.point);
+        hi = vmax(hi, p.point);
+    }
+    const double extent = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z, 1e-300});
+    auto spread = [](uint64_t v) { // 21 bits to every third bit
+        v &= 0x1fffff;
+        v = (v | v << 32) & 0x1f00000000ffffull;
+        v = (v | v << 16) & 0x1f0000ff0000ffull;
+        v = (v | v << 8) & 0x100f00f00f00f00full;
+        v = (v | v << 4) & 0x10c30c30c30c30c3ull;
+        v = (v | v << 2) & 0x1249249249249249ull;
+        return v;
+    };
+    std::vector<std::pair<uint64_t, uint32_t>> order(n);
+    for (size_t s = 0; s < n; ++s) {
+        const Vec3 q = (points[s].point - lo) * (1023.0 / extent);
+        order[s] = {spread(uint64_t(q.x)) | spread(uint64_t(q.y)) << 1 | spread(uint64_t(q.z)) << 2,
+                    uint32_t(s)};
+    }
+    std::sort(order.begin(), order.end());
     std::vector<double> angle(n);
-    parallelFor(
-        n,
-        [&](size_t b, size_t e) {
-            for (size_t s = b; s < e; ++s) {
-                const Vec3 nr = reference.normal(reference.nearest(points[s].point).triangle);
-                const double c = std::min(1.0, std::fabs(dot(points[s].normal, nr)));
-                angle[s] = std::acos(c) * 180.0 / std::numbers::pi;
-            }
-        },
-        64);
+    parallelFor((n + 255) / 256,
+                [&](size_t c0, size_t c1) {
+                    uint32_t hint = UINT32_MAX;
+                    for (size_t o = c0 * 256; o < std::min(n, c1 * 256); ++o) {
+                        const size_t s = order[o].second;
+                        hint = reference.nearest(points[s].point, hint).triangle;
+                        const Vec3 nr = reference.normal(hint);
+                        const double c = std::min(1.0, std::fabs(dot(points[s].normal, nr)));
+                        angle[s] = std::acos(c) * 180.0 / std::numbers::pi;
+                    }
+                },
+                1);
     double sum = 0;
     for (double a : angle)
         sum += a;

@@ -26,6 +26,9 @@ class ReferenceSurface {
         Vec3 point;
     };
     Nearest nearest(const Vec3& p) const;
+    // The same answer, the search bounded from the start by a triangle that is likely near (the
+    // answer of a query close by): faster for coherent queries.
+    Nearest nearest(const Vec3& p, uint32_t hint) const;
     // Unit normal of a triangle (as the mesh orients it).
     Vec3 normal(uint32_t triangle) const { return normals_[triangle]; }
 
