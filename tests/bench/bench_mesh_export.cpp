@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <sstream>
 
@@ -41,7 +42,7 @@ int main(int argc, char** argv) {
     app.add_option("--repeats", repeats, "runs per figure")->check(CLI::Range(1, 1000));
     app.add_option("--step", step, "lattice step (0 = the model's voxel size)");
     CLI11_PARSE(app, argc, argv);
-    setupLogging("k10-bench-mesh", true);
+    setupLogging("k10-bench-mesh", false, std::getenv("K10_VERBOSE") != nullptr);
     try {
         const Model m = readModel(modelPath);
         const std::string tmp =

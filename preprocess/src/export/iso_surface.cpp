@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <atomic>
 
+#include "k10/util/logging.hpp"
 #include "k10/util/parallel_for.hpp"
+#include "k10/util/timer.hpp"
 
 namespace k10 {
 namespace {
@@ -118,6 +120,7 @@ SurfaceMesh extractIsoSurface(const SampleLattice& L, const IsoSurfaceSource& so
                              int64_t(slice) + 1,
                              int64_t(slice) + nx,
                              int64_t(slice) + nx + 1};
+    Timer tt;
     parallelFor(chunks, [&](size_t c0, size_t c1) {
         std::vector<double> lower(slice), upper(slice);
         size_t lastSize = 0;
@@ -170,6 +173,8 @@ SurfaceMesh extractIsoSurface(const SampleLattice& L, const IsoSurfaceSource& so
             lastSize = out.size();
         }
     });
+    const double keysMs = tt.elapsedMs();
+    tt.reset();
     if (tooLarge)
         throw MeshTooLarge("the mesh would have more than " + std::to_string(maxTriangles) +
                            " triangles");
@@ -240,6 +245,8 @@ SurfaceMesh extractIsoSurface(const SampleLattice& L, const IsoSurfaceSource& so
 
     mesh.vertices.resize(edges.size());
     mesh.normals.resize(edges.size());
+    const double sortMs = tt.elapsedMs();
+    tt.reset();
     parallelFor(
         edges.size(),
         [&](size_t b, size_t e) {
@@ -259,6 +266,8 @@ SurfaceMesh extractIsoSurface(const SampleLattice& L, const IsoSurfaceSource& so
         },
         256);
 
+    const double placeMs = tt.elapsedMs();
+    tt.reset();
     mesh.triangles.resize(corners / 3);
     size_t offset = 0;
     std::vector<size_t> firstTriangle(chunks);
@@ -276,6 +285,9 @@ SurfaceMesh extractIsoSurface(const SampleLattice& L, const IsoSurfaceSource& so
                         edges.begin());
         }
     });
+    spdlog::debug("iso-surface: lattice and keys {:.0f} ms, sorted edges {:.0f} ms, vertices "
+                  "placed {:.0f} ms, triangles {:.0f} ms",
+                  keysMs, sortMs, placeMs, tt.elapsedMs());
     return mesh;
 }
 
