@@ -1,11 +1,11 @@
 #pragma once
-// Surface figures of a level (DESIGN.md ndev_mean, ndev_p95, area_ratio): the blend surface is
-// meshed at kSurfaceStepFactor voxels (blend_mesh.hpp), `samples` points are drawn area-uniformly
-// from it by stratified sampling of its cumulative area (deterministic: the centroid of the
-// triangle each stratum's midpoint falls in), and at each the angle between the blend's normal
-// (its analytic gradient) and the normal of the nearest point of the reference is taken, as the
-// angle between lines (0..90 degrees, so an input mesh's orientation does not matter).
-// area_ratio = area of the blend mesh / area of the reference.
+// Surface figures of a level (DESIGN.md ndev_mean, ndev_p95, area_ratio): at area-uniform points
+// of the blend surface, the angle between the blend's normal (its analytic gradient) and the normal
+// of the nearest point of the reference, as the angle between lines (0..90 degrees, so an input
+// mesh's orientation does not matter); area_ratio = area of the blend / area of the reference.
+// The build takes the points where isotropic probe lines cross the blend (measureSurfaceByProbes);
+// the meshed variant (the blend meshed as blend_mesh.hpp does, `samples` triangle centroids drawn
+// by stratified sampling of its cumulative area) is kept for the benchmarks' comparison.
 #include <functional>
 
 #include "k10/model/grid_geometry.hpp"
@@ -26,10 +26,6 @@ SurfaceFigures measureSurface(const SurfaceMesh& blendMesh, const BlendField& fi
 // The same for any closed mesh, with its facet normals (the voxel baseline of the benchmark).
 SurfaceFigures measureMesh(const SurfaceMesh& mesh, const ReferenceSurface& reference,
                            size_t samples = 30000);
-// Twice the voxel size: on the bunny the figures move by under 0.1 degree and 0.2 % of area
-// from those at one voxel (k10-bench-surface), for a third of the time.
-constexpr double kSurfaceStepFactor = 2.0;
-
 // The blend meshed at `stepFactor` voxels.
 SurfaceFigures measureSurface(const BlendField& field, const GridGeometry& grid,
                               const ReferenceSurface& reference, size_t samples = 30000,
