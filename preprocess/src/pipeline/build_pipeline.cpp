@@ -77,7 +77,13 @@ BuildOutcome buildModel(const BuildRequest& request) {
         const ReferenceSurface reference = loaded.kind == "mesh"
                                                ? ReferenceSurface::fromMesh(loaded.mesh)
                                                : ReferenceSurface::fromVolume(object);
+        const double referenceMs = t.elapsedMs();
         measureLevelSurfaces(out.model, reference);
+        if (!request.pyramid.quiet)
+            spdlog::info("surface figures: reference surface of {} triangles in {:.0f} ms, {} "
+                         "levels in {:.0f} ms",
+                         reference.triangleCount(), referenceMs, out.model.levelCount(),
+                         t.elapsedMs() - referenceMs);
     }
     out.timingsMs["surface"] = t.elapsedMs();
     if (!request.pyramid.quiet)
