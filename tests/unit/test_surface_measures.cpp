@@ -221,3 +221,15 @@ TEST_CASE("probe lines: figures match the meshed ones and the same bytes on any 
         CHECK(same);
     }
 }
+
+TEST_CASE("probe lines: a reference far smaller than the blend asks for a bounded lattice") {
+    // The spacing follows the reference's area, but the lines over the blend's box are capped:
+    // this returns quickly with few crossings instead of trillions of lines.
+    BallSet big;
+    big.push(0, 0, 0, 100);
+    const ReferenceSurface tiny = ReferenceSurface::fromMesh(sphereMesh({0, 0, 0}, 0.01, 8));
+    const SurfaceFigures f = measureSurfaceByProbes(BlendField(big, 1.3, 0.5), tiny);
+    CHECK(f.samples > 0);
+    CHECK(f.samples < 2000000);
+    CHECK(f.areaRatio > 1e6); // the blend is that much larger
+}

@@ -109,7 +109,13 @@ SurfaceFigures measureSurfaceByProbes(const BlendField& field, const ReferenceSu
     SurfaceFigures out;
     if (field.size() == 0 || reference.triangleCount() == 0)
         return out;
-    const ProbeLines lines = ProbeLines::forArea(reference.area(), samples, kProbeFamilies, seed);
+    // Lines for the reference's area, but never more than about 16,384 a family over the
+    // blend's box (a reference far smaller than the blend would otherwise ask for a dense
+    // lattice of lines: memory would grow as the square of the ratio).
+    const double diagonal = length(field.supportMax() - field.supportMin());
+    const double area = std::max(reference.area(), diagonal * diagonal * 2.0 * double(samples) /
+                                                       (double(kProbeFamilies) * 16384.0));
+    const ProbeLines lines = ProbeLines::forArea(area, samples, kProbeFamilies, seed);
     Timer timer;
     const std::vector<SurfaceSample> points = probeBlendSurface(field, lines);
     const double probeMs = timer.elapsedMs();
