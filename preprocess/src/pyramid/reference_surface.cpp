@@ -75,21 +75,28 @@ ReferenceSurface::ReferenceSurface(TriangleMesh mesh) : mesh_(std::move(mesh)) {
     while (!tasks.empty()) {
         const Task task = tasks.back();
         tasks.pop_back();
-        Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300}, clo = lo, chi = hi;
+        // Plain comparisons (the coordinates are finite): fmin/fmax are library calls, and this
+        // loop runs over every triangle at every depth of the tree.
+        double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+        double clo[3] = {1e300, 1e300, 1e300}, chi[3] = {-1e300, -1e300, -1e300};
         for (uint32_t q = task.first; q < task.first + task.count; ++q) {
-            lo = vmin(lo, tlo[order_[q]]);
-            hi = vmax(hi, thi[order_[q]]);
-            clo = vmin(clo, centroid[order_[q]]);
-            chi = vmax(chi, centroid[order_[q]]);
+            const uint32_t t = order_[q];
+            const Vec3 &a = tlo[t], &b = thi[t], &c = centroid[t];
+            for (int k = 0; k < 3; ++k) {
+                lo[k] = a[k] < lo[k] ? a[k] : lo[k];
+                hi[k] = b[k] > hi[k] ? b[k] : hi[k];
+                clo[k] = c[k] < clo[k] ? c[k] : clo[k];
+                chi[k] = c[k] > chi[k] ? c[k] : chi[k];
+            }
         }
-        nodes_[task.node].lo = lo;
-        nodes_[task.node].hi = hi;
+        nodes_[task.node].lo = {lo[0], lo[1], lo[2]};
+        nodes_[task.node].hi = {hi[0], hi[1], hi[2]};
         if (task.count <= 4) {
             nodes_[task.node].first = task.first;
             nodes_[task.node].count = task.count;
             continue;
         }
-        const Vec3 ext = chi - clo;
+        const Vec3 ext{chi[0] - clo[0], chi[1] - clo[1], chi[2] - clo[2]};
         const int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
         const auto begin = order_.begin() + task.first;
         const uint32_t half = task.count / 2;
