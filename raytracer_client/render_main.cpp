@@ -1,14 +1,17 @@
 // k10-render: renders one level of a model to a PNG (and/or a silhouette mask PGM) in one
 // process, through the same tile function as the network ray-tracer clients.
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include "k10/cli/run_main.hpp"
+#include "k10/model/level_morph.hpp"
 #include "k10/model/model_reader.hpp"
 #include "k10/render/frame_renderer.hpp"
+#include "k10/render/ray_tracer.hpp"
 #include "k10/util/image_io.hpp"
 #include "k10/util/input_error.hpp"
 #include "k10/util/logging.hpp"
@@ -34,7 +37,8 @@ void checkWritable(const std::string& path, const char* flag) {
 
 struct RenderArgs {
     std::string modelPath, mode = "blend", size = "512x512", view = "30,20,3", outPath, maskPath;
-    int level = 0, threads = 0;
+    double level = 0;
+    int threads = 0;
     bool json = false;
 };
 
@@ -58,7 +62,7 @@ int render(const RenderArgs& args) {
     parseSize(size, fs.width, fs.height);
     fs.view = parseView(view);
     fs.mode = parseMode(mode);
-    fs.level = level;
+    fs.level = int(std::floor(level));
     if (threads < 0)
         throw InputError("--threads", "must be positive");
     if (threads > 0)
@@ -74,8 +78,13 @@ int render(const RenderArgs& args) {
     Timer loadTimer;
     const Model model = readModel(modelPath);
     const double loadMs = loadTimer.elapsedMs();
+    if (const std::string problem = levelProblem(model, level); !problem.empty())
+        throw InputError(fmt::format("--level {}", level), problem);
     Timer prepTimer;
-    const auto prepared = prepareLevel(model, level);
+    // A stored level goes through prepareLevel; a level in between through its geomorph.
+    const auto prepared = isStoredLevel(level) ? prepareLevel(model, int(level))
+                                               : prepareBalls(morphBalls(model, level),
+                                                              model.kernel, model.grid, fs.level);
     const double prepareMs = prepTimer.elapsedMs();
     spdlog::info("{}: level {} with {} primitives prepared in {:.1f} ms", modelPath, level,
                  primitiveCount(*prepared), prepareMs);
@@ -112,7 +121,10 @@ int render(const RenderArgs& args) {
         j["rays"] = rays;
         j["mrays_per_s"] = mrays;
         j["primitives"] = primitiveCount(*prepared);
-        j["level"] = level;
+        if (isStoredLevel(level))
+            j["level"] = int(level);
+        else
+            j["level"] = level;
         j["size"] = {fs.width, fs.height};
         j["mode"] = mode;
         j["view"] = {fs.view.azimuthDeg, fs.view.elevationDeg, fs.view.distance, fs.view.panX,
@@ -132,7 +144,8 @@ int main(int argc, char** argv) {
     RenderArgs a;
     LogFlags log;
     app.add_option("model", a.modelPath, "MODEL.k10")->required();
-    app.add_option("--level", a.level, "level of detail (0 = finest)");
+    app.add_option("--level", a.level,
+                   "level of detail: 0 = finest .. L = coarsest, any real in between (geomorph)");
     app.add_option("--mode", a.mode, "blend (implicit surface) or union (exact union of balls)");
     app.add_option("--size", a.size, "image size WxH");
     app.add_option("--view", a.view, "AZ,EL,DIST: degrees, degrees, bounding-sphere radii");

@@ -8,7 +8,7 @@ target_link_libraries(k10-make-test-model PRIVATE k10_test_models k10_model_writ
 # Unit tests (doctest), one file per concept under unit/, gathered into one runner.
 file(GLOB K10_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(k10-unit-tests ${K10_UNIT_TESTS})
-target_link_libraries(k10-unit-tests PRIVATE k10_preprocess k10_image_server k10_display k10_raytracer k10_render k10_cli
+target_link_libraries(k10-unit-tests PRIVATE k10_test_models k10_preprocess k10_image_server k10_display k10_raytracer k10_render k10_cli
                       k10_net k10_model_writer k10_proto_model doctest::doctest
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(k10-unit-tests PRIVATE K10_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
