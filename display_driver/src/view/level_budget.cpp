@@ -1,0 +1,88 @@
+#include "k10/display/level_budget.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "k10/util/check.hpp"
+
+namespace k10 {
+
+LevelBudget::LevelBudget(Config config, std::vector<uint32_t> primitives)
+    : config_(config), primitives_(std::move(primitives)) {
+    K10_CHECK(!primitives_.empty(), "a level budget needs at least one level");
+    K10_CHECK(config_.fps > 0, "frames per second must be positive");
+    config_.minScale = std::clamp(config_.minScale, 0.01, 0.5);
+}
+
+void LevelBudget::setUserLevel(double t) {
+    userLevel_ = std::clamp(t, 0.0, maxLevel());
+}
+
+double LevelBudget::work(const BudgetChoice& c, double fullPixels) const {
+    const size_t l = size_t(std::clamp(std::floor(c.level), 0.0, maxLevel()));
+    const double n = std::max<double>(1, primitives_[l]);
+    return std::max(1.0, fullPixels * c.scale * c.scale) * std::cbrt(n);
+}
+
+double LevelBudget::predictMs(const BudgetChoice& c, double fullPixels) const {
+    return msPerUnit_ * work(c, fullPixels);
+}
+
+// The quality path, parametrised by q in [0, 1] in three equal thirds (from q = 1 down):
+// scale 1 -> 1/2 at the user's level; level user -> L at scale 1/2; scale 1/2 -> min at L.
+BudgetChoice LevelBudget::choiceAt(double q) const {
+    q = std::clamp(q, 0.0, 1.0);
+    const double top = userLevel_, bottom = maxLevel();
+    if (q >= 2.0 / 3.0) {
+        const double f = (1.0 - q) * 3.0; // 0 at q = 1, 1 at q = 2/3
+        return {top, 1.0 - 0.5 * f};
+    }
+    if (q >= 1.0 / 3.0) {
+        const double f = (2.0 / 3.0 - q) * 3.0;
+        return {top + (bottom - top) * f, 0.5};
+    }
+    const double f = (1.0 / 3.0 - q) * 3.0;
+    return {bottom, 0.5 + (config_.minScale - 0.5) * f};
+}
+
+void LevelBudget::observe(const BudgetChoice& choice, double fullPixels, double frameMs) {
+    if (!(frameMs > 0) || !std::isfinite(frameMs))
+        return;
+    const double k = frameMs / work(choice, fullPixels);
+    msPerUnit_ = msPerUnit_ > 0 ? std::exp((1 - config_.learnRate) * std::log(msPerUnit_) +
+                                           config_.learnRate * std::log(k))
+                                : k;
+}
+
+BudgetChoice LevelBudget::moving(double fullPixels) {
+    if (msPerUnit_ <= 0) { // nothing measured yet: start half way down the scale
+        quality_ = std::min(quality_, 5.0 / 6.0);
+        return choiceAt(quality_);
+    }
+    const double budget = 1000.0 / config_.fps;
+    // The predicted cost falls as q falls: bisect for the best q within the budget.
+    double target = 0;
+    if (predictMs(choiceAt(1.0), fullPixels) <= budget) {
+        target = 1;
+    } else if (predictMs(choiceAt(0.0), fullPixels) < budget) {
+        double lo = 0, hi = 1; // cost(lo) within the budget, cost(hi) beyond it
+        for (int i = 0; i < 40; ++i) {
+            const double mid = 0.5 * (lo + hi);
+            (predictMs(choiceAt(mid), fullPixels) <= budget ? lo : hi) = mid;
+        }
+        target = lo;
+    }
+    const double gap = target - quality_;
+    // Over the budget by more than 5 %: step down (at once when far: a frame far over budget is
+    // what the user feels). Under it: step up only past the dead band, and gradually. Within
+    // twice the dead band the target is taken whole, so the controller reaches it instead of
+    // creeping towards it.
+    const bool over = predictMs(choiceAt(quality_), fullPixels) > 1.05 * budget;
+    if ((over && gap < 0) || gap > config_.deadBand)
+        quality_ +=
+            gap < -0.25 || std::fabs(gap) <= 2 * config_.deadBand ? gap : config_.gain * gap;
+    quality_ = std::clamp(quality_, 0.0, 1.0);
+    return choiceAt(quality_);
+}
+
+} // namespace k10
