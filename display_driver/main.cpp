@@ -1,5 +1,7 @@
 // k10-display: the display driver (paper §5). A window with the virtual trackball, or
 // --headless to render an orbit into PNG files.
+#include <cmath>
+
 #include "k10/cli/run_main.hpp"
 #include "k10/display/display_options.hpp"
 #include "k10/net/endpoint.hpp"
@@ -15,7 +17,12 @@ int main(int argc, char** argv) {
     k10::LogFlags log;
     app.add_option("--server", opt.server, "the image server's display endpoint")->required();
     app.add_option("--size", size, "image size WxH")->capture_default_str();
-    app.add_option("--level", opt.level, "level of detail to start with")->capture_default_str();
+    app.add_option("--level", opt.level,
+                   "level of detail to start with: 0 = finest .. L = coarsest, any real in between")
+        ->capture_default_str();
+    auto* fps = app.add_option("--fps", opt.fps,
+                               "frames/s held while the camera moves, choosing the level and "
+                               "resolution (window default 30; headless: drive the orbit so)");
     app.add_option("--mode", mode, "blend or union")->capture_default_str();
     app.add_option("--view", view, "first view AZ,EL,DIST (default 30,20,3)");
     app.add_flag("--headless", opt.headless, "no window: render an orbit into --out");
@@ -42,8 +49,12 @@ int main(int argc, char** argv) {
             opt.mode = k10::RenderMode::Union;
         else if (mode != "blend")
             throw k10::InputError("--mode", "expected blend or union");
-        if (opt.level < 0)
-            throw k10::InputError("--level", "must be >= 0");
+        if (!(opt.level >= 0) || !std::isfinite(opt.level))
+            throw k10::InputError("--level", "must be a number >= 0");
+        if (fps->count() && (!(opt.fps > 0) || !std::isfinite(opt.fps) || opt.fps > 1000))
+            throw k10::InputError("--fps", "must be a number of frames per second in (0, 1000]");
+        if (!fps->count() && !opt.headless)
+            opt.fps = 30;
         opt.encodings = k10::parseEncodingList(encoding, "--encoding");
         k10::checkEndpoint(opt.server, "--server", {.bind = false, .allowRemote = insecure});
         return opt.headless ? k10::runHeadless(opt) : k10::runWindow(opt);

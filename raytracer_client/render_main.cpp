@@ -62,7 +62,7 @@ int render(const RenderArgs& args) {
     parseSize(size, fs.width, fs.height);
     fs.view = parseView(view);
     fs.mode = parseMode(mode);
-    fs.level = int(std::floor(level));
+    fs.level = level;
     if (threads < 0)
         throw InputError("--threads", "must be positive");
     if (threads > 0)
@@ -82,9 +82,10 @@ int render(const RenderArgs& args) {
         throw InputError(fmt::format("--level {}", level), problem);
     Timer prepTimer;
     // A stored level goes through prepareLevel; a level in between through its geomorph.
-    const auto prepared = isStoredLevel(level) ? prepareLevel(model, int(level))
-                                               : prepareBalls(morphBalls(model, level),
-                                                              model.kernel, model.grid, fs.level);
+    const auto prepared = isStoredLevel(level)
+                              ? prepareLevel(model, int(level))
+                              : prepareBalls(morphBalls(model, level), model.kernel, model.grid,
+                                             int(std::floor(level)));
     const double prepareMs = prepTimer.elapsedMs();
     spdlog::info("{}: level {} with {} primitives prepared in {:.1f} ms", modelPath, level,
                  primitiveCount(*prepared), prepareMs);

@@ -3,10 +3,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <spdlog/spdlog.h>
 
 #include "k10/display/display_link.hpp"
 #include "k10/display/display_options.hpp"
+#include "k10/display/level_budget.hpp"
 #include "k10/util/atomic_file.hpp"
 #include "k10/util/image_io.hpp"
 #include "k10/util/input_error.hpp"
@@ -30,6 +32,13 @@ void pollUntil(DisplayLink& link, double timeoutS, const std::string& what, Pred
     }
 }
 
+// A stored level as an integer (frames.json as before), a geomorph as its real t.
+nlohmann::json levelJson(double t) {
+    if (t == double(int64_t(t)))
+        return int64_t(t);
+    return t;
+}
+
 } // namespace
 
 int runHeadless(const DisplayOptions& opt) {
@@ -41,10 +50,24 @@ int runHeadless(const DisplayOptions& opt) {
     DisplayLink link(opt.server, opt.encodings);
     pollUntil(link, opt.frameTimeoutS, "contact with the image server",
               [&] { return link.hasServerInfo(); });
-    if (!link.levels().empty() && opt.level >= int(link.levels().size()))
-        throw InputError("--level", "level " + std::to_string(opt.level) +
-                                        " out of range (model has " +
-                                        std::to_string(link.levels().size()) + ")");
+    if (!link.levels().empty() && opt.level > double(link.levels().size() - 1))
+        throw InputError(fmt::format("--level {}", opt.level),
+                         fmt::format("out of range: the model has levels 0 to {} (any real in "
+                                     "between)",
+                                     link.levels().size() - 1));
+    // --fps: the orbit is a moving camera whose level and size the frame budget chooses; at the
+    // end the camera stops and the full-quality frame follows (time from the last motion).
+    std::optional<LevelBudget> budget;
+    if (opt.fps > 0) {
+        std::vector<uint32_t> primitives;
+        for (const LevelInfo& l : link.levels())
+            primitives.push_back(l.primitives);
+        if (primitives.empty())
+            primitives.push_back(1);
+        budget.emplace(LevelBudget::Config{.fps = opt.fps}, primitives);
+        budget->setUserLevel(opt.level);
+    }
+    const double fullPixels = double(opt.width) * double(opt.height);
     // The frames' entries go to a scratch file as they are made (a JSON array in memory grew
     // the display by about 3 KB a frame: 20 MB over 7,000 frames); frames.json is assembled
     // from it at the end, atomically as before.
@@ -56,16 +79,31 @@ int runHeadless(const DisplayOptions& opt) {
         ~CloseFile() { std::fclose(f); }
     } closeEntries{entries};
     size_t entryCount = 0;
+    double refineMs = 0, orbitMs = 0;
     uint64_t superseded = 0;
     Timer total;
-    for (int i = 0; i < opt.frames; ++i) {
+    Timer lastMotion;
+    BudgetChoice choice;
+    for (int i = 0; i <= opt.frames; ++i) {
+        const bool refine = i == opt.frames; // after a driven orbit: the camera stopped
+        if (refine && !budget)
+            break;
         FrameSettings s;
         s.width = opt.width;
         s.height = opt.height;
         s.level = opt.level;
         s.mode = opt.mode;
         s.view = opt.home;
-        s.view.azimuthDeg = opt.home.azimuthDeg + 360.0 * i / opt.frames;
+        s.view.azimuthDeg = opt.home.azimuthDeg + 360.0 * std::min(i, opt.frames - 1) / opt.frames;
+        if (budget && !refine) {
+            choice = budget->moving(fullPixels);
+            budgetedSettings(s, choice);
+            lastMotion = Timer();
+        } else if (refine) {
+            // The window refines once the camera has been still for a quarter of its delay.
+            while (lastMotion.elapsedMs() < opt.refineDelayS * 250.0)
+                link.poll(1);
+        }
         if (opt.supersedeAfter >= 0) {
             // A decoy camera from the other side, replaced while its tiles are still coming.
             FrameSettings decoy = s;
@@ -84,15 +122,21 @@ int runHeadless(const DisplayOptions& opt) {
         pollUntil(link, opt.frameTimeoutS, "frame " + std::to_string(i),
                   [&] { return link.lastCompleted().requestId == id; });
         const FrameResult& r = link.lastCompleted();
+        if (budget && !refine)
+            budget->observe(choice, fullPixels, r.displayMs);
+        if (refine)
+            refineMs = lastMotion.elapsedMs(), orbitMs = orbitMs > 0 ? orbitMs : total.elapsedMs();
+        else if (i == opt.frames - 1)
+            orbitMs = total.elapsedMs();
         char name[32];
-        std::snprintf(name, sizeof(name), "frame_%04d.png", i);
+        std::snprintf(name, sizeof(name), refine ? "frame_still.png" : "frame_%04d.png", i);
         writePng((std::filesystem::path(opt.outDir) / name).string(), link.canvas().width(),
                  link.canvas().height(), link.canvas().pixels());
         const nlohmann::json entry = {
             {"file", name},
             {"view",
              {s.view.azimuthDeg, s.view.elevationDeg, s.view.distance, s.view.panX, s.view.panY}},
-            {"level", s.level},
+            {"level", levelJson(s.level)},
             {"mode", s.mode == RenderMode::Union ? "union" : "blend"},
             {"size", {s.width, s.height}},
             {"tiles", r.tiles},
@@ -118,6 +162,16 @@ int runHeadless(const DisplayOptions& opt) {
                           {"server_dropped_tiles", link.lastCompleted().droppedTotal},
                           {"undecodable_tiles", link.undecodableTiles()},
                           {"total_ms", total.elapsedMs()}};
+    if (budget) {
+        // The driven orbit: frames/s held while moving, and the time from the last motion to
+        // the full-quality frame (frame_still.png, the last entry of "frames").
+        doc["budget"] = {{"fps_target", opt.fps},
+                         {"fps_held", orbitMs > 0 ? 1000.0 * opt.frames / orbitMs : 0.0},
+                         {"still_after_motion_ms", refineMs}};
+        spdlog::info("driven orbit: {:.1f} frames/s for a target of {}, full quality {:.0f} ms "
+                     "after the last motion",
+                     doc["budget"]["fps_held"].get<double>(), opt.fps, refineMs);
+    }
     writeFileAtomically((std::filesystem::path(opt.outDir) / "frames.json").string(),
                         [&](std::ostream& os) {
                             os << "{\n  \"frames\": [";

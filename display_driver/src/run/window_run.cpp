@@ -6,10 +6,12 @@
 #include <cstdio>
 #include <deque>
 #include <filesystem>
+#include <optional>
 #include <spdlog/spdlog.h>
 
 #include "k10/display/display_link.hpp"
 #include "k10/display/display_options.hpp"
+#include "k10/display/level_budget.hpp"
 #include "k10/display/trackball.hpp"
 #include "k10/util/image_io.hpp"
 #include "k10/util/input_error.hpp"
@@ -34,7 +36,8 @@ struct WindowState {
     bool motion = false;  // the camera changed since the last request
     bool needFull = true; // a full-quality frame is due (level change, reset, start)
     Clock::time_point lastMotion = Clock::now();
-    int level = 0, levelCount = 1;
+    double level = 0; // the user's level t (refinement target)
+    int levelCount = 1;
     bool screenshot = false;
 };
 
@@ -112,6 +115,35 @@ void onKey(GLFWwindow* w, int key, int, int action, int) {
     }
 }
 
+// The moving frame in flight and what the budget chose for it.
+struct CoarseFrame {
+    uint64_t request = 0;
+    BudgetChoice choice;
+    double fullPixels = 0;
+    Clock::time_point sent;
+};
+
+// Builds the budget once the server named the levels, follows the user's level, and feeds it
+// the display-side time of each completed moving frame.
+void observeBudget(std::optional<LevelBudget>& budget, const DisplayLink& link, double userLevel,
+                   double fps, CoarseFrame& coarse) {
+    if (!budget && link.hasServerInfo() && !link.levels().empty()) {
+        std::vector<uint32_t> primitives;
+        for (const LevelInfo& l : link.levels())
+            primitives.push_back(l.primitives);
+        budget.emplace(LevelBudget::Config{.fps = fps}, primitives);
+    }
+    if (!budget)
+        return;
+    budget->setUserLevel(userLevel);
+    if (coarse.request != 0 && link.lastCompleted().requestId == coarse.request) {
+        budget->observe(coarse.choice, coarse.fullPixels, link.lastCompleted().displayMs);
+        spdlog::debug("moving frame at level {:.2f}, scale {:.2f}: {:.1f} ms", coarse.choice.level,
+                      coarse.choice.scale, link.lastCompleted().displayMs);
+        coarse.request = 0;
+    }
+}
+
 } // namespace
 
 int runWindow(const DisplayOptions& opt) {
@@ -148,6 +180,8 @@ int runWindow(const DisplayOptions& opt) {
     uint64_t uploadedTiles = ~0ull, uploadedRequest = 0;
 
     bool coarseInFlight = false, requestDone = true;
+    std::optional<LevelBudget> budget;
+    CoarseFrame coarse;
     uint64_t refineRequest = 0; // the full-quality frame that follows a motion
     Clock::time_point motionStopped;
     uint64_t lastRequest = 0;
@@ -175,8 +209,9 @@ int runWindow(const DisplayOptions& opt) {
             requestDone = true;
         if (link.hasServerInfo() && !link.levels().empty()) {
             st.levelCount = int(link.levels().size());
-            st.level = std::min(st.level, st.levelCount - 1);
+            st.level = std::min(st.level, double(st.levelCount - 1));
         }
+        observeBudget(budget, link, st.level, opt.fps, coarse);
         if (auto r = link.takeRejection())
             spdlog::warn("frame refused: {}", *r);
 
@@ -191,12 +226,18 @@ int runWindow(const DisplayOptions& opt) {
         s.view = st.trackball.view();
         bool still = now - st.lastMotion > stillAfter;
         if (st.motion && (requestDone || now - lastRequestTime > std::chrono::milliseconds(100))) {
-            // Moving: a coarser level at half resolution keeps the frame rate up.
+            // Moving: the frame budget picks a level and size that hold --fps.
             FrameSettings c = s;
-            c.width = std::max(1, s.width / 2);
-            c.height = std::max(1, s.height / 2);
-            c.level = std::min(st.level + 1, st.levelCount - 1);
-            lastRequest = link.request(c);
+            if (budget && coarse.request != 0) // superseded unfinished: at least this slow
+                budget->observe(
+                    coarse.choice, coarse.fullPixels,
+                    std::chrono::duration<double, std::milli>(now - coarse.sent).count());
+            coarse.sent = now;
+            coarse.fullPixels = double(s.width) * double(s.height);
+            coarse.choice =
+                budget ? budget->moving(coarse.fullPixels) : BudgetChoice{st.level, 0.5};
+            budgetedSettings(c, coarse.choice);
+            lastRequest = coarse.request = link.request(c);
             lastRequestTime = now;
             requestDone = false;
             coarseInFlight = true;
@@ -270,7 +311,7 @@ int runWindow(const DisplayOptions& opt) {
             char title[256];
             std::string err = "IoU n/a | Hausdorff n/a";
             uint32_t prims = 0;
-            if (st.level < int(link.levels().size())) {
+            if (st.level < double(link.levels().size())) {
                 const LevelInfo& li = link.levels()[size_t(st.level)];
                 prims = li.primitives;
                 if (li.measured) {
@@ -281,7 +322,7 @@ int runWindow(const DisplayOptions& opt) {
                 }
             }
             std::snprintf(title, sizeof(title),
-                          "K10 | %d fps | level %d/%d | %u primitives | %u clients | %s%s",
+                          "K10 | %d fps | level %.2f/%d | %u primitives | %u clients | %s%s",
                           int(completions.size()), st.level, st.levelCount - 1, prims,
                           link.liveClients(), err.c_str(),
                           link.serverSilent() ? " | server not answering" : "");

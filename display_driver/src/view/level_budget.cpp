@@ -59,7 +59,7 @@ BudgetChoice LevelBudget::moving(double fullPixels) {
         quality_ = std::min(quality_, 5.0 / 6.0);
         return choiceAt(quality_);
     }
-    const double budget = 1000.0 / config_.fps;
+    const double budget = config_.headroom * 1000.0 / config_.fps;
     // The predicted cost falls as q falls: bisect for the best q within the budget.
     double target = 0;
     if (predictMs(choiceAt(1.0), fullPixels) <= budget) {
@@ -83,6 +83,14 @@ BudgetChoice LevelBudget::moving(double fullPixels) {
             gap < -0.25 || std::fabs(gap) <= 2 * config_.deadBand ? gap : config_.gain * gap;
     quality_ = std::clamp(quality_, 0.0, 1.0);
     return choiceAt(quality_);
+}
+
+void budgetedSettings(FrameSettings& s, const BudgetChoice& choice) {
+    // t in steps of 0.01: readable, and a settled budget asks for the very same level frame
+    // after frame (the clients cache the last one).
+    s.level = std::round(choice.level * 100.0) / 100.0;
+    s.width = std::max(1, int(std::lround(s.width * choice.scale)));
+    s.height = std::max(1, int(std::lround(s.height * choice.scale)));
 }
 
 } // namespace k10

@@ -10,7 +10,11 @@ namespace k10 {
 struct DisplayOptions {
     std::string server;
     int width = 512, height = 512;
-    int level = 0;
+    double level = 0; // t in [0, L] (a real level between two stored ones is a geomorph)
+    // --fps: frames per second held while the camera moves (the frame-budget level of detail,
+    // level_budget.hpp). The window uses 30 when it is not given; the headless run then drives
+    // its orbit through the budget, as a moving camera, and refines at the end.
+    double fps = 0;
     RenderMode mode = RenderMode::Blend;
     ViewSpec home; // the first view (and the orbit's start)
     bool headless = false;

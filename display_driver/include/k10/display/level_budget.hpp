@@ -15,6 +15,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "k10/view/render_types.hpp"
+
 namespace k10 {
 
 struct BudgetChoice {
@@ -31,6 +33,7 @@ class LevelBudget {
         double deadBand = 0.04;  // quality gap (of [0, 1]) ignored
         double gain = 0.5;       // share of the gap closed per frame
         double learnRate = 0.3;  // weight of a new frame time in the cost estimate
+        double headroom = 0.9;   // share of 1/fps aimed at (frame times vary with the view)
     };
 
     // primitives[l]: level l's primitive count (l = 0 finest); at least one level.
@@ -63,5 +66,8 @@ class LevelBudget {
     double quality_ = 1;
     double msPerUnit_ = 0;
 };
+
+// `full` with the choice's level and its size scaled (at least one pixel a side).
+void budgetedSettings(FrameSettings& full, const BudgetChoice& choice);
 
 } // namespace k10

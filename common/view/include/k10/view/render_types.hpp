@@ -23,7 +23,7 @@ struct FrameSettings {
     int width = 512;
     int height = 512;
     ViewSpec view;
-    int level = 0;
+    double level = 0; // t in [0, L]: a stored level if integer, else a geomorph (level_morph.hpp)
     RenderMode mode = RenderMode::Blend;
     bool mask = false; // flat white object on black, no lights (comparable with POV-Ray pov-mask)
 };
