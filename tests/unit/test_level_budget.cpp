@@ -26,7 +26,8 @@ struct Cluster {
     double ms(const BudgetChoice& c, double fullPixels) {
         const double n = primitives[size_t(std::floor(c.level))];
         const double sign = (frame++ % 2) ? 1.0 : -1.0;
-        return (overheadMs + msPerPixel * fullPixels * c.scale * c.scale * std::cbrt(n) / 20.0) *
+        return (overheadMs +
+                msPerPixel * fullPixels * c.scale * c.scale * std::log2(2 + n) / 14.0) *
                (1.0 + sign * noise);
     }
 };

@@ -79,7 +79,8 @@ int runHeadless(const DisplayOptions& opt) {
         ~CloseFile() { std::fclose(f); }
     } closeEntries{entries};
     size_t entryCount = 0;
-    double refineMs = 0, orbitMs = 0;
+    // The orbit's PNG writing (writeMs, lastWriteMs the last frame's) is left out of its figures.
+    double refineMs = 0, orbitMs = 0, writeMs = 0, lastWriteMs = 0;
     uint64_t superseded = 0;
     Timer total;
     Timer lastMotion;
@@ -100,8 +101,9 @@ int runHeadless(const DisplayOptions& opt) {
             budgetedSettings(s, choice);
             lastMotion = Timer();
         } else if (refine) {
-            // The window refines once the camera has been still for a quarter of its delay.
-            while (lastMotion.elapsedMs() < opt.refineDelayS * 250.0)
+            // The window refines once the camera has been still for a quarter of its delay
+            // (this mode's PNG writing left out: the window has none).
+            while (lastMotion.elapsedMs() - lastWriteMs < opt.refineDelayS * 250.0)
                 link.poll(1);
         }
         if (opt.supersedeAfter >= 0) {
@@ -125,13 +127,16 @@ int runHeadless(const DisplayOptions& opt) {
         if (budget && !refine)
             budget->observe(choice, fullPixels, r.displayMs);
         if (refine)
-            refineMs = lastMotion.elapsedMs(), orbitMs = orbitMs > 0 ? orbitMs : total.elapsedMs();
-        else if (i == opt.frames - 1)
-            orbitMs = total.elapsedMs();
+            refineMs = lastMotion.elapsedMs() - lastWriteMs;
         char name[32];
         std::snprintf(name, sizeof(name), refine ? "frame_still.png" : "frame_%04d.png", i);
+        Timer writing;
         writePng((std::filesystem::path(opt.outDir) / name).string(), link.canvas().width(),
                  link.canvas().height(), link.canvas().pixels());
+        lastWriteMs = refine ? 0.0 : writing.elapsedMs();
+        writeMs += lastWriteMs;
+        if (i == opt.frames - 1)
+            orbitMs = total.elapsedMs();
         const nlohmann::json entry = {
             {"file", name},
             {"view",
@@ -165,8 +170,11 @@ int runHeadless(const DisplayOptions& opt) {
     if (budget) {
         // The driven orbit: frames/s held while moving, and the time from the last motion to
         // the full-quality frame (frame_still.png, the last entry of "frames").
+        // The PNG files are this mode's own work, not the display's: left out of fps_held.
+        const double movingMs = orbitMs - writeMs;
         doc["budget"] = {{"fps_target", opt.fps},
-                         {"fps_held", orbitMs > 0 ? 1000.0 * opt.frames / orbitMs : 0.0},
+                         {"fps_held", movingMs > 0 ? 1000.0 * opt.frames / movingMs : 0.0},
+                         {"png_write_ms", writeMs},
                          {"still_after_motion_ms", refineMs}};
         spdlog::info("driven orbit: {:.1f} frames/s for a target of {}, full quality {:.0f} ms "
                      "after the last motion",

@@ -21,7 +21,7 @@ void LevelBudget::setUserLevel(double t) {
 double LevelBudget::work(const BudgetChoice& c, double fullPixels) const {
     const size_t l = size_t(std::clamp(std::floor(c.level), 0.0, maxLevel()));
     const double n = std::max<double>(1, primitives_[l]);
-    return std::max(1.0, fullPixels * c.scale * c.scale) * std::cbrt(n);
+    return std::max(1.0, fullPixels * c.scale * c.scale) * std::log2(2.0 + n);
 }
 
 double LevelBudget::predictMs(const BudgetChoice& c, double fullPixels) const {
@@ -49,9 +49,15 @@ void LevelBudget::observe(const BudgetChoice& choice, double fullPixels, double 
     if (!(frameMs > 0) || !std::isfinite(frameMs))
         return;
     const double k = frameMs / work(choice, fullPixels);
-    msPerUnit_ = msPerUnit_ > 0 ? std::exp((1 - config_.learnRate) * std::log(msPerUnit_) +
-                                           config_.learnRate * std::log(k))
-                                : k;
+    if (!(msPerUnit_ > 0)) {
+        msPerUnit_ = k;
+        return;
+    }
+    // A frame off the estimate by more than 1.5 times is a change of the cluster (a client came
+    // or went, the view turned to the busy side), not noise: learn it faster.
+    const double error = std::log(k / msPerUnit_);
+    const double rate = std::fabs(error) > std::log(1.5) ? 0.7 : config_.learnRate;
+    msPerUnit_ *= std::exp(rate * error);
 }
 
 BudgetChoice LevelBudget::moving(double fullPixels) {

@@ -3,9 +3,10 @@
 // the level t (continuous) and the render scale (share of the window's width and height) so that
 // a frame takes about 1/F s; when the camera stops it refines to the user's level at full size.
 //
-// Cost model: a frame of P pixels at level t costs about k * P * n(t)^(1/3) ms, where n(t) is
+// Cost model: a frame of P pixels at level t costs about k * P * log2(2 + n(t)) ms, where n(t) is
 // the primitive count of level floor(t) (a geomorph between l and l + 1 still carries every ball
-// of level l) and n^(1/3) approximates how many kernel supports a ray crosses. k is learnt from
+// of level l): a ray's cost grows with the depth of the ball hierarchy, slowly with n (the bunny
+// at 256: 1.4 times the time per pixel at 5,871 primitives than at 59). k is learnt from
 // the measured frame times (an average in the log domain, so one slow frame moves it little).
 // The choices lie on one quality path, finest first: the scale drops from 1 to 1/2 at the user's
 // level, then t rises to the coarsest level at scale 1/2, then the scale drops to its minimum.
@@ -58,7 +59,7 @@ class LevelBudget {
     BudgetChoice choiceAt(double quality) const;
 
   private:
-    double work(const BudgetChoice& c, double fullPixels) const; // P * n(t)^(1/3)
+    double work(const BudgetChoice& c, double fullPixels) const; // P * log2(2 + n(t))
 
     Config config_;
     std::vector<uint32_t> primitives_;
