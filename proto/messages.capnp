@@ -6,9 +6,11 @@
 
 $import "/capnp/c++.capnp".namespace("k10::proto");
 
-const protocolVersion :UInt32 = 3;
+const protocolVersion :UInt32 = 4;
 # 2: tile jobs and tile results travel in lists (TileJobs, TileResults), several per message.
 # 3: pixel encodings negotiated in the hellos (lz4 beside rgb8); FrameStats has wire bytes.
+# 4: a real level t (geomorphs) in FrameRequest, FrameStarted and TileJob (levelT; level is
+#    floor(t)); CancelJobs / JobsDropped: clients drop the unstarted jobs of superseded frames.
 
 struct View {
   # Same meaning as --view AZ,EL,DIST,PANX,PANY (k10/render_types.hpp ViewSpec).
@@ -85,6 +87,8 @@ struct TileJob {
   height  @7 :UInt32;
   rect    @8 :Rect;
   encoding @9 :PixelEncoding;    # how to send the pixels back (one the client offered)
+  levelT  @10 :Float64;          # the level t in [0, L] (level = floor(t)); between two stored
+                                 # levels a geomorph (k10/model/level_morph.hpp)
 }
 
 struct TileJobs {
@@ -108,6 +112,22 @@ struct TileResults {
   results @0 :List(TileResult);
 }
 
+struct CancelJobs {
+  # Server -> client: a camera change superseded the frames before `frameId`; drop their jobs
+  # that are not started yet and say which (JobsDropped), so their credits come back at once.
+  frameId @0 :UInt64;
+}
+
+struct DroppedJob {
+  frameId @0 :UInt64;
+  tileId  @1 :UInt32;
+}
+
+struct JobsDropped {
+  # Client -> server: the jobs a CancelJobs made this client drop, never rendered.
+  jobs @0 :List(DroppedJob);
+}
+
 struct Heartbeat {
   sentUs  @0 :UInt64;            # sender's steady clock, for logs
   clients @1 :UInt32;            # server -> display: live clients
@@ -128,6 +148,7 @@ struct FrameRequest {
   mask      @4 :Bool;
   width     @5 :UInt32;
   height    @6 :UInt32;
+  levelT    @7 :Float64;         # the level t in [0, L]; level is floor(t)
 }
 
 struct FrameStarted {
@@ -137,6 +158,7 @@ struct FrameStarted {
   width     @3 :UInt32;
   height    @4 :UInt32;
   level     @5 :UInt32;
+  levelT    @6 :Float64;
 }
 
 struct FrameRejected {
@@ -156,6 +178,7 @@ struct FrameStats {
   wireBytes     @8 :UInt64;      # bytes of the tile-result messages sent to the display
   pixelBytes    @9 :UInt64;      # the same tiles as raw RGB8 (3 * width * height)
   clientBytes   @10 :UInt64;     # encoded pixel bytes of this frame's tiles from the clients
+  cancelledJobs @11 :UInt64;     # jobs of superseded frames clients dropped unrendered (total)
 }
 
 struct LevelInfo {
@@ -203,5 +226,7 @@ struct Envelope {
     displayHello  @14 :DisplayHello;
     serverInfo    @15 :ServerInfo;
     reject        @16 :Reject;
+    cancelJobs    @17 :CancelJobs;
+    jobsDropped   @18 :JobsDropped;
   }
 }

@@ -145,10 +145,11 @@ void ImageServer::run(const std::atomic<bool>& stop) {
         bye.body().initBye().setReason("server shutting down");
         post(clients_, peer, bye.toZmq());
     }
-    spdlog::info("stopped: {} frames completed, {} tiles, {} late tiles dropped, {} rejected "
-                 "({} log lines and {} replies held back by the rate limits)",
+    spdlog::info("stopped: {} frames completed, {} tiles, {} late tiles dropped, {} jobs of "
+                 "superseded frames cancelled unrendered, {} rejected ({} log lines and {} "
+                 "replies held back by the rate limits)",
                  counters_.framesCompleted, counters_.tilesCompleted, counters_.lateTilesDropped,
-                 counters_.rejected, counters_.rejectLogsSuppressed,
+                 counters_.jobsCancelled, counters_.rejected, counters_.rejectLogsSuppressed,
                  counters_.rejectRepliesSuppressed);
 }
 
@@ -220,6 +221,11 @@ void ImageServer::onClientMessage(Received& msg) {
                 if (!client)
                     throw DecodeError("unknown client: send a hello first");
                 handleTileResults(*client, body.getTileResults());
+                break;
+            case Body::JOBS_DROPPED:
+                if (!client)
+                    throw DecodeError("unknown client: send a hello first");
+                handleJobsDropped(*client, body.getJobsDropped());
                 break;
             case Body::BYE:
                 if (client)
@@ -328,6 +334,43 @@ void ImageServer::releaseTile(Client& client, uint64_t frameId, uint32_t tileId,
         ++frame_.requeued;
         ++counters_.tilesRequeued;
     }
+}
+
+void ImageServer::cancelStaleJobs() {
+    for (auto& [peer, c] : clientMap_) {
+        bool holdsStale = false;
+        for (auto [f, t] : c.inFlight)
+            holdsStale = holdsStale || f < frame_.id;
+        if (!holdsStale)
+            continue;
+        OutgoingMessage out;
+        out.body().initCancelJobs().setFrameId(frame_.id);
+        post(clients_, peer, out.toZmq());
+    }
+}
+
+void ImageServer::handleJobsDropped(Client& client, proto::JobsDropped::Reader dropped) {
+    auto list = dropped.getJobs();
+    if (list.size() == 0 || list.size() > client.inFlight.size())
+        throw DecodeError(std::to_string(list.size()) + " dropped jobs from a client holding " +
+                          std::to_string(client.inFlight.size()));
+    for (auto job : list) {
+        const uint64_t frameId = job.getFrameId();
+        const uint32_t tileId = job.getTileId();
+        // Only jobs of superseded frames may be dropped: the current frame's must come back
+        // as tiles (a client that drops them would leave holes).
+        if (frameId >= frame_.id)
+            throw DecodeError("dropped job " + std::to_string(tileId) + " of the current frame " +
+                              std::to_string(frameId));
+        auto it = std::find(client.inFlight.begin(), client.inFlight.end(),
+                            std::make_pair(frameId, tileId));
+        if (it == client.inFlight.end())
+            throw DecodeError("dropped job " + std::to_string(tileId) + " of frame " +
+                              std::to_string(frameId) + " was not assigned to this client");
+        releaseTile(client, frameId, tileId, false);
+        ++counters_.jobsCancelled;
+    }
+    dispatch(); // the credits are free again
 }
 
 void ImageServer::noteRenderTime(Client& client, double renderMs) {
@@ -496,6 +539,7 @@ void ImageServer::finishFrame() {
     s.setWireBytes(frame_.wireBytes);
     s.setPixelBytes(frame_.pixelBytes);
     s.setClientBytes(frame_.clientBytes);
+    s.setCancelledJobs(counters_.jobsCancelled);
     post(display_, frame_.display, out.toZmq());
     frame_.active = false;
     counters_.framesCompleted++;
@@ -567,16 +611,18 @@ void ImageServer::handleFrameRequest(const std::string& peer, proto::FrameReques
     s.view = readView(request.getView());
     s.mode = fromProto(request.getMode());
     s.mask = request.getMask();
-    uint32_t w = request.getWidth(), h = request.getHeight(), level = request.getLevel();
+    uint32_t w = request.getWidth(), h = request.getHeight();
+    const double level = request.getLevelT();
     std::string problem;
     if (w < 1 || h < 1 || w > uint32_t(options_.maxImageSide) ||
         h > uint32_t(options_.maxImageSide))
         problem = "image size " + std::to_string(w) + "x" + std::to_string(h) + " out of range";
-    else if (!levelStats_.empty() && level >= levelStats_.size())
-        problem = "level " + std::to_string(level) + " out of range (model has " +
-                  std::to_string(levelStats_.size()) + ")";
+    else if (!std::isfinite(level) || level < 0 ||
+             (!levelStats_.empty() && level > double(levelStats_.size() - 1)))
+        problem = fmt::format("level {} out of range (model has levels 0 to {})", level,
+                              levelStats_.empty() ? 0 : levelStats_.size() - 1);
     else if (level > 65535)
-        problem = "level " + std::to_string(level) + " out of range";
+        problem = fmt::format("level {} out of range", level);
     if (!problem.empty()) {
         ++counters_.rejected;
         spdlog::warn("rejected frame request {}: {}", request.getRequestId(), problem);
@@ -589,7 +635,7 @@ void ImageServer::handleFrameRequest(const std::string& peer, proto::FrameReques
     }
     s.width = int(w);
     s.height = int(h);
-    s.level = int(level);
+    s.level = level;
     flushToDisplay(); // tiles of the old frame that are already validated go before its successor
     if (frame_.active) {
         spdlog::debug("frame {} superseded with {} of {} tiles done", frame_.id, frame_.doneCount,
@@ -625,8 +671,10 @@ void ImageServer::handleFrameRequest(const std::string& peer, proto::FrameReques
     st.setTiles(uint32_t(frame_.tiles.size()));
     st.setWidth(w);
     st.setHeight(h);
-    st.setLevel(level);
+    st.setLevel(uint32_t(level));
+    st.setLevelT(level);
     post(display_, peer, out.toZmq());
+    cancelStaleJobs();
     dispatch();
 }
 
@@ -644,6 +692,7 @@ void ImageServer::fillJob(proto::TileJob::Builder job, uint32_t tileId,
     job.setTileId(tileId);
     writeView(job.initView(), frame_.settings.view);
     job.setLevel(uint32_t(frame_.settings.level));
+    job.setLevelT(frame_.settings.level);
     job.setMode(toProto(frame_.settings.mode));
     job.setMask(frame_.settings.mask);
     job.setWidth(uint32_t(frame_.settings.width));

@@ -4,19 +4,23 @@
 #include "k10/raytracer/raytracer_client.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <thread>
 #include <unistd.h>
 
+#include "k10/model/level_morph.hpp"
 #include "k10/model/model_reader.hpp"
 #include "k10/net/messaging.hpp"
 #include "k10/net/tile_results.hpp"
+#include "k10/render/ray_tracer.hpp"
 #include "k10/render/tile_renderer.hpp"
 #include "k10/util/input_error.hpp"
 #include "k10/util/logging.hpp"
@@ -99,6 +103,7 @@ class ClientLoop {
         k10::configureSocket(sock, false);
         sock.connect(opt_.server);
         jobs_.clear(); // jobs of an earlier session belong to frames this server never made
+        nextJob_ = 0;
         results_.clear();
         sendHello(sock);
         bool welcomed = false;
@@ -108,24 +113,37 @@ class ClientLoop {
         limits.maxBytes = size_t(32) << 20; // model chunks are 1 MiB
         k10::SocketWaiter waiter;           // one poll(2) per wait, not zmq::poll's several calls
         waiter.add(sock, false);
-        while (!stopping()) {
-            waiter.wait(100);
-            // Take every waiting message first (the jobs go into jobs_), so the tiles in hand are
-            // rendered back to back and their results can share messages.
-            while (auto msg = waiter.receive(0)) {
+        std::optional<SessionEnd> end;
+        // Handles every waiting message (the jobs go into jobs_); stops at one that ends the
+        // session.
+        auto drain = [&] {
+            while (!end) {
+                auto msg = waiter.receive(0);
+                if (!msg)
+                    break;
                 lastHeard = Clock::now();
                 try {
                     k10::IncomingMessage in(msg->body, limits);
-                    auto r = k10::guardDecode([&] { return handle(sock, in, welcomed); });
-                    if (r)
-                        return *r;
+                    end = k10::guardDecode([&] { return handle(sock, in, welcomed); });
                 } catch (const k10::DecodeError& e) {
                     spdlog::warn("ignored a message from the server: {}", e.what());
                 }
             }
+            if (end)
+                jobs_.resize(std::min(jobs_.size(), nextJob_)); // nothing more to render
+        };
+        while (!stopping()) {
+            waiter.wait(100);
+            // Take every waiting message first, so the tiles in hand are rendered back to back
+            // and their results can share messages.
+            drain();
+            if (end)
+                return *end;
             if (!jobs_.empty()) {
-                renderJobs(sock);
+                renderJobs(sock, drain);
                 waiter.touched(0);
+                if (end)
+                    return *end;
             }
             auto now = Clock::now();
             if (now - lastHeard > deadAfter) {
@@ -197,6 +215,9 @@ class ClientLoop {
             return onModelChunk(sock, body.getModelChunk());
         case Body::TILE_JOBS:
             onTileJobs(body.getTileJobs());
+            return std::nullopt;
+        case Body::CANCEL_JOBS:
+            cancelJobs(sock, body.getCancelJobs().getFrameId());
             return std::nullopt;
         case Body::HEARTBEAT:
             return std::nullopt;
@@ -286,7 +307,21 @@ class ClientLoop {
         return std::nullopt;
     }
 
-    const k10::PreparedLevel& level(int l) {
+    // Level t: a stored level is kept for the session; a geomorph between two (the budget's
+    // moving frames, the level slider) is built on demand, the last one kept.
+    const k10::PreparedLevel& level(double t) {
+        if (!k10::isStoredLevel(t)) {
+            if (!morph_ || morphLevel_ != t) {
+                k10::Timer timer;
+                morph_ = k10::prepareBalls(k10::morphBalls(model_, t), model_.kernel, model_.grid,
+                                           int(std::floor(t)));
+                morphLevel_ = t;
+                spdlog::debug("prepared level {} ({} primitives) in {:.1f} ms", t,
+                              k10::primitiveCount(*morph_), timer.elapsedMs());
+            }
+            return *morph_;
+        }
+        const int l = int(t);
         auto it = prepared_.find(l);
         if (it == prepared_.end()) {
             k10::Timer t;
@@ -328,9 +363,9 @@ class ClientLoop {
         s.mask = job.getMask();
         s.width = int(std::min<uint32_t>(job.getWidth(), 1 << 16));
         s.height = int(std::min<uint32_t>(job.getHeight(), 1 << 16));
-        s.level = int(std::min<uint32_t>(job.getLevel(), 1 << 16));
+        s.level = job.getLevelT();
         k10::TileRect r = k10::readRect(job.getRect());
-        if (s.level >= model_.levelCount())
+        if (!k10::levelProblem(model_, s.level).empty())
             throw k10::DecodeError("job level out of range");
         if (!r.fitsIn(s.width, s.height) || size_t(r.width) * size_t(r.height) > (size_t(1) << 20))
             throw k10::DecodeError("job rectangle outside the image");
@@ -340,12 +375,44 @@ class ClientLoop {
         return {job.getFrameId(), job.getTileId(), s, r, e};
     }
 
+    // Drops the jobs not started yet (from nextJob_ on) of frames before `frameId`, and tells the
+    // server which, so it takes their credits back.
+    void cancelJobs(zmq::socket_t& sock, uint64_t frameId) {
+        std::vector<std::pair<uint64_t, uint32_t>> dropped;
+        auto keep = jobs_.begin() + std::ptrdiff_t(std::min(nextJob_, jobs_.size()));
+        for (auto it = keep; it != jobs_.end(); ++it) {
+            if (it->frameId < frameId)
+                dropped.emplace_back(it->frameId, it->tileId);
+            else
+                *keep++ = std::move(*it);
+        }
+        jobs_.erase(keep, jobs_.end());
+        if (dropped.empty())
+            return;
+        jobsCancelled_ += dropped.size();
+        k10::OutgoingMessage m{unsigned(16 + 4 * dropped.size())};
+        auto list = m.body().initJobsDropped().initJobs(unsigned(dropped.size()));
+        for (unsigned i = 0; i < dropped.size(); ++i) {
+            list[i].setFrameId(dropped[i].first);
+            list[i].setTileId(dropped[i].second);
+        }
+        send(sock, m);
+        spdlog::debug("dropped {} jobs of superseded frames ({} in all)", dropped.size(),
+                      jobsCancelled_);
+    }
+
     // Renders the jobs in hand in order; results go out together while tiles are quick
-    // (k10::holdResult), one by one otherwise.
-    void renderJobs(zmq::socket_t& sock) {
+    // (k10::holdResult), one by one otherwise. Between tiles the messages that arrived are
+    // handled, so a camera change cancels the jobs not started yet.
+    void renderJobs(zmq::socket_t& sock, const std::function<void()>& between) {
         k10::Timer batchAge;
         for (size_t i = 0; i < jobs_.size(); ++i) {
-            const Job& job = jobs_[i];
+            nextJob_ = i;
+            if (i > 0)
+                between(); // may drop jobs from i on, or add new ones at the end
+            if (i >= jobs_.size())
+                break;
+            const Job job = jobs_[i];
             if (results_.empty())
                 batchAge.reset();
             if (buffers_.size() <= results_.size())
@@ -369,7 +436,10 @@ class ClientLoop {
                                  jobs_.size()))
                 k10::sendMessage(sock, results_.take());
         }
+        if (!results_.empty())
+            k10::sendMessage(sock, results_.take()); // a cancel can end the batch early
         jobs_.clear();
+        nextJob_ = 0;
     }
 
     void renderJob(const Job& job, k10::Pixels& pixels) {
@@ -403,7 +473,11 @@ class ClientLoop {
     k10::Model model_;
     bool haveModel_ = false;
     std::map<int, std::shared_ptr<const k10::PreparedLevel>> prepared_;
-    std::vector<Job> jobs_;           // received, not rendered yet
+    std::vector<Job> jobs_; // received, not rendered yet
+    size_t nextJob_ = 0;    // jobs_[nextJob_..] are not started
+    uint64_t jobsCancelled_ = 0;
+    std::shared_ptr<const k10::PreparedLevel> morph_; // the last geomorph level prepared
+    double morphLevel_ = -1;
     std::deque<k10::Pixels> buffers_; // pixels of the results not sent yet, one per tile
     std::deque<k10::Pixels> encoded_; // the same, encoded, for jobs asking for an encoding
     k10::TileResultsBuilder results_;

@@ -31,3 +31,8 @@ for args in "--fps 0" "--fps -3" "--fps nan" "--level 99" "--level 8.5" "--level
     [ "$(grep -cv '^\[' "$LOGS/bad.log")" = 1 ] || fail "k10-display $args: not one line: $(cat "$LOGS/bad.log")"
 done
 note "driven orbit and bad flags ok"
+# A geomorph level through the cluster: the clients build level 2.5 and the frames equal
+# k10-render --level 2.5.
+headless "$WORK/morph" --frames 3 --size 160x160 --level 2.5
+[ "$(json_get "$WORK/morph/frames.json" 'd["frames"][0]["level"]')" = 2.5 ] || fail "frames.json lacks t = 2.5"
+check_identical "$WORK/torus.k10" "$WORK/morph"

@@ -106,9 +106,12 @@ uint64_t requestFrame(Peer& d, uint64_t requestId, int w, int h, double az = 30)
     return st->envelope().getBody().getFrameStarted().getFrameId();
 }
 
-// The jobs of one TileJobs message (checked to be one), in order.
+// The jobs of one TileJobs message (checked to be one), in order. A CancelJobs before it is
+// ignored, as a client may (it then renders the old jobs and the server drops their tiles).
 std::vector<Job> takeJobMessage(Peer& c, int timeoutMs = 2000) {
     auto in = c.next(timeoutMs);
+    while (in && in->which() == Body::CANCEL_JOBS)
+        in = c.next(timeoutMs);
     REQUIRE(in);
     REQUIRE(in->which() == Body::TILE_JOBS);
     std::vector<Job> jobs;
@@ -243,6 +246,60 @@ TEST_CASE(
     }
     auto c = h.finish();
     CHECK(c.lateTilesDropped == 3);
+}
+
+TEST_CASE("server: a camera change cancels the old frame's jobs a client has not started") {
+    Harness h;
+    Peer display(h.ctx, h.displayEp), client(h.ctx, h.clientsEp);
+    hello(client, "abc", 3);
+    expectWelcome(client, true);
+    const uint64_t f1 = requestFrame(display, 1, 256, 256);
+    const std::vector<Job> old = takeJobMessage(client);
+    REQUIRE(old.size() >= 2);
+    const uint64_t f2 = requestFrame(display, 2, 64, 64, 90);
+    auto cancel = client.next();
+    REQUIRE(cancel);
+    REQUIRE(cancel->which() == Body::CANCEL_JOBS);
+    CHECK(cancel->envelope().getBody().getCancelJobs().getFrameId() == f2);
+    auto dropJobs = [&](const std::vector<Job>& jobs) {
+        OutgoingMessage m;
+        auto list = m.body().initJobsDropped().initJobs(unsigned(jobs.size()));
+        for (unsigned i = 0; i < jobs.size(); ++i) {
+            list[i].setFrameId(jobs[i].frame);
+            list[i].setTileId(jobs[i].tile);
+        }
+        client.send(m);
+    };
+    // The first old job was started (its tile comes late), the others are dropped unrendered:
+    // their credits come back, and the new frame's jobs follow.
+    answer(client, old[0]);
+    dropJobs(std::vector<Job>(old.begin() + 1, old.end()));
+    std::vector<Job> fresh = takeJobMessage(client);
+    for (const Job& j : fresh)
+        CHECK(j.frame == f2);
+    // Dropping a job of the current frame, or one never given, is refused.
+    dropJobs({fresh[0]});
+    auto r = client.next();
+    REQUIRE(r);
+    CHECK(r->which() == Body::REJECT);
+    dropJobs({Job{f1, 9999, {}}});
+    r = client.next();
+    REQUIRE(r);
+    CHECK(r->which() == Body::REJECT);
+    answerAll(client, fresh);
+    for (size_t answered = fresh.size(); answered < 4; ++answered) // 64x64: four tiles of 32
+        answer(client, takeJob(client));
+    for (;;) {
+        auto in = display.next();
+        REQUIRE(in);
+        if (in->which() == Body::FRAME_STATS) {
+            CHECK(in->envelope().getBody().getFrameStats().getCancelledJobs() == old.size() - 1);
+            break;
+        }
+    }
+    const auto c = h.finish();
+    CHECK(c.jobsCancelled == old.size() - 1);
+    CHECK(c.lateTilesDropped == 1);
 }
 
 TEST_CASE("server: a silent client is declared dead and its tiles go to another") {

@@ -118,7 +118,7 @@ void IncomingMessage::init(const void* data, size_t size, const DecodeLimits& li
         throw DecodeError("wrong protocol version " + std::to_string(version) + " (expected " +
                           std::to_string(proto::PROTOCOL_VERSION) + ")");
     auto which = guardDecode([&] { return root_.getBody().which(); });
-    if (unsigned(which) > unsigned(proto::Envelope::Body::REJECT))
+    if (unsigned(which) > unsigned(proto::Envelope::Body::JOBS_DROPPED))
         throw DecodeError("unknown message type " + std::to_string(unsigned(which)));
 }
 
@@ -172,6 +172,10 @@ const char* bodyName(proto::Envelope::Body::Which which) {
         return "serverInfo";
     case B::REJECT:
         return "reject";
+    case B::CANCEL_JOBS:
+        return "cancelJobs";
+    case B::JOBS_DROPPED:
+        return "jobsDropped";
     }
     return "unknown";
 }

@@ -38,7 +38,8 @@ uint64_t DisplayLink::request(const FrameSettings& s) {
     uint64_t id = nextRequest_++;
     r.setRequestId(id);
     writeView(r.initView(), s.view);
-    r.setLevel(uint32_t(s.level));
+    r.setLevel(uint32_t(s.level)); // floor(t): the server reads levelT
+    r.setLevelT(s.level);
     r.setMode(toProto(s.mode));
     r.setMask(s.mask);
     r.setWidth(uint32_t(s.width));
@@ -194,6 +195,7 @@ void DisplayLink::handle(const Received& msg) {
             inProgress_.wireBytes = s.getWireBytes();
             inProgress_.pixelBytes = s.getPixelBytes();
             inProgress_.clientBytes = s.getClientBytes();
+            inProgress_.cancelledJobsTotal = s.getCancelledJobs();
             inProgress_.displayMs = (steadyMicros() - requestSentUs_) / 1000.0;
             liveClients_ = s.getLiveClients();
             last_ = inProgress_;

@@ -153,7 +153,8 @@ int runHeadless(const DisplayOptions& opt) {
             {"display_first_tile_ms", r.displayFirstTileMs},
             {"wire_bytes", r.wireBytes},
             {"pixel_bytes", r.pixelBytes},
-            {"client_bytes", r.clientBytes}};
+            {"client_bytes", r.clientBytes},
+            {"cancelled_jobs_total", r.cancelledJobsTotal}};
         const std::string line = (entryCount++ ? ",\n    " : "\n    ") + entry.dump();
         if (std::fwrite(line.data(), 1, line.size(), entries) != line.size())
             throw std::runtime_error("cannot write the scratch file for frames.json");
@@ -165,6 +166,7 @@ int runHeadless(const DisplayOptions& opt) {
     nlohmann::json doc = {{"superseded_frames", superseded},
                           {"stale_tiles_after_start", link.staleTilesAfterStart()},
                           {"server_dropped_tiles", link.lastCompleted().droppedTotal},
+                          {"server_cancelled_jobs", link.lastCompleted().cancelledJobsTotal},
                           {"undecodable_tiles", link.undecodableTiles()},
                           {"total_ms", total.elapsedMs()}};
     if (budget) {

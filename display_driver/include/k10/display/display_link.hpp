@@ -29,6 +29,7 @@ struct FrameResult {
     double elapsedMs = 0, firstTileMs = 0; // server side: request received -> tiles forwarded
     double displayMs = 0, displayFirstTileMs = -1; // display side: request sent -> tiles arrived
     uint64_t droppedTotal = 0;
+    uint64_t cancelledJobsTotal = 0; // jobs of superseded frames clients dropped unrendered
     uint64_t wireBytes = 0, pixelBytes = 0, clientBytes = 0; // FrameStats
 };
 

@@ -56,6 +56,7 @@ struct ImageServerCounters {
     uint64_t framesRequested = 0, framesCompleted = 0;
     uint64_t tilesSent = 0, tilesCompleted = 0, tilesRequeued = 0;
     uint64_t lateTilesDropped = 0; // results of superseded frames
+    uint64_t jobsCancelled = 0;    // jobs of superseded frames clients dropped unrendered
     uint64_t rejected = 0;         // messages refused (undecodable, out of range, ...)
     uint64_t rejectLogsSuppressed = 0, rejectRepliesSuppressed = 0; // over the rate limits
     uint64_t displaySendFailures = 0;
@@ -127,6 +128,9 @@ class ImageServer {
     void reject(zmq::socket_t& socket, const std::string& peer, const std::string& port,
                 const std::string& reason);
     void releaseTile(Client& client, uint64_t frameId, uint32_t tileId, bool requeue);
+    // A new frame superseded the old ones: clients holding their jobs are told to drop them.
+    void cancelStaleJobs();
+    void handleJobsDropped(Client& client, proto::JobsDropped::Reader dropped);
     void noteRenderTime(Client& client, double renderMs);
     // Expected render time of a tile for this client (see ImageServerOptions::creditWorkMs).
     double estimateMs(const Client& client, uint64_t frameId, uint32_t tileId) const;
