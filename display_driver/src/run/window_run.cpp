@@ -322,7 +322,7 @@ int runWindow(const DisplayOptions& opt) {
                 }
             }
             std::snprintf(title, sizeof(title),
-                          "K10 | %d fps | level %.2f/%d | %u primitives | %u clients | %s%s",
+                          "K10 | %d fps | level %g/%d | %u primitives | %u clients | %s%s",
                           int(completions.size()), st.level, st.levelCount - 1, prims,
                           link.liveClients(), err.c_str(),
                           link.serverSilent() ? " | server not answering" : "");
