@@ -613,16 +613,21 @@ void ImageServer::handleFrameRequest(const std::string& peer, proto::FrameReques
     s.mask = request.getMask();
     uint32_t w = request.getWidth(), h = request.getHeight();
     const double level = request.getLevelT();
+    const uint32_t whole = request.getLevel(); // floor(t), checked too
+    const size_t levels = levelStats_.size();
     std::string problem;
     if (w < 1 || h < 1 || w > uint32_t(options_.maxImageSide) ||
         h > uint32_t(options_.maxImageSide))
         problem = "image size " + std::to_string(w) + "x" + std::to_string(h) + " out of range";
-    else if (!std::isfinite(level) || level < 0 ||
-             (!levelStats_.empty() && level > double(levelStats_.size() - 1)))
+    else if (whole > 65535 || (levels > 0 && whole >= levels))
+        problem = fmt::format("level {} out of range (model has levels 0 to {})", whole,
+                              levels > 0 ? levels - 1 : 0);
+    else if (!std::isfinite(level) || level < 0 || level > 65535 ||
+             (levels > 0 && level > double(levels - 1)))
         problem = fmt::format("level {} out of range (model has levels 0 to {})", level,
-                              levelStats_.empty() ? 0 : levelStats_.size() - 1);
-    else if (level > 65535)
-        problem = fmt::format("level {} out of range", level);
+                              levels > 0 ? levels - 1 : 0);
+    else if (double(whole) != std::floor(level))
+        problem = fmt::format("level {} and t = {} disagree (level is floor(t))", whole, level);
     if (!problem.empty()) {
         ++counters_.rejected;
         spdlog::warn("rejected frame request {}: {}", request.getRequestId(), problem);
