@@ -29,7 +29,10 @@ double LevelBudget::predictMs(const BudgetChoice& c, double fullPixels) const {
 }
 
 // The quality path, parametrised by q in [0, 1] in three equal thirds (from q = 1 down):
-// scale 1 -> 1/2 at the user's level; level user -> L at scale 1/2; scale 1/2 -> min at L.
+// scale 1 -> 1/2 at the user's level; level user -> L while the scale goes 1/2 -> 1/(2 sqrt 2)
+// (half the pixels: a coarser level alone saves little, 1.4 times on the bunny, and a flat part
+// of the path would let small changes of the measured times swing the level far); then scale
+// -> min at L.
 BudgetChoice LevelBudget::choiceAt(double q) const {
     q = std::clamp(q, 0.0, 1.0);
     const double top = userLevel_, bottom = maxLevel();
@@ -37,12 +40,13 @@ BudgetChoice LevelBudget::choiceAt(double q) const {
         const double f = (1.0 - q) * 3.0; // 0 at q = 1, 1 at q = 2/3
         return {top, 1.0 - 0.5 * f};
     }
+    const double mid = std::max(config_.minScale, 0.5 * std::sqrt(0.5));
     if (q >= 1.0 / 3.0) {
         const double f = (2.0 / 3.0 - q) * 3.0;
-        return {top + (bottom - top) * f, 0.5};
+        return {top + (bottom - top) * f, 0.5 + (mid - 0.5) * f};
     }
     const double f = (1.0 / 3.0 - q) * 3.0;
-    return {bottom, 0.5 + (config_.minScale - 0.5) * f};
+    return {bottom, mid + (config_.minScale - mid) * f};
 }
 
 void LevelBudget::observe(const BudgetChoice& choice, double fullPixels, double frameMs) {
@@ -84,9 +88,12 @@ BudgetChoice LevelBudget::moving(double fullPixels) {
     // twice the dead band the target is taken whole, so the controller reaches it instead of
     // creeping towards it.
     const bool over = predictMs(choiceAt(quality_), fullPixels) > 1.05 * budget;
-    if ((over && gap < 0) || gap > config_.deadBand)
-        quality_ +=
-            gap < -0.25 || std::fabs(gap) <= 2 * config_.deadBand ? gap : config_.gain * gap;
+    // Rising is also limited to maxRise a frame: the views of an orbit differ in cost, and the
+    // quality should not chase each one.
+    if ((over && gap < 0) || gap > config_.deadBand) {
+        const bool whole = gap < -0.25 || std::fabs(gap) <= 2 * config_.deadBand;
+        quality_ += whole ? gap : std::min(config_.maxRise, config_.gain * gap);
+    }
     quality_ = std::clamp(quality_, 0.0, 1.0);
     return choiceAt(quality_);
 }

@@ -9,7 +9,8 @@
 // at 256: 1.4 times the time per pixel at 5,871 primitives than at 59). k is learnt from
 // the measured frame times (an average in the log domain, so one slow frame moves it little).
 // The choices lie on one quality path, finest first: the scale drops from 1 to 1/2 at the user's
-// level, then t rises to the coarsest level at scale 1/2, then the scale drops to its minimum.
+// level, then t rises to the coarsest level while the scale drops to 1/(2 sqrt 2), then the
+// scale drops to its minimum.
 // The controller solves for the point of the path whose predicted cost fills the budget, and
 // moves its quality towards it by a fraction of the gap and only when the gap exceeds a dead band:
 // no oscillation between two choices from frame to frame.
@@ -33,6 +34,7 @@ class LevelBudget {
         double minScale = 0.125; // smallest share of the width and height
         double deadBand = 0.04;  // quality gap (of [0, 1]) ignored
         double gain = 0.5;       // share of the gap closed per frame
+        double maxRise = 0.05;   // most the quality rises in one frame
         double learnRate = 0.3;  // weight of a new frame time in the cost estimate
         double headroom = 0.9;   // share of 1/fps aimed at (frame times vary with the view)
     };
