@@ -17,6 +17,10 @@ R() { "$BIN/k10-render" "$WORK/torus.k10" --size 96x96 --quiet "$@"; }
 R --level 2 --out "$WORK/a.png" && R --level 2.5 --out "$WORK/b.png" && R --level 3 --out "$WORK/c.png" \
   || fail "render levels 2, 2.5, 3"
 if cmp -s "$WORK/a.png" "$WORK/b.png" || cmp -s "$WORK/b.png" "$WORK/c.png"; then fail "level 2.5 equals a stored level"; else pass; fi
+# Same bytes on any thread count between levels too.
+R --level 2.5 --threads 1 --out "$WORK/t1.png" && R --level 2.5 --threads 2 --out "$WORK/t2.png" \
+  && cmp -s "$WORK/t1.png" "$WORK/t2.png" && cmp -s "$WORK/t1.png" "$WORK/b.png" && pass \
+  || fail "level 2.5 differs between thread counts"
 expect_error 2 "out of range" R --level "$((LEVELS - 1)).01" --out "$WORK/out.png"
 expect_error 2 "out of range" R --level -0.1 --out "$WORK/out.png"
 expect_error 2 "out of range" R --level inf --out "$WORK/out.png"
