@@ -351,9 +351,8 @@ void ImageServer::cancelStaleJobs() {
 
 void ImageServer::handleJobsDropped(Client& client, proto::JobsDropped::Reader dropped) {
     auto list = dropped.getJobs();
-    if (list.size() == 0 || list.size() > client.inFlight.size())
-        throw DecodeError(std::to_string(list.size()) + " dropped jobs from a client holding " +
-                          std::to_string(client.inFlight.size()));
+    if (list.size() == 0 || list.size() > kMaxTilesInFlight)
+        throw DecodeError(std::to_string(list.size()) + " dropped jobs in one message");
     for (auto job : list) {
         const uint64_t frameId = job.getFrameId();
         const uint32_t tileId = job.getTileId();
@@ -365,8 +364,7 @@ void ImageServer::handleJobsDropped(Client& client, proto::JobsDropped::Reader d
         auto it = std::find(client.inFlight.begin(), client.inFlight.end(),
                             std::make_pair(frameId, tileId));
         if (it == client.inFlight.end())
-            throw DecodeError("dropped job " + std::to_string(tileId) + " of frame " +
-                              std::to_string(frameId) + " was not assigned to this client");
+            continue; // released already (the client was dropped and came back, say): no credit
         releaseTile(client, frameId, tileId, false);
         ++counters_.jobsCancelled;
     }

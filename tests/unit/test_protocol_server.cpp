@@ -277,15 +277,20 @@ TEST_CASE("server: a camera change cancels the old frame's jobs a client has not
     std::vector<Job> fresh = takeJobMessage(client);
     for (const Job& j : fresh)
         CHECK(j.frame == f2);
-    // Dropping a job of the current frame, or one never given, is refused.
+    // Dropping a job of the current frame is refused; one not held is ignored (no credit back,
+    // not counted).
     dropJobs({fresh[0]});
-    auto r = client.next();
-    REQUIRE(r);
-    CHECK(r->which() == Body::REJECT);
+    for (;;) { // the freed credits may bring more jobs before the refusal
+        auto r = client.next();
+        REQUIRE(r);
+        if (r->which() != Body::TILE_JOBS) {
+            CHECK(r->which() == Body::REJECT);
+            break;
+        }
+        for (auto j : r->envelope().getBody().getTileJobs().getJobs())
+            client.jobs.push_back({j.getFrameId(), j.getTileId(), readRect(j.getRect())});
+    }
     dropJobs({Job{f1, 9999, {}}});
-    r = client.next();
-    REQUIRE(r);
-    CHECK(r->which() == Body::REJECT);
     answerAll(client, fresh);
     for (size_t answered = fresh.size(); answered < 4; ++answered) // 64x64: four tiles of 32
         answer(client, takeJob(client));
