@@ -14,7 +14,8 @@ target_compile_options(k10_imgui_backends PRIVATE -w) # not our code
 add_library(k10_display STATIC src/canvas/frame_canvas.cpp src/hud/hud.cpp
                                src/link/display_link.cpp src/record/video_recorder.cpp
                                src/run/headless_run.cpp src/run/orbit_log.cpp
-                               src/run/window_run.cpp src/view/trackball.cpp)
+                               src/run/window_run.cpp src/view/level_budget.cpp
+                               src/view/trackball.cpp)
 target_include_directories(k10_display PUBLIC include)
 target_link_libraries(k10_display PUBLIC k10_net k10_view PRIVATE glfw OpenGL::GL
                       k10_imgui_backends nlohmann_json::nlohmann_json)

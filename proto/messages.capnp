@@ -6,13 +6,15 @@
 
 $import "/capnp/c++.capnp".namespace("k10::proto");
 
-const protocolVersion :UInt32 = 5;
+const protocolVersion :UInt32 = 6;
 # 2: tile jobs and tile results travel in lists (TileJobs, TileResults), several per message.
 # 3: pixel encodings negotiated in the hellos (lz4 beside rgb8); FrameStats has wire bytes.
 # 4: model hashes are BLAKE2b (64 hex digits); FrameStats has the trust counters (liars, expired
 #    jobs); CURVE and the ZAP allowlist (outside the schema) guard the ports.
 # 5: View has an up axis and a roll; ServerInfo has the model's up axis and bounding box;
 #    FrameStats has the tiles per client.
+# 6: a real level t (geomorphs) in FrameRequest, FrameStarted and TileJob (levelT; level is
+#    floor(t)); CancelJobs / JobsDropped: clients drop the unstarted jobs of superseded frames.
 
 struct View {
   # Same meaning as --view AZ,EL,DIST,PANX,PANY (k10/render_types.hpp ViewSpec).
@@ -91,6 +93,8 @@ struct TileJob {
   height  @7 :UInt32;
   rect    @8 :Rect;
   encoding @9 :PixelEncoding;    # how to send the pixels back (one the client offered)
+  levelT  @10 :Float64;          # the level t in [0, L] (level = floor(t)); between two stored
+                                 # levels a geomorph (k10/model/level_morph.hpp)
 }
 
 struct TileJobs {
@@ -114,6 +118,22 @@ struct TileResults {
   results @0 :List(TileResult);
 }
 
+struct CancelJobs {
+  # Server -> client: a camera change superseded the frames before `frameId`; drop their jobs
+  # that are not started yet and say which (JobsDropped), so their credits come back at once.
+  frameId @0 :UInt64;
+}
+
+struct DroppedJob {
+  frameId @0 :UInt64;
+  tileId  @1 :UInt32;
+}
+
+struct JobsDropped {
+  # Client -> server: the jobs a CancelJobs made this client drop, never rendered.
+  jobs @0 :List(DroppedJob);
+}
+
 struct Heartbeat {
   sentUs  @0 :UInt64;            # sender's steady clock, for logs
   clients @1 :UInt32;            # server -> display: live clients
@@ -134,6 +154,7 @@ struct FrameRequest {
   mask      @4 :Bool;
   width     @5 :UInt32;
   height    @6 :UInt32;
+  levelT    @7 :Float64;         # the level t in [0, L]; level is floor(t)
 }
 
 struct FrameStarted {
@@ -143,6 +164,7 @@ struct FrameStarted {
   width     @3 :UInt32;
   height    @4 :UInt32;
   level     @5 :UInt32;
+  levelT    @6 :Float64;
 }
 
 struct FrameRejected {
@@ -169,6 +191,7 @@ struct FrameStats {
   jobsExpired   @13 :UInt64;     # jobs re-issued after their deadline
   clientNames   @14 :List(Text);   # the clients that rendered tiles of this frame (host:pid),
   clientTiles   @15 :List(UInt32); # and how many each (same order), for the HUD's load bars
+  cancelledJobs @16 :UInt64;     # jobs of superseded frames clients dropped unrendered (total)
 }
 
 struct LevelInfo {
@@ -219,5 +242,7 @@ struct Envelope {
     displayHello  @14 :DisplayHello;
     serverInfo    @15 :ServerInfo;
     reject        @16 :Reject;
+    cancelJobs    @17 :CancelJobs;
+    jobsDropped   @18 :JobsDropped;
   }
 }

@@ -46,7 +46,8 @@ uint64_t DisplayLink::request(const FrameSettings& s) {
     uint64_t id = nextRequest_++;
     r.setRequestId(id);
     writeView(r.initView(), s.view);
-    r.setLevel(uint32_t(s.level));
+    r.setLevel(uint32_t(s.level)); // floor(t): the server reads levelT
+    r.setLevelT(s.level);
     r.setMode(toProto(s.mode));
     r.setMask(s.mask);
     r.setWidth(uint32_t(s.width));
@@ -226,6 +227,7 @@ void DisplayLink::handle(const Received& msg) {
                 for (uint32_t k = 0; k < s.getClientTiles().size() && k < 256; ++k)
                     inProgress_.clientTiles.emplace_back(s.getClientNames()[k].cStr(),
                                                          s.getClientTiles()[k]);
+            inProgress_.cancelledJobsTotal = s.getCancelledJobs();
             inProgress_.displayMs = (steadyMicros() - requestSentUs_) / 1000.0;
             liveClients_ = s.getLiveClients();
             last_ = inProgress_;

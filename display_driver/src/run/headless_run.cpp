@@ -3,10 +3,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <spdlog/spdlog.h>
 
 #include "k10/display/display_link.hpp"
 #include "k10/display/display_options.hpp"
+#include "k10/display/level_budget.hpp"
 #include "k10/util/input_error.hpp"
 #include "k10/util/timer.hpp"
 #include "orbit_log.hpp"
@@ -40,24 +42,55 @@ int runHeadless(const DisplayOptions& opt) {
     DisplayLink link(opt.server, opt.encodings, opt.keys);
     pollUntil(link, opt.frameTimeoutS, "contact with the image server",
               [&] { return link.hasServerInfo(); });
-    if (!link.levels().empty() && opt.level >= int(link.levels().size()))
-        throw InputError("--level", "level " + std::to_string(opt.level) +
-                                        " out of range (model has " +
-                                        std::to_string(link.levels().size()) + ")");
+    if (!link.levels().empty() && opt.level > double(link.levels().size() - 1))
+        throw InputError(fmt::format("--level {}", opt.level),
+                         fmt::format("out of range: the model has levels 0 to {} (any real in "
+                                     "between)",
+                                     link.levels().size() - 1));
     const ModelFrame& space = link.modelFrame();
     const ViewSpec home = resolveView(opt.homeRequest, space.up, space.boundsMin, space.boundsMax,
                                       opt.width, opt.height);
     OrbitLog orbit(opt.outDir, opt.recordPath, opt.recordFps);
+    // --fps: the orbit is a moving camera whose level and size the frame budget chooses; at the
+    // end the camera stops and the full-quality frame follows (time from the last motion).
+    std::optional<LevelBudget> budget;
+    if (opt.fps > 0) {
+        std::vector<uint32_t> primitives;
+        for (const LevelInfo& l : link.levels())
+            primitives.push_back(l.primitives);
+        if (primitives.empty())
+            primitives.push_back(1);
+        budget.emplace(LevelBudget::Config{.fps = opt.fps}, primitives);
+        budget->setUserLevel(opt.level);
+    }
+    const double fullPixels = double(opt.width) * double(opt.height);
+    // The orbit's PNG writing (writeMs, lastWriteMs the last frame's) is left out of its figures.
+    double refineMs = 0, orbitMs = 0, writeMs = 0, lastWriteMs = 0;
     uint64_t superseded = 0;
     Timer total;
-    for (int i = 0; i < opt.frames; ++i) {
+    Timer lastMotion;
+    BudgetChoice choice;
+    for (int i = 0; i <= opt.frames; ++i) {
+        const bool refine = i == opt.frames; // after a driven orbit: the camera stopped
+        if (refine && !budget)
+            break;
         FrameSettings s;
         s.width = opt.width;
         s.height = opt.height;
         s.level = opt.level;
         s.mode = opt.mode;
         s.view = home;
-        s.view.azimuthDeg = home.azimuthDeg + 360.0 * i / opt.frames;
+        s.view.azimuthDeg = home.azimuthDeg + 360.0 * std::min(i, opt.frames - 1) / opt.frames;
+        if (budget && !refine) {
+            choice = budget->moving(fullPixels);
+            budgetedSettings(s, choice);
+            lastMotion = Timer();
+        } else if (refine) {
+            // The window refines once the camera has been still for a quarter of its delay
+            // (this mode's PNG writing left out: the window has none).
+            while (lastMotion.elapsedMs() - lastWriteMs < opt.refineDelayS * 250.0)
+                link.poll(1);
+        }
         if (opt.supersedeAfter >= 0) {
             // A decoy camera from the other side, replaced while its tiles are still coming.
             FrameSettings decoy = s;
@@ -75,16 +108,40 @@ int runHeadless(const DisplayOptions& opt) {
         uint64_t id = link.request(s);
         pollUntil(link, opt.frameTimeoutS, "frame " + std::to_string(i),
                   [&] { return link.lastCompleted().requestId == id; });
-        orbit.add(i, s, link.lastCompleted(), link.completedImage());
+        const FrameResult& r = link.lastCompleted();
+        if (budget && !refine)
+            budget->observe(choice, fullPixels, r.displayMs);
+        if (refine)
+            refineMs = lastMotion.elapsedMs() - lastWriteMs;
+        const double pngMs =
+            orbit.add(i, s, r, link.completedImage(), refine ? "frame_still.png" : nullptr);
+        lastWriteMs = refine ? 0.0 : pngMs;
+        writeMs += lastWriteMs;
+        if (i == opt.frames - 1)
+            orbitMs = total.elapsedMs();
     }
     nlohmann::json doc = {{"superseded_frames", superseded},
                           {"stale_tiles_after_start", link.staleTilesAfterStart()},
                           {"server_dropped_tiles", link.lastCompleted().droppedTotal},
+                          {"server_cancelled_jobs", link.lastCompleted().cancelledJobsTotal},
                           {"undecodable_tiles", link.undecodableTiles()},
                           {"server_liars_dropped", link.lastCompleted().liarsDropped},
                           {"server_last_liar", link.lastCompleted().lastLiar},
                           {"server_jobs_expired", link.lastCompleted().jobsExpired},
                           {"total_ms", total.elapsedMs()}};
+    if (budget) {
+        // The driven orbit: frames/s held while moving, and the time from the last motion to
+        // the full-quality frame (frame_still.png, the last entry of "frames").
+        // The PNG files are this mode's own work, not the display's: left out of fps_held.
+        const double movingMs = orbitMs - writeMs;
+        doc["budget"] = {{"fps_target", opt.fps},
+                         {"fps_held", movingMs > 0 ? 1000.0 * opt.frames / movingMs : 0.0},
+                         {"png_write_ms", writeMs},
+                         {"still_after_motion_ms", refineMs}};
+        spdlog::info("driven orbit: {:.1f} frames/s for a target of {}, full quality {:.0f} ms "
+                     "after the last motion",
+                     doc["budget"]["fps_held"].get<double>(), opt.fps, refineMs);
+    }
     orbit.finish(doc);
     if (link.staleTilesAfterStart() != 0)
         spdlog::error("{} tiles of superseded frames arrived after their successor started",

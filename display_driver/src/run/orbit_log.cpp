@@ -7,6 +7,7 @@
 #include "../record/video_recorder.hpp"
 #include "k10/util/atomic_file.hpp"
 #include "k10/util/image_io.hpp"
+#include "k10/util/timer.hpp"
 
 namespace k10 {
 
@@ -26,12 +27,26 @@ OrbitLog::~OrbitLog() {
         std::fclose(entries_);
 }
 
-void OrbitLog::add(int i, const FrameSettings& s, const FrameResult& r,
-                   const CompletedImage& image) {
-    char name[32];
-    std::snprintf(name, sizeof(name), "frame_%04d.png", i);
+namespace {
+
+// A stored level as an integer (frames.json as before), a geomorph as its real t.
+nlohmann::json levelJson(double t) {
+    if (t == double(int64_t(t)))
+        return int64_t(t);
+    return t;
+}
+
+} // namespace
+
+double OrbitLog::add(int i, const FrameSettings& s, const FrameResult& r,
+                     const CompletedImage& image, const char* fileName) {
+    char numbered[32];
+    std::snprintf(numbered, sizeof(numbered), "frame_%04d.png", i);
+    const char* name = fileName ? fileName : numbered;
+    Timer writing;
     writePng((std::filesystem::path(outDir_) / name).string(), image.width, image.height,
              image.pixels);
+    const double writeMs = writing.elapsedMs();
     if (!recordPath_.empty()) {
         if (!video_) {
             video_ = std::make_unique<VideoRecorder>();
@@ -45,7 +60,7 @@ void OrbitLog::add(int i, const FrameSettings& s, const FrameResult& r,
                                    {s.view.azimuthDeg, s.view.elevationDeg, s.view.distance,
                                     s.view.panX, s.view.panY, s.view.rollDeg}},
                                   {"up", upAxisName(s.view.up)},
-                                  {"level", s.level},
+                                  {"level", levelJson(s.level)},
                                   {"mode", s.mode == RenderMode::Union ? "union" : "blend"},
                                   {"size", {s.width, s.height}},
                                   {"tiles", r.tiles},
@@ -59,7 +74,8 @@ void OrbitLog::add(int i, const FrameSettings& s, const FrameResult& r,
                                   {"pixel_bytes", r.pixelBytes},
                                   {"client_bytes", r.clientBytes},
                                   {"liars_dropped", r.liarsDropped},
-                                  {"jobs_expired", r.jobsExpired}};
+                                  {"jobs_expired", r.jobsExpired},
+                                  {"cancelled_jobs_total", r.cancelledJobsTotal}};
     const std::string line = (count_++ ? ",\n    " : "\n    ") + entry.dump();
     if (std::fwrite(line.data(), 1, line.size(), entries_) != line.size())
         throw std::runtime_error("cannot write the scratch file for frames.json");
@@ -67,6 +83,7 @@ void OrbitLog::add(int i, const FrameSettings& s, const FrameResult& r,
                  "bytes on the wire for {} of pixels",
                  i, r.tiles, r.clients, r.displayMs, r.displayFirstTileMs, r.wireBytes,
                  r.pixelBytes);
+    return writeMs;
 }
 
 void OrbitLog::finish(const nlohmann::json& summary) {

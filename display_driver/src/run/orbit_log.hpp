@@ -18,8 +18,10 @@ class OrbitLog {
     // recordPath: an MP4 of the frames too (empty: none); fps its frame rate.
     OrbitLog(const std::string& outDir, const std::string& recordPath, int fps);
     ~OrbitLog();
-    // Writes frame i (the link's completed image) and its entry.
-    void add(int i, const FrameSettings& s, const FrameResult& r, const CompletedImage& image);
+    // Writes frame i (the link's completed image, as frame_NNNN.png or `name`) and its entry;
+    // returns the milliseconds spent writing the PNG (left out of the frame-budget figures).
+    double add(int i, const FrameSettings& s, const FrameResult& r, const CompletedImage& image,
+               const char* name = nullptr);
     // frames.json (atomically) with `summary`'s keys after the frames; closes the video.
     void finish(const nlohmann::json& summary);
 

@@ -17,6 +17,7 @@
 #include "../record/video_recorder.hpp"
 #include "k10/display/display_link.hpp"
 #include "k10/display/display_options.hpp"
+#include "k10/display/level_budget.hpp"
 #include "k10/display/trackball.hpp"
 #include "k10/util/image_io.hpp"
 #include "k10/util/input_error.hpp"
@@ -168,6 +169,35 @@ std::string nextFreeName(const std::filesystem::path& dir, const char* pattern, 
     }
 }
 
+// The moving frame in flight and what the budget chose for it.
+struct CoarseFrame {
+    uint64_t request = 0;
+    BudgetChoice choice;
+    double fullPixels = 0;
+    Clock::time_point sent;
+};
+
+// Builds the budget once the server named the levels, follows the user's level, and feeds it
+// the display-side time of each completed moving frame.
+void observeBudget(std::optional<LevelBudget>& budget, const DisplayLink& link, double userLevel,
+                   double fps, CoarseFrame& coarse) {
+    if (!budget && link.hasServerInfo() && !link.levels().empty()) {
+        std::vector<uint32_t> primitives;
+        for (const LevelInfo& l : link.levels())
+            primitives.push_back(l.primitives);
+        budget.emplace(LevelBudget::Config{.fps = fps}, primitives);
+    }
+    if (!budget)
+        return;
+    budget->setUserLevel(userLevel);
+    if (coarse.request != 0 && link.lastCompleted().requestId == coarse.request) {
+        budget->observe(coarse.choice, coarse.fullPixels, link.lastCompleted().displayMs);
+        spdlog::debug("moving frame at level {:.2f}, scale {:.2f}: {:.1f} ms", coarse.choice.level,
+                      coarse.choice.scale, link.lastCompleted().displayMs);
+        coarse.request = 0;
+    }
+}
+
 } // namespace
 
 int runWindow(const DisplayOptions& opt) {
@@ -209,6 +239,8 @@ int runWindow(const DisplayOptions& opt) {
     uint64_t shownRequest = 0; // the complete frame on screen
 
     bool coarseInFlight = false, requestDone = true;
+    std::optional<LevelBudget> budget;
+    CoarseFrame coarse;
     uint64_t refineRequest = 0; // the full-quality frame that follows a motion
     Clock::time_point motionStopped;
     uint64_t lastRequest = 0;
@@ -260,6 +292,7 @@ int runWindow(const DisplayOptions& opt) {
             st.levelCount = int(link.levels().size());
             st.controls.level = std::clamp(st.controls.level, 0.0f, float(st.levelCount - 1));
         }
+        observeBudget(budget, link, double(st.controls.level), opt.fps, coarse);
         if (auto r = link.takeRejection()) {
             spdlog::warn("frame refused: {}", *r);
             hud->message("frame refused: " + *r);
@@ -284,8 +317,8 @@ int runWindow(const DisplayOptions& opt) {
         st.fit = false;
 
         auto now = Clock::now();
-        // While levels are integers the slider's value is rounded here (one line to change).
-        const int level = std::clamp(int(std::lround(st.controls.level)), 0, st.levelCount - 1);
+        // The slider's level is continuous: between stored levels the clients render a geomorph.
+        const double level = std::clamp(double(st.controls.level), 0.0, double(st.levelCount - 1));
         FrameSettings s;
         s.width = fbw;
         s.height = fbh;
@@ -325,13 +358,19 @@ int runWindow(const DisplayOptions& opt) {
             }
         } else if (st.motion &&
                    (requestDone || now - lastRequestTime > std::chrono::milliseconds(100))) {
-            // Moving: half resolution, and in auto a coarser level, keep the frame rate up.
+            // Moving: in auto the frame budget picks a level and size that hold --fps; fixed
+            // keeps the level at half resolution.
             FrameSettings c = s;
-            c.width = std::max(1, s.width / 2);
-            c.height = std::max(1, s.height / 2);
-            if (st.controls.autoLevel)
-                c.level = std::min(level + 1, st.levelCount - 1);
-            lastRequest = link.request(c);
+            if (budget && coarse.request != 0) // superseded unfinished: at least this slow
+                budget->observe(
+                    coarse.choice, coarse.fullPixels,
+                    std::chrono::duration<double, std::milli>(now - coarse.sent).count());
+            coarse.sent = now;
+            coarse.fullPixels = double(s.width) * double(s.height);
+            coarse.choice = budget && st.controls.autoLevel ? budget->moving(coarse.fullPixels)
+                                                            : BudgetChoice{level, 0.5};
+            budgetedSettings(c, coarse.choice);
+            lastRequest = coarse.request = link.request(c);
             lastRequestTime = now;
             requestDone = false;
             coarseInFlight = true;
@@ -400,7 +439,7 @@ int runWindow(const DisplayOptions& opt) {
             figures.recording = recorder.path();
         const HudControls before = st.controls;
         if (hud->draw(figures, st.controls) &&
-            (std::lround(before.level) != std::lround(st.controls.level) ||
+            (before.level != st.controls.level ||
              before.mode != st.controls.mode || before.autoLevel != st.controls.autoLevel))
             st.needFull = true;
         if (hud->visible() && now - lastHudLog > std::chrono::seconds(5)) {
@@ -478,7 +517,7 @@ int runWindow(const DisplayOptions& opt) {
             char title[256];
             std::string err = "IoU n/a | Hausdorff n/a";
             uint32_t prims = 0;
-            if (level < int(link.levels().size())) {
+            if (level < double(link.levels().size())) {
                 const LevelInfo& li = link.levels()[size_t(level)];
                 prims = li.primitives;
                 if (li.measured) {
@@ -489,7 +528,7 @@ int runWindow(const DisplayOptions& opt) {
                 }
             }
             std::snprintf(title, sizeof(title),
-                          "K10 | %d fps | level %d/%d | %u primitives | %u clients | %s%s",
+                          "K10 | %d fps | level %g/%d | %u primitives | %u clients | %s%s",
                           int(completions.size()), level, st.levelCount - 1, prims,
                           link.liveClients(), err.c_str(),
                           link.serverSilent() ? " | server not answering" : "");
