@@ -20,6 +20,12 @@ trap cleanup EXIT
 [ -f "$data/meshes/bunny00.off" ] || { echo "make-pictures: no $data/meshes/bunny00.off (set K10_DATA)" >&2; exit 2; }
 mkdir -p "$out"
 step() { echo "make-pictures: $*" >&2; }
+# Writes a caption into a picture in place where a font is installed (DejaVu); else leaves it bare.
+label() {
+    local font=/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf
+    [ -f "$font" ] || return 0
+    convert "$1" -font "$font" -gravity south -fill white -pointsize 14 -annotate +0+6 "$2" "$1"
+}
 
 # 1. The models: a mesh (the bunny, y-up) and a medical volume (the liver, label 255).
 step "building the bunny model"
@@ -52,6 +58,21 @@ for l in $picks; do
 done
 convert "${files[@]}" +append -strip -define png:compression-level=9 "$out/bunny-levels.png"
 
+# 3b. A geomorph strip: the real level t from the second-coarsest level to the coarsest, where
+# the removed balls fade into their parents (k10-render --level T).
+from=$((last - 1))
+files=()
+for q in 00 25 50 75; do
+    t="$from.$q"
+    "$bin/k10-render" "$work/bunny.k10" --level "$t" --size 200x200 --out "$work/morph-$q.png" --quiet
+    label "$work/morph-$q.png" "t = $t"
+    files+=("$work/morph-$q.png")
+done
+"$bin/k10-render" "$work/bunny.k10" --level "$last" --size 200x200 --out "$work/morph-last.png" --quiet
+label "$work/morph-last.png" "t = $last"
+files+=("$work/morph-last.png")
+convert "${files[@]}" +append -strip -define png:compression-level=9 "$out/bunny-geomorph.png"
+
 # 4. The liver, framed by the default view (z-up volume).
 "$bin/k10-render" "$work/liver.k10" --size 320x240 --out "$out/liver.png" --quiet
 "$bin/k10-render" "$work/liver.k10" --mode union --size 320x240 --out "$out/liver-union.png" --quiet
@@ -83,7 +104,5 @@ import -window "$wid" -strip "$out/hud.png"
 xdotool key --window "$wid" q
 sleep 0.5
 
-# TODO(lead): a geomorph strip (k10-render --level 2.0 2.25 2.5 2.75 3.0) once the continuous
-# level of issue 15 item 1 is on main.
 du -ch "$out"/*.png | tail -1 >&2
 step "pictures in $out"

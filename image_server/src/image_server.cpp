@@ -406,8 +406,8 @@ void ImageServer::requeueIfNeeded(uint32_t tileId) {
 void ImageServer::cancelStaleJobs() {
     for (auto& [peer, c] : clientMap_) {
         bool holdsStale = false;
-        for (auto [f, t] : c.inFlight)
-            holdsStale = holdsStale || f < frame_.id;
+        for (const Job& j : c.inFlight)
+            holdsStale = holdsStale || j.frame < frame_.id;
         if (!holdsStale)
             continue;
         OutgoingMessage out;
@@ -428,8 +428,9 @@ void ImageServer::handleJobsDropped(Client& client, proto::JobsDropped::Reader d
         if (frameId >= frame_.id)
             throw DecodeError("dropped job " + std::to_string(tileId) + " of the current frame " +
                               std::to_string(frameId));
-        auto it = std::find(client.inFlight.begin(), client.inFlight.end(),
-                            std::make_pair(frameId, tileId));
+        auto it = std::find_if(client.inFlight.begin(), client.inFlight.end(), [&](const Job& j) {
+            return j.frame == frameId && j.tile == tileId;
+        });
         if (it == client.inFlight.end())
             continue; // released already (the client was dropped and came back, say): no credit
         releaseTile(client, frameId, tileId, false);

@@ -10,7 +10,7 @@ start_server --model "$WORK/torus.k10" --tile 32
 start_client 1 --model "$WORK/torus.k10"
 wait_for_clients 1
 timeout 120 "$BIN/k10-display" --server "$DISPLAY_EP" --headless --out "$WORK/out" --frames 120 \
-    --size 256x256 --frame-timeout 10 > "$LOGS/display.log" 2>&1 &
+    --size 512x512 --frame-timeout 10 > "$LOGS/display.log" 2>&1 &
 DISPLAY_PID=$!
 PIDS+=($DISPLAY_PID)
 wait_for_log server "display .* connected" 10

@@ -31,12 +31,25 @@ DisplayLink::DisplayLink(const std::string& endpoint, const std::vector<TileEnco
     lastHeardUs_ = steadyMicros();
 }
 
-DisplayLink::~DisplayLink() = default;
+DisplayLink::~DisplayLink() {
+    // A display that ends on an error still says bye, so the server frees the frame stream for
+    // the next display at once (not after the owner's silence deadline). Linger briefly so the
+    // bye leaves before the socket closes.
+    if (byeSent_)
+        return;
+    try {
+        socket_.set(zmq::sockopt::linger, 200);
+        sayBye();
+    } catch (const std::exception&) {
+        // Closing anyway; the server's deadline frees the stream.
+    }
+}
 
 void DisplayLink::sayBye() {
     OutgoingMessage bye;
     bye.body().initBye().setReason("display closing");
     sendMessage(socket_, bye.toZmq());
+    byeSent_ = true;
     waiter_.touched(0);
 }
 
@@ -244,6 +257,10 @@ void DisplayLink::handle(const Received& msg) {
             break;
         case Body::REJECT:
             spdlog::warn("server rejected a message: {}", body.getReject().getReason().cStr());
+            // Refused before being served (another display owns the stream, say): nothing will
+            // come, so the caller hears it as a rejection instead of waiting.
+            if (!hasServerInfo())
+                rejection_ = std::string(body.getReject().getReason().cStr());
             break;
         default:
             throw DecodeError(std::string("unexpected ") + bodyName(body.which()));

@@ -107,6 +107,7 @@ class DisplayLink {
     uint64_t staleAfterStart_ = 0, lastHeardUs_ = 0, nextBeatUs_ = 0;
     uint64_t supersededFrame_ = 0; // the frame the latest start replaced
     std::optional<std::string> rejection_;
+    bool byeSent_ = false;
     Pixels decoded_; // a tile is decoded here whole, then pasted: never half a tile on screen
     uint64_t undecodable_ = 0;
     LogLimiter badTileLog_;
