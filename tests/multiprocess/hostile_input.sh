@@ -51,7 +51,7 @@ wait_for_log server "k10-net-probe liar.* joined" 10
 wait_for_log server "k10-net-probe hoarder.* joined" 10
 displays=$(grep -c "display .* connected" "$LOGS/server.log")
 timeout 150 "$BIN/k10-display" --server "$DISPLAY_EP" --headless --out "$WORK/hostile" \
-    --frames 150 --size 160x160 --frame-timeout 20 > "$LOGS/display-hostile.log" 2>&1 &
+    --frames 150 --size 320x320 --frame-timeout 20 > "$LOGS/display-hostile.log" 2>&1 &
 DISPLAY_PID=$!
 PIDS+=($DISPLAY_PID)
 for ((i = 0; i < 500 && $(grep -c "display .* connected" "$LOGS/server.log") <= displays; i++)); do

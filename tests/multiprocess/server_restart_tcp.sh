@@ -12,6 +12,7 @@ CLIENTS_EP=tcp://127.0.0.1:$PORT
 make_model torus torus
 start_server --model "$WORK/torus.k10"
 for i in 1 2; do start_client $i --model "$WORK/torus.k10"; done
+wait_for_clients 2
 headless "$WORK/out1" --frames 2 --size 128x128
 kill -9 "$SERVER_PID"
 note "image server killed"
