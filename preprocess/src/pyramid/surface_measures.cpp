@@ -14,6 +14,19 @@ namespace k10 {
 
 namespace {
 
+// The mean and 95th percentile of the sampled normal deviations (degrees), and their count.
+void setAngleFigures(std::vector<double>& angle, SurfaceFigures& out) {
+    const size_t n = angle.size();
+    double sum = 0;
+    for (double a : angle)
+        sum += a;
+    out.ndevMean = sum / double(n);
+    const size_t rank = std::min(n - 1, size_t(std::ceil(0.95 * double(n))) - 1);
+    std::nth_element(angle.begin(), angle.begin() + std::ptrdiff_t(rank), angle.end());
+    out.ndevP95 = angle[rank];
+    out.samples = n;
+}
+
 // normalAt(p, triangle, ids) = the unit normal of the measured surface at sample p.
 using NormalAt = std::function<Vec3(const Vec3&, size_t, std::vector<uint32_t>&)>;
 
@@ -53,14 +66,7 @@ SurfaceFigures measure(const SurfaceMesh& mesh, const NormalAt& normalAt,
             }
         },
         64);
-    double sum = 0;
-    for (double a : angle)
-        sum += a;
-    out.ndevMean = sum / double(n);
-    const size_t rank = std::min(n - 1, size_t(std::ceil(0.95 * double(n))) - 1);
-    std::nth_element(angle.begin(), angle.begin() + std::ptrdiff_t(rank), angle.end());
-    out.ndevP95 = angle[rank];
-    out.samples = n;
+    setAngleFigures(angle, out);
     return out;
 }
 
@@ -161,14 +167,7 @@ SurfaceFigures measureSurfaceByProbes(const BlendField& field, const ReferenceSu
                     }
                 },
                 1);
-    double sum = 0;
-    for (double a : angle)
-        sum += a;
-    out.ndevMean = sum / double(n);
-    const size_t rank = std::min(n - 1, size_t(std::ceil(0.95 * double(n))) - 1);
-    std::nth_element(angle.begin(), angle.begin() + std::ptrdiff_t(rank), angle.end());
-    out.ndevP95 = angle[rank];
-    out.samples = n;
+    setAngleFigures(angle, out);
     spdlog::debug("surface figures: {} crossings of {} probe lines in {:.0f} ms, nearest "
                   "reference points {:.0f} ms",
                   n, lines.families(), probeMs, timer.elapsedMs());
