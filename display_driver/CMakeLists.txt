@@ -11,7 +11,7 @@ target_include_directories(k10_imgui_backends SYSTEM PUBLIC /usr/include/imgui/b
 target_link_libraries(k10_imgui_backends PUBLIC PkgConfig::IMGUI glfw OpenGL::GL)
 target_compile_options(k10_imgui_backends PRIVATE -w) # not our code
 
-add_library(k10_display STATIC src/canvas/frame_canvas.cpp src/hud/hud.cpp
+add_library(k10_display STATIC src/canvas/frame_canvas.cpp src/hud/hud.cpp src/hud/overlay_texture.cpp
                                src/link/display_link.cpp src/record/video_recorder.cpp
                                src/run/headless_run.cpp src/run/orbit_log.cpp
                                src/run/window_run.cpp src/view/level_budget.cpp

@@ -36,3 +36,9 @@ target_link_libraries(k10-bench-mesh PRIVATE k10_preprocess k10_cli)
 # k10-bench-surface MODEL [MESH] [--levels 0,5]: surface figures' cost vs the meshing step.
 add_executable(k10-bench-surface bench_surface_figures.cpp)
 target_link_libraries(k10-bench-surface PRIVATE k10_preprocess k10_cli)
+
+# k10-bench-hud [--size WxH --seconds S --fps F]: the display HUD's cost per frame with its GL work
+# counted, drawn directly vs cached in a texture (needs X: tests/bench/bench_hud.sh runs Xvfb).
+add_executable(k10-bench-hud bench_hud.cpp)
+target_link_libraries(k10-bench-hud PRIVATE k10_display k10_imgui_backends glfw OpenGL::GL
+                      CLI11::CLI11)

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <imgui.h>
 #include <imgui_impl_glfw.h>
 #include <imgui_impl_opengl2.h>
@@ -23,7 +24,7 @@ namespace {
 constexpr auto kMessageLife = std::chrono::seconds(4);
 }
 
-Hud::Hud(GLFWwindow* window) {
+Hud::Hud(GLFWwindow* window) : window_(window) {
     IMGUI_CHECKVERSION();
     ImGui::CreateContext();
     ImGuiIO& io = ImGui::GetIO();
@@ -33,6 +34,7 @@ Hud::Hud(GLFWwindow* window) {
     ImGui::GetStyle().Alpha = 0.92f;
     ImGui_ImplGlfw_InitForOpenGL(window, true);
     ImGui_ImplOpenGL2_Init();
+    overlay_ = std::make_unique<OverlayTexture>();
 }
 
 Hud::~Hud() {
@@ -52,6 +54,7 @@ void Hud::message(const std::string& text) {
     std::fprintf(stdout, "%s\n", text.c_str());
     std::fflush(stdout);
     messages_.push_back({text, Clock::now() + kMessageLife});
+    ++messageSerial_;
     while (messages_.size() > 4)
         messages_.pop_front();
 }
@@ -64,19 +67,160 @@ bool Hud::wantsKeyboard() const {
     return visible_ && ImGui::GetIO().WantTextInput;
 }
 
+void Hud::setCached(bool cached) {
+    cached_ = cached;
+    cacheValid_ = false;
+}
+
+namespace {
+
+// The figures the HUD shows, hashed (FNV-1a over their bytes): a change re-renders the cache.
+struct FigureHash {
+    uint64_t h = 1469598103934665603ull;
+    template <class T> void add(const T& v) {
+        unsigned char bytes[sizeof(T)];
+        std::memcpy(bytes, &v, sizeof(T));
+        for (unsigned char b : bytes)
+            h = (h ^ b) * 1099511628211ull;
+    }
+    void add(const std::string& s) {
+        for (char c : s)
+            add(c);
+        add(s.size());
+    }
+};
+
+uint64_t figuresKey(const HudFigures& f) {
+    FigureHash k;
+    k.add(f.framesPerSecond);
+    k.add(f.liveClients);
+    k.add(f.serverSilent);
+    k.add(f.moving);
+    k.add(f.recording);
+    k.add(f.levels ? f.levels->size() : 0);
+    if (f.last) {
+        k.add(f.last->requestId);
+        k.add(f.last->tiles);
+        k.add(f.last->requeued);
+        k.add(f.last->droppedTotal);
+        k.add(f.last->clientTiles.size());
+    }
+    return k.h;
+}
+
+bool sameControls(const HudControls& a, const HudControls& b) {
+    return a.level == b.level && a.autoLevel == b.autoLevel && a.mode == b.mode;
+}
+
+// Run by the OpenGL backend before the HUD's first triangle (it sets its own blend first).
+void premultipliedCallback(const ImDrawList*, const ImDrawCmd*) {
+    OverlayTexture::premultipliedBlend();
+}
+
+} // namespace
+
+bool Hud::needsRender(const HudFigures& f, const HudControls& controls, Clock::time_point now) {
+    ImGuiIO& io = ImGui::GetIO();
+    int fbw = 0, fbh = 0;
+    glfwGetFramebufferSize(window_, &fbw, &fbh);
+    double x = 0, y = 0;
+    glfwGetCursorPos(window_, &x, &y);
+    int buttons = 0;
+    for (int b = 0; b < 3; ++b)
+        buttons |= glfwGetMouseButton(window_, b) == GLFW_PRESS ? 1 << b : 0;
+    auto over = [&](double px, double py) {
+        constexpr float margin = 4; // borders, resize grips
+        return px >= rectX0_ - margin && px < rectX1_ + margin && py >= rectY0_ - margin &&
+               py < rectY1_ + margin;
+    };
+    const bool moved = x != cursorX_ || y != cursorY_;
+    const bool wasOver = over(cursorX_, cursorY_), isOver = over(x, y);
+    const bool keys = std::memcmp(keys_.data(), io.KeysDown, sizeof io.KeysDown) != 0 ||
+                      !io.InputQueueCharacters.empty();
+    const bool wheel = io.MouseWheel != 0 || io.MouseWheelH != 0;
+    // At once: what the user did or toggled, and anything that changes the HUD's layout.
+    bool atOnce = !cacheValid_ || fbw != fbWidth_ || fbh != fbHeight_ ||
+                  visible_ != renderedVisible_ || help_ != renderedHelp_ ||
+                  messageSerial_ != renderedSerial_ || !sameControls(controls, renderedControls_) ||
+                  buttons != buttons_ || keys || (moved && (wasOver || isOver)) ||
+                  (wheel && isOver) || ImGui::IsAnyItemActive();
+    if (wheel && !isOver)
+        io.MouseWheel = io.MouseWheelH = 0; // the trackball's zoom, not the HUD's
+    cursorX_ = x, cursorY_ = y;
+    buttons_ = buttons;
+    fbWidth_ = fbw, fbHeight_ = fbh;
+    if (atOnce) {
+        settle_ = 2; // hover, focus and auto-sized windows settle a frame or two later
+        return true;
+    }
+    if (settle_ > 0) {
+        --settle_;
+        return true;
+    }
+    // The figures: at most every kFigureInterval.
+    return figuresKey(f) != figuresKey_ && now - renderedAt_ >= kFigureInterval;
+}
+
 bool Hud::draw(const HudFigures& f, HudControls& controls) {
     const auto now = Clock::now();
-    while (!messages_.empty() && messages_.front().until < now)
+    while (!messages_.empty() && messages_.front().until < now) {
         messages_.pop_front();
-    if (!visible_ && !help_ && messages_.empty())
+        ++messageSerial_;
+    }
+    if (!visible_ && !help_ && messages_.empty()) {
+        cacheValid_ = false;
         return false; // nothing on screen: ImGui does not run
+    }
     const bool finish = draws_ % 30 == 15;
     if (finish)
         glFinish(); // the picture's own GL work is not the HUD's
     const auto t0 = Clock::now();
+    bool changed = false;
+    if (!cached()) {
+        changed = runImGui(f, controls, false);
+    } else {
+        if (needsRender(f, controls, now)) {
+            overlay_->begin(fbWidth_, fbHeight_, cacheRect_);
+            changed = runImGui(f, controls, true);
+            overlay_->end();
+            cacheValid_ = overlay_->available();
+            renderedVisible_ = visible_;
+            renderedHelp_ = help_;
+            renderedSerial_ = messageSerial_;
+            renderedControls_ = controls;
+            figuresKey_ = figuresKey(f);
+            renderedAt_ = now;
+            std::memcpy(keys_.data(), ImGui::GetIO().KeysDown, sizeof(bool) * keys_.size());
+        }
+        // (Had the framebuffer failed, that frame went to the window: drawn directly from now.)
+        if (cacheValid_)
+            overlay_->composite(cacheRect_);
+    }
+    if (finish)
+        glFinish();
+    lastMs_ = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    if (draws_ > 0) { // the first builds the font atlas, once
+        auto keep = [&](std::vector<double>& ring, uint64_t at) {
+            if (ring.size() < 240)
+                ring.push_back(lastMs_);
+            else
+                ring[size_t(at % 240)] = lastMs_;
+        };
+        keep(recent_, draws_);
+        if (finish)
+            keep(finished_, draws_ / 30);
+    }
+    ++draws_;
+    return changed;
+}
+
+bool Hud::runImGui(const HudFigures& f, HudControls& controls, bool intoCache) {
+    ++imguiFrames_;
     ImGui_ImplOpenGL2_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
+    if (intoCache)
+        ImGui::GetBackgroundDrawList()->AddCallback(premultipliedCallback, nullptr);
     bool changed = false;
     const ImVec2 screen = ImGui::GetIO().DisplaySize;
     if (visible_)
@@ -103,22 +247,27 @@ bool Hud::draw(const HudFigures& f, HudControls& controls) {
         ImGui::End();
     }
     ImGui::Render();
-    ImGui_ImplOpenGL2_RenderDrawData(ImGui::GetDrawData());
-    if (finish)
-        glFinish();
-    lastMs_ = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-    if (draws_ > 0) { // the first builds the font atlas, once
-        auto keep = [&](std::vector<double>& ring, uint64_t at) {
-            if (ring.size() < 240)
-                ring.push_back(lastMs_);
-            else
-                ring[size_t(at % 240)] = lastMs_;
-        };
-        keep(recent_, draws_);
-        if (finish)
-            keep(finished_, draws_ / 30);
+    ImDrawData* data = ImGui::GetDrawData();
+    if (intoCache) {
+        // The rectangle the HUD covers: the bounds of its vertices (its clip rectangles are
+        // the whole screen for a window's frame).
+        float x0 = screen.x, y0 = screen.y, x1 = 0, y1 = 0;
+        for (int l = 0; l < data->CmdListsCount; ++l)
+            for (const ImDrawVert& v : data->CmdLists[l]->VtxBuffer) {
+                x0 = std::min(x0, v.pos.x), y0 = std::min(y0, v.pos.y);
+                x1 = std::max(x1, v.pos.x), y1 = std::max(y1, v.pos.y);
+            }
+        x0 = std::max(x0, 0.f), y0 = std::max(y0, 0.f);
+        x1 = std::min(x1, screen.x), y1 = std::min(y1, screen.y);
+        rectX0_ = x0, rectY0_ = y0, rectX1_ = x1, rectY1_ = y1;
+        const ImVec2 scale = ImGui::GetIO().DisplayFramebufferScale;
+        cacheRect_ = {int(std::floor(x0 * scale.x)), int(std::floor(y0 * scale.y)),
+                      int(std::ceil(x1 * scale.x)), int(std::ceil(y1 * scale.y))};
+        cacheRect_.x0 = std::max(cacheRect_.x0, 0), cacheRect_.y0 = std::max(cacheRect_.y0, 0);
+        cacheRect_.x1 = std::min(cacheRect_.x1, fbWidth_);
+        cacheRect_.y1 = std::min(cacheRect_.y1, fbHeight_);
     }
-    ++draws_;
+    ImGui_ImplOpenGL2_RenderDrawData(data);
     return changed;
 }
 

@@ -6,11 +6,18 @@
 //    per client), dropped and re-queued tiles, the error-versus-level curve with the level marked;
 //  - the help (H) and short messages ("screenshot saved to ...", recordings), also printed on
 //    the terminal.
-// When none of them is showing, ImGui is not run at all (no cost per frame).
+// When none of them is showing, ImGui is not run at all (no cost per frame). When one is, it is
+// cached: ImGui runs and draws into a texture (OverlayTexture) only when what it shows changes -
+// input over the HUD, a toggle, a message or a control at once, the figures at most
+// 1 / kFigureInterval times a second - and each frame composites that texture as one quad.
+#include <array>
 #include <chrono>
 #include <deque>
+#include <memory>
 #include <string>
 #include <vector>
+
+#include "overlay_texture.hpp"
 
 #include "k10/display/display_link.hpp"
 
@@ -61,6 +68,15 @@ class Hud {
     double lastMs() const { return lastMs_; }
     double medianMs() const { return median(recent_); }
     double finishedMs() const { return median(finished_); }
+    // Cached (the default; direct when the GL has no framebuffer objects) or direct: ImGui runs
+    // and draws over the picture on every frame (the way before the cache; the benchmark
+    // compares both).
+    void setCached(bool cached);
+    bool cached() const { return overlay_ && overlay_->available() && cached_; }
+    // ImGui frames run so far (cached: re-renders of the texture).
+    uint64_t imguiFrames() const { return imguiFrames_; }
+    // The figures re-render the cached HUD at most this often (interaction at once).
+    static constexpr std::chrono::milliseconds kFigureInterval{250};
 
   private:
     using Clock = std::chrono::steady_clock;
@@ -69,9 +85,35 @@ class Hud {
         Clock::time_point until;
     };
     bool drawPanel(const HudFigures& figures, HudControls& controls);
+    // One ImGui frame drawn to the current framebuffer; into the cache: premultiplied, and the
+    // rectangle it covers kept. True when a control changed.
+    bool runImGui(const HudFigures& figures, HudControls& controls, bool intoCache);
+    // Whether the cached HUD must be drawn again this frame.
+    bool needsRender(const HudFigures& figures, const HudControls& controls, Clock::time_point now);
 
+    GLFWwindow* window_;
     bool visible_ = false, help_ = false;
     std::deque<Message> messages_;
+    uint64_t messageSerial_ = 0; // counts message() calls and expiries
+
+    // The cache and what it was drawn from.
+    std::unique_ptr<OverlayTexture> overlay_;
+    bool cached_ = true;
+    bool cacheValid_ = false;
+    PixelRect cacheRect_; // framebuffer pixels the cached HUD covers
+    float rectX0_ = 0, rectY0_ = 0, rectX1_ = 0, rectY1_ = 0; // the same, window coordinates
+    int fbWidth_ = 0, fbHeight_ = 0;
+    bool renderedVisible_ = false, renderedHelp_ = false;
+    uint64_t renderedSerial_ = 0;
+    HudControls renderedControls_;
+    uint64_t figuresKey_ = 0;
+    Clock::time_point renderedAt_{};
+    double cursorX_ = -1, cursorY_ = -1;
+    int buttons_ = 0;
+    std::array<bool, 512> keys_{};
+    int settle_ = 0; // frames still drawn after an interaction (ImGui settles a frame late)
+    uint64_t imguiFrames_ = 0;
+
     static double median(std::vector<double> v);
     double lastMs_ = 0;
     uint64_t draws_ = 0;
