@@ -161,44 +161,67 @@ bool Hud::needsRender(const HudFigures& f, const HudControls& controls, Clock::t
     return figuresKey(f) != figuresKey_ && now - renderedAt_ >= kFigureInterval;
 }
 
-bool Hud::draw(const HudFigures& f, HudControls& controls) {
+bool Hud::prepare(const HudFigures& f, HudControls& controls) {
     const auto now = Clock::now();
     while (!messages_.empty() && messages_.front().until < now) {
         messages_.pop_front();
         ++messageSerial_;
     }
-    if (!visible_ && !help_ && messages_.empty()) {
+    showing_ = visible_ || help_ || !messages_.empty();
+    if (!showing_) {
         cacheValid_ = false;
         return false; // nothing on screen: ImGui does not run
     }
+    if (!cached())
+        return false; // ImGui runs in drawOver
+    const bool finish = draws_ % 30 == 15;
+    if (finish)
+        glFinish(); // the last frame's GL work is not the HUD's
+    const auto t0 = Clock::now();
+    bool changed = false;
+    if (needsRender(f, controls, now)) {
+        overlay_->begin(fbWidth_, fbHeight_, cacheRect_);
+        changed = runImGui(f, controls, true);
+        overlay_->end();
+        // (Had the framebuffer failed, that frame went to the window: direct from now on.)
+        cacheValid_ = overlay_->available();
+        renderedVisible_ = visible_;
+        renderedHelp_ = help_;
+        renderedSerial_ = messageSerial_;
+        renderedControls_ = controls;
+        figuresKey_ = figuresKey(f);
+        renderedAt_ = now;
+        std::memcpy(keys_.data(), ImGui::GetIO().KeysDown, sizeof(bool) * keys_.size());
+        pictureChanged_ = true;
+    }
+    if (finish)
+        glFinish();
+    prepareMs_ += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    return changed;
+}
+
+bool Hud::needsFrame() const {
+    return pictureChanged_ || showing_ != composited_ || (showing_ && !cached());
+}
+
+bool Hud::drawOver(const HudFigures& f, HudControls& controls) {
+    composited_ = showing_;
+    pictureChanged_ = false;
+    if (!showing_)
+        return false;
     const bool finish = draws_ % 30 == 15;
     if (finish)
         glFinish(); // the picture's own GL work is not the HUD's
     const auto t0 = Clock::now();
     bool changed = false;
-    if (!cached()) {
+    if (!cached())
         changed = runImGui(f, controls, false);
-    } else {
-        if (needsRender(f, controls, now)) {
-            overlay_->begin(fbWidth_, fbHeight_, cacheRect_);
-            changed = runImGui(f, controls, true);
-            overlay_->end();
-            cacheValid_ = overlay_->available();
-            renderedVisible_ = visible_;
-            renderedHelp_ = help_;
-            renderedSerial_ = messageSerial_;
-            renderedControls_ = controls;
-            figuresKey_ = figuresKey(f);
-            renderedAt_ = now;
-            std::memcpy(keys_.data(), ImGui::GetIO().KeysDown, sizeof(bool) * keys_.size());
-        }
-        // (Had the framebuffer failed, that frame went to the window: drawn directly from now.)
-        if (cacheValid_)
-            overlay_->composite(cacheRect_);
-    }
+    else if (cacheValid_)
+        overlay_->composite(cacheRect_);
     if (finish)
         glFinish();
-    lastMs_ = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    lastMs_ = prepareMs_ + std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    prepareMs_ = 0;
     if (draws_ > 0) { // the first builds the font atlas, once
         auto keep = [&](std::vector<double>& ring, uint64_t at) {
             if (ring.size() < 240)
@@ -212,6 +235,11 @@ bool Hud::draw(const HudFigures& f, HudControls& controls) {
     }
     ++draws_;
     return changed;
+}
+
+bool Hud::draw(const HudFigures& f, HudControls& controls) {
+    const bool changed = prepare(f, controls);
+    return drawOver(f, controls) || changed;
 }
 
 bool Hud::runImGui(const HudFigures& f, HudControls& controls, bool intoCache) {

@@ -59,9 +59,19 @@ class Hud {
     // The pointer or keyboard is over a HUD window: the trackball must not see the event.
     bool wantsMouse() const;
     bool wantsKeyboard() const;
-    // Draws over the current GL frame (call before swapping). True when a control changed.
+    // Each pass of the display's loop: brings the cached HUD up to date (ImGui runs when what it
+    // shows changed). True when a control changed.
+    bool prepare(const HudFigures& figures, HudControls& controls);
+    // Whether the window must be drawn again for the HUD (its picture changed, it appeared or
+    // went, or it is drawn directly).
+    bool needsFrame() const;
+    // Draws the HUD over the current GL frame (call after the picture, before swapping). True
+    // when a control changed (drawn directly).
+    bool drawOver(const HudFigures& figures, HudControls& controls);
+    // prepare() then drawOver(): a window drawn on every pass.
     bool draw(const HudFigures& figures, HudControls& controls);
-    // Time spent in the last draw() and the median of the last 240 draws, milliseconds (a
+    // Time the HUD spent on the last frame drawn (drawOver and the prepare calls since the
+    // frame before) and the median of the last 240 frames, milliseconds (a
     // median: on a shared machine a draw preempted by another process says nothing of the HUD).
     // Every 30th draw is timed to completion of its GL work (glFinish before and after, so
     // llvmpipe's deferred rasterisation is counted too): finishedMs is the median of those.
@@ -113,6 +123,8 @@ class Hud {
     std::array<bool, 512> keys_{};
     int settle_ = 0; // frames still drawn after an interaction (ImGui settles a frame late)
     uint64_t imguiFrames_ = 0;
+    bool showing_ = false, composited_ = false, pictureChanged_ = false;
+    double prepareMs_ = 0;
 
     static double median(std::vector<double> v);
     double lastMs_ = 0;

@@ -43,6 +43,7 @@ struct WindowState {
     bool fit = false;      // F: frame the object from the current direction
     bool homeSet = false;  // the first view is framed once the server told the model's box
     bool orbiting = false; // --frames in the window: input waits until the orbit is written
+    bool refresh = true;   // the window system asks for the window to be drawn again
 };
 
 WindowState* stateOf(GLFWwindow* w) {
@@ -221,6 +222,7 @@ int runWindow(const DisplayOptions& opt) {
     glfwSetCursorPosCallback(win, onCursor);
     glfwSetScrollCallback(win, onScroll);
     glfwSetKeyCallback(win, onKey);
+    glfwSetWindowRefreshCallback(win, [](GLFWwindow* w) { stateOf(w)->refresh = true; });
     auto hud = std::make_unique<Hud>(win); // after ours: ImGui chains to them
     st.hud = hud.get();
     std::fputs(kDisplayHelp, stdout);
@@ -246,6 +248,9 @@ int runWindow(const DisplayOptions& opt) {
     uint64_t lastRequest = 0;
     Clock::time_point lastRequestTime = Clock::now(), lastTitle = Clock::now();
     Clock::time_point lastHudLog = Clock::now();
+    Clock::time_point lastDraw = Clock::now();
+    int drawnW = 0, drawnH = 0;
+    bool newImage = false;
     std::deque<Clock::time_point> completions;
     int screenshots = 0, recordings = 0;
     const auto stillAfter = std::chrono::duration<double>(opt.refineDelayS * 0.25);
@@ -390,6 +395,19 @@ int runWindow(const DisplayOptions& opt) {
             }
         }
 
+        while (!completions.empty() && now - completions.front() > std::chrono::seconds(1))
+            completions.pop_front();
+        HudFigures figures;
+        figures.framesPerSecond = double(completions.size());
+        figures.last = &link.lastCompleted();
+        figures.levels = &link.levels();
+        figures.liveClients = link.liveClients();
+        figures.serverSilent = link.serverSilent();
+        figures.moving = coarseInFlight || st.button >= 0;
+        if (recorder.recording())
+            figures.recording = recorder.path();
+        const HudControls before = st.controls;
+        bool hudChanged = hud->prepare(figures, st.controls);
         // Only a complete frame reaches the screen: the last one stays until the next is whole.
         const CompletedImage& image = link.completedImage();
         if (image.width > 0 && image.requestId != shownRequest) {
@@ -404,99 +422,102 @@ int runWindow(const DisplayOptions& opt) {
                                 image.pixels.data());
             }
             shownRequest = image.requestId;
+            newImage = true;
         }
-        glViewport(0, 0, fbw, fbh);
-        glClearColor(41 / 255.f, 44 / 255.f, 52 / 255.f, 1.f);
-        glClear(GL_COLOR_BUFFER_BIT);
-        if (texW > 0) {
-            glEnable(GL_TEXTURE_2D);
-            glBindTexture(GL_TEXTURE_2D, tex);
-            glMatrixMode(GL_PROJECTION);
-            glLoadIdentity();
-            glMatrixMode(GL_MODELVIEW);
-            glLoadIdentity();
-            glColor4f(1, 1, 1, 1);
-            // Row 0 of the image is the top: flip t.
-            glBegin(GL_QUADS);
-            glTexCoord2f(0, 1), glVertex2f(-1, -1);
-            glTexCoord2f(1, 1), glVertex2f(1, -1);
-            glTexCoord2f(1, 0), glVertex2f(1, 1);
-            glTexCoord2f(0, 0), glVertex2f(-1, 1);
-            glEnd();
-            glDisable(GL_TEXTURE_2D);
-        }
-
-        while (!completions.empty() && now - completions.front() > std::chrono::seconds(1))
-            completions.pop_front();
-        HudFigures figures;
-        figures.framesPerSecond = double(completions.size());
-        figures.last = &link.lastCompleted();
-        figures.levels = &link.levels();
-        figures.liveClients = link.liveClients();
-        figures.serverSilent = link.serverSilent();
-        figures.moving = coarseInFlight || st.button >= 0;
-        if (recorder.recording())
-            figures.recording = recorder.path();
-        const HudControls before = st.controls;
-        if (hud->draw(figures, st.controls) &&
-            (before.level != st.controls.level ||
-             before.mode != st.controls.mode || before.autoLevel != st.controls.autoLevel))
-            st.needFull = true;
-        if (hud->visible() && now - lastHudLog > std::chrono::seconds(5)) {
-            lastHudLog = now;
-            spdlog::info("HUD: {:.3f} ms per frame drawn (median {:.3f} ms; {:.3f} ms with its GL "
-                         "work finished)",
-                         hud->lastMs(), hud->medianMs(), hud->finishedMs());
-        }
-
-        // Recording: what the window shows, at a steady --record-fps (frames repeat while the
-        // picture waits for the cluster, so the video plays in real time).
-        if (recordAtStart && texW > 0) {
-            recordAtStart = false;
-            st.toggleRecording = false;
-            try {
-                std::error_code ec;
-                if (!opt.outDir.empty())
-                    std::filesystem::create_directories(opt.outDir, ec); // --record may lie in it
-                recorder.start(opt.recordPath, fbw, fbh, opt.recordFps, "--record");
-                recordStart = now;
-                hud->message("recording to " + opt.recordPath + " (V stops)");
-            } catch (const InputError& e) {
-                hud->message(e.what());
+        // The window is drawn again only when what it shows changed (a new picture, the HUD, a
+        // resize or an expose, a recording): a still window costs llvmpipe nothing, and the
+        // clients on the same cores render faster.
+        const bool redraw = newImage || fbw != drawnW || fbh != drawnH || st.refresh ||
+                            hud->needsFrame() || recorder.recording() || st.toggleRecording ||
+                            recordAtStart || now - lastDraw > std::chrono::milliseconds(500);
+        if (redraw) {
+            newImage = false;
+            st.refresh = false;
+            drawnW = fbw, drawnH = fbh;
+            lastDraw = now;
+            glViewport(0, 0, fbw, fbh);
+            glClearColor(41 / 255.f, 44 / 255.f, 52 / 255.f, 1.f);
+            glClear(GL_COLOR_BUFFER_BIT);
+            if (texW > 0) {
+                glEnable(GL_TEXTURE_2D);
+                glBindTexture(GL_TEXTURE_2D, tex);
+                glMatrixMode(GL_PROJECTION);
+                glLoadIdentity();
+                glMatrixMode(GL_MODELVIEW);
+                glLoadIdentity();
+                glColor4f(1, 1, 1, 1);
+                // Row 0 of the image is the top: flip t.
+                glBegin(GL_QUADS);
+                glTexCoord2f(0, 1), glVertex2f(-1, -1);
+                glTexCoord2f(1, 1), glVertex2f(1, -1);
+                glTexCoord2f(1, 0), glVertex2f(1, 1);
+                glTexCoord2f(0, 0), glVertex2f(-1, 1);
+                glEnd();
+                glDisable(GL_TEXTURE_2D);
             }
-        }
-        if (st.toggleRecording) {
-            st.toggleRecording = false;
-            if (recorder.recording()) {
-                hud->message(recorder.stop());
-            } else {
-                std::error_code ec;
-                std::filesystem::create_directories(outDir, ec); // as P does
-                const std::string path = nextFreeName(outDir, "k10-recording-%03d.mp4", recordings);
+            hudChanged = hud->drawOver(figures, st.controls) || hudChanged;
+            if (hud->visible() && now - lastHudLog > std::chrono::seconds(5)) {
+                lastHudLog = now;
+                spdlog::info(
+                    "HUD: {:.3f} ms per frame drawn (median {:.3f} ms; {:.3f} ms with its GL "
+                    "work finished)",
+                    hud->lastMs(), hud->medianMs(), hud->finishedMs());
+            }
+
+            // Recording: what the window shows, at a steady --record-fps (frames repeat while the
+            // picture waits for the cluster, so the video plays in real time).
+            if (recordAtStart && texW > 0) {
+                recordAtStart = false;
+                st.toggleRecording = false;
                 try {
-                    recorder.start(path, fbw, fbh, opt.recordFps, "V");
+                    std::error_code ec;
+                    if (!opt.outDir.empty())
+                        std::filesystem::create_directories(opt.outDir,
+                                                            ec); // --record may lie in it
+                    recorder.start(opt.recordPath, fbw, fbh, opt.recordFps, "--record");
                     recordStart = now;
-                    hud->message("recording to " + path + " (V stops)");
+                    hud->message("recording to " + opt.recordPath + " (V stops)");
                 } catch (const InputError& e) {
-                    hud->message(e.what()); // the window keeps running
+                    hud->message(e.what());
                 }
             }
-        }
-        if (recorder.recording()) {
-            if (fbw != recorder.width() || fbh != recorder.height()) {
-                hud->message("window resized: " + recorder.stop());
-            } else {
-                const double elapsed = std::chrono::duration<double>(now - recordStart).count();
-                const uint64_t due = uint64_t(elapsed * opt.recordFps) + 1;
-                if (due > recorder.frames()) {
-                    readWindow(fbw, fbh, readBack, rowScratch);
-                    for (uint64_t k = recorder.frames(); k < due && recorder.recording(); ++k)
-                        if (!recorder.add(readBack))
-                            hud->message("recording stopped: ffmpeg is gone");
+            if (st.toggleRecording) {
+                st.toggleRecording = false;
+                if (recorder.recording()) {
+                    hud->message(recorder.stop());
+                } else {
+                    std::error_code ec;
+                    std::filesystem::create_directories(outDir, ec); // as P does
+                    const std::string path =
+                        nextFreeName(outDir, "k10-recording-%03d.mp4", recordings);
+                    try {
+                        recorder.start(path, fbw, fbh, opt.recordFps, "V");
+                        recordStart = now;
+                        hud->message("recording to " + path + " (V stops)");
+                    } catch (const InputError& e) {
+                        hud->message(e.what()); // the window keeps running
+                    }
                 }
             }
-        }
-        glfwSwapBuffers(win);
+            if (recorder.recording()) {
+                if (fbw != recorder.width() || fbh != recorder.height()) {
+                    hud->message("window resized: " + recorder.stop());
+                } else {
+                    const double elapsed = std::chrono::duration<double>(now - recordStart).count();
+                    const uint64_t due = uint64_t(elapsed * opt.recordFps) + 1;
+                    if (due > recorder.frames()) {
+                        readWindow(fbw, fbh, readBack, rowScratch);
+                        for (uint64_t k = recorder.frames(); k < due && recorder.recording(); ++k)
+                            if (!recorder.add(readBack))
+                                hud->message("recording stopped: ffmpeg is gone");
+                    }
+                }
+            }
+            glfwSwapBuffers(win);
+        } // redraw
+        if (hudChanged && (before.level != st.controls.level || before.mode != st.controls.mode ||
+                           before.autoLevel != st.controls.autoLevel))
+            st.needFull = true;
 
         if (st.screenshot && image.width > 0) {
             std::error_code ec;
