@@ -281,6 +281,7 @@ class ClientLoop {
     void useModel(zmq::socket_t& sock, k10::Model model) {
         model_ = std::move(model);
         prepared_.clear();
+        morphs_.clear(); // geomorphs of the model before
         haveModel_ = true;
         k10::OutgoingMessage m;
         m.body().initClientReady().setModelHash(model_.contentHash);
@@ -323,18 +324,45 @@ class ClientLoop {
     }
 
     // Level t: a stored level is kept for the session; a geomorph between two (the budget's
-    // moving frames, the level slider) is built on demand, the last one kept.
+    // moving frames, the level slider) is built on demand and the last few kept. The budget's
+    // moving frames range from the user's level to coarser ones, and the refine after a motion
+    // returns to the user's level: the finest geomorph in recent use is never the one evicted,
+    // so that refine finds it prepared however many levels the motion went through.
     const k10::PreparedLevel& level(double t) {
         if (!k10::isStoredLevel(t)) {
-            if (!morph_ || morphLevel_ != t) {
+            auto it = std::find_if(morphs_.begin(), morphs_.end(),
+                                   [t](const Morph& m) { return m.t == t; });
+            if (it == morphs_.end()) {
                 k10::Timer timer;
-                morph_ = k10::prepareBalls(k10::morphBalls(model_, t), model_.kernel, model_.grid,
-                                           int(std::floor(t)));
-                morphLevel_ = t;
+                morphs_.push_back({t,
+                                   k10::prepareBalls(k10::morphBalls(model_, t), model_.kernel,
+                                                     model_.grid, int(std::floor(t))),
+                                   0});
+                it = std::prev(morphs_.end());
                 spdlog::debug("prepared level {} ({} primitives) in {:.1f} ms", t,
-                              k10::primitiveCount(*morph_), timer.elapsedMs());
+                              k10::primitiveCount(*it->prepared), timer.elapsedMs());
             }
-            return *morph_;
+            it->lastUse = ++morphUses_;
+            const double used = it->t;
+            if (morphs_.size() > kMorphsKept) {
+                auto recent = [&](const Morph& m) {
+                    return m.lastUse + kMorphRecent >= morphUses_;
+                };
+                auto finest = morphs_.end();
+                for (auto m = morphs_.begin(); m != morphs_.end(); ++m)
+                    if (recent(*m) && (finest == morphs_.end() || m->t < finest->t))
+                        finest = m;
+                auto oldest = morphs_.end();
+                for (auto m = morphs_.begin(); m != morphs_.end(); ++m)
+                    if (m != finest && m->t != used &&
+                        (oldest == morphs_.end() || m->lastUse < oldest->lastUse))
+                        oldest = m;
+                if (oldest != morphs_.end())
+                    morphs_.erase(oldest);
+            }
+            return *std::find_if(morphs_.begin(), morphs_.end(), [used](const Morph& m) {
+                        return m.t == used;
+                    })->prepared;
         }
         const int l = int(t);
         auto it = prepared_.find(l);
@@ -491,8 +519,17 @@ class ClientLoop {
     std::vector<Job> jobs_; // received, not rendered yet
     size_t nextJob_ = 0;    // jobs_[nextJob_..] are not started
     uint64_t jobsCancelled_ = 0;
-    std::shared_ptr<const k10::PreparedLevel> morph_; // the last geomorph level prepared
-    double morphLevel_ = -1;
+    // The geomorph levels prepared last (a few MB each at most) and when each was last used,
+    // counted in level lookups (one a tile job); the finest used in the last kMorphRecent stays.
+    struct Morph {
+        double t;
+        std::shared_ptr<const k10::PreparedLevel> prepared;
+        uint64_t lastUse;
+    };
+    static constexpr size_t kMorphsKept = 4;
+    static constexpr uint64_t kMorphRecent = 100000;
+    std::vector<Morph> morphs_;
+    uint64_t morphUses_ = 0;
     std::deque<k10::Pixels> buffers_; // pixels of the results not sent yet, one per tile
     std::deque<k10::Pixels> encoded_; // the same, encoded, for jobs asking for an encoding
     k10::TileResultsBuilder results_;

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The frame-budget level of detail (issue 15 item 2), run on demand:
-#   tests/bench/bench_level_budget.sh BIN_DIR MODEL.k10 [FPS] [FRAMES]
+#   tests/bench/bench_level_budget.sh BIN_DIR MODEL.k10 [FPS] [FRAMES] [LEVEL]
 # A cluster on this machine (image server + 2 clients x 1 thread) and the headless display
 # driving an orbit of FRAMES views with --fps FPS, at 512x512 and 1920x1080. Prints, per size:
 # the frames/s of the full-quality orbit (no budget) for comparison, the frames/s held while
@@ -11,6 +11,7 @@ bin=$(cd "$1" && pwd)
 model=$2
 fps=${3:-30}
 frames=${4:-60}
+level=${5:-0}
 py=python3
 [ -x /usr/bin/python3 ] && py=/usr/bin/python3
 work=$(mktemp -d "${TMPDIR:-/tmp}/k10-budget.XXXXXX")
@@ -33,9 +34,9 @@ for c in 1 2; do
 done
 display() { "$bin/k10-display" --server "ipc://$work/d.sock" --headless --quiet "$@" > /dev/null 2>&1; }
 display --frames 1 --out "$work/warm" || { echo "cluster failed" >&2; exit 1; }
-for size in 512x512 1920x1080; do
-    display --frames 8 --size "$size" --out "$work/full-$size" || { echo "full orbit failed" >&2; exit 1; }
-    display --frames "$frames" --size "$size" --fps "$fps" --out "$work/budget-$size" \
+for size in ${SIZES:-512x512 1920x1080}; do
+    display --frames 8 --size "$size" --level "$level" --out "$work/full-$size" || { echo "full orbit failed" >&2; exit 1; }
+    display --frames "$frames" --size "$size" --level "$level" --fps "$fps" --out "$work/budget-$size" \
         || { echo "driven orbit failed" >&2; exit 1; }
     "$py" - "$work/full-$size/frames.json" "$work/budget-$size/frames.json" "$size" "$fps" <<'PYEOF'
 import json, sys
