@@ -137,6 +137,7 @@ int main(int argc, char** argv) {
     figures.last = &last;
     figures.levels = &levels;
     figures.liveClients = 2;
+    glfwGetFramebufferSize(win, &figures.framebufferWidth, &figures.framebufferHeight);
     k10::HudControls controls;
     controls.level = 0;
 
@@ -152,10 +153,14 @@ int main(int argc, char** argv) {
         }
         figures.framesPerSecond = 28 + double((frame / 20) % 5);
         figures.moving = (frame / 90) % 2 == 0;
+        // (As the window's cursor callback does, the pointer is told to the HUD.)
         if (hover) // over the panel's figures (top left), moving a little each frame
             glfwSetCursorPos(win, 60 + double(frame % 40), 30 + double(frame % 7));
         else
             glfwSetCursorPos(win, width - 40, height - 40);
+        double px = 0, py = 0;
+        glfwGetCursorPos(win, &px, &py);
+        hud.pointerAt(px, py);
         glfwPollEvents();
         ++frame;
     };

@@ -134,4 +134,13 @@ for ((i = 0; i < 150; i++)); do kill -0 "$display" 2>/dev/null || break; sleep 0
 kill -0 "$display" 2>/dev/null && fail "Q did not close the window"
 wait "$display" || fail "the display exited with an error"
 grep -o "HUD: .*" "$LOGS/display.log" | tail -1 | sed 's/^/  /'
+# The HUD is cached: ImGui runs when what it shows changes, not on every frame drawn (the
+# recording above drew every pass with the HUD on screen).
+summary=$(grep -o "window: [0-9]* frames drawn.*" "$LOGS/display.log" | tail -1)
+note "$summary"
+read -r drawn imgui <<< "$(sed -n 's/window: \([0-9]*\) frames drawn.*ImGui \([0-9]*\) times.*/\1 \2/p' <<< "$summary")"
+[ -n "$drawn" ] && [ -n "$imgui" ] || fail "no window summary in the log"
+if [[ "$summary" == *"cached in a texture"* ]]; then
+    [ "$imgui" -lt $((drawn / 2)) ] || fail "the cached HUD ran ImGui $imgui times for $drawn frames drawn"
+fi
 note "HUD, F, R, H, the slider and V work"

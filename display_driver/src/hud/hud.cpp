@@ -121,10 +121,12 @@ void premultipliedCallback(const ImDrawList*, const ImDrawCmd*) {
 
 bool Hud::needsRender(const HudFigures& f, const HudControls& controls, Clock::time_point now) {
     ImGuiIO& io = ImGui::GetIO();
-    int fbw = 0, fbh = 0;
-    glfwGetFramebufferSize(window_, &fbw, &fbh);
-    double x = 0, y = 0;
-    glfwGetCursorPos(window_, &x, &y);
+    int fbw = f.framebufferWidth, fbh = f.framebufferHeight;
+    if (fbw <= 0 || fbh <= 0)
+        glfwGetFramebufferSize(window_, &fbw, &fbh);
+    double x = pointerX_, y = pointerY_;
+    if (!pointerKnown_)
+        glfwGetCursorPos(window_, &x, &y);
     int buttons = 0;
     for (int b = 0; b < 3; ++b)
         buttons |= glfwGetMouseButton(window_, b) == GLFW_PRESS ? 1 << b : 0;
@@ -174,12 +176,17 @@ bool Hud::prepare(const HudFigures& f, HudControls& controls) {
     }
     if (!cached())
         return false; // ImGui runs in drawOver
-    const bool finish = draws_ % 30 == 15;
-    if (finish)
-        glFinish(); // the last frame's GL work is not the HUD's
-    const auto t0 = Clock::now();
+    auto t0 = Clock::now();
     bool changed = false;
-    if (needsRender(f, controls, now)) {
+    const bool render = needsRender(f, controls, now);
+    // Every 30th frame drawn, a re-render is timed with its GL work finished.
+    const bool finish = render && draws_ % 30 == 15;
+    if (finish) {
+        prepareMs_ += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+        glFinish(); // the last frame's GL work is not the HUD's
+        t0 = Clock::now();
+    }
+    if (render) {
         overlay_->begin(fbWidth_, fbHeight_, cacheRect_);
         changed = runImGui(f, controls, true);
         overlay_->end();

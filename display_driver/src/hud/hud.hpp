@@ -33,7 +33,8 @@ struct HudFigures {
     uint32_t liveClients = 0;
     bool serverSilent = false;
     bool moving = false;
-    std::string recording; // the file being recorded, empty when not
+    std::string recording;                           // the file being recorded, empty when not
+    int framebufferWidth = 0, framebufferHeight = 0; // the window's (0: the HUD asks GLFW)
 };
 
 // What the HUD lets the user change.
@@ -56,6 +57,9 @@ class Hud {
     void toggleHelp() { help_ = !help_; }
     // Shown on screen for a few seconds and printed on the terminal.
     void message(const std::string& text);
+    // The pointer moved (the window's cursor callback; without it the HUD asks GLFW each pass,
+    // an X round trip).
+    void pointerAt(double x, double y) { pointerX_ = x, pointerY_ = y, pointerKnown_ = true; }
     // The pointer or keyboard is over a HUD window: the trackball must not see the event.
     bool wantsMouse() const;
     bool wantsKeyboard() const;
@@ -118,7 +122,9 @@ class Hud {
     HudControls renderedControls_;
     uint64_t figuresKey_ = 0;
     Clock::time_point renderedAt_{};
-    double cursorX_ = -1, cursorY_ = -1;
+    double cursorX_ = -1, cursorY_ = -1; // where the pointer was at the last pass
+    double pointerX_ = -1, pointerY_ = -1;
+    bool pointerKnown_ = false;
     int buttons_ = 0;
     std::array<bool, 512> keys_{};
     int settle_ = 0; // frames still drawn after an interaction (ImGui settles a frame late)

@@ -64,6 +64,8 @@ void onMouseButton(GLFWwindow* w, int button, int action, int) {
 
 void onCursor(GLFWwindow* w, double x, double y) {
     WindowState& s = *stateOf(w);
+    if (s.hud)
+        s.hud->pointerAt(x, y);
     if (s.button < 0)
         return;
     int ww, wh;
@@ -276,7 +278,9 @@ int runWindow(const DisplayOptions& opt) {
     }
     Clock::time_point orbitStart = Clock::now();
 
+    uint64_t passes = 0, framesDrawn = 0;
     while (!glfwWindowShouldClose(win)) {
+        ++passes;
         glfwPollEvents();
         if (link.poll(st.button >= 0 ? 1 : 4)) {
             completions.push_back(Clock::now());
@@ -404,6 +408,8 @@ int runWindow(const DisplayOptions& opt) {
         figures.liveClients = link.liveClients();
         figures.serverSilent = link.serverSilent();
         figures.moving = coarseInFlight || st.button >= 0;
+        figures.framebufferWidth = fbw;
+        figures.framebufferHeight = fbh;
         if (recorder.recording())
             figures.recording = recorder.path();
         const HudControls before = st.controls;
@@ -431,6 +437,7 @@ int runWindow(const DisplayOptions& opt) {
                             hud->needsFrame() || recorder.recording() || st.toggleRecording ||
                             recordAtStart || now - lastDraw > std::chrono::milliseconds(500);
         if (redraw) {
+            ++framesDrawn;
             newImage = false;
             st.refresh = false;
             drawnW = fbw, drawnH = fbh;
@@ -558,6 +565,10 @@ int runWindow(const DisplayOptions& opt) {
     }
     if (recorder.recording())
         spdlog::info("{}", recorder.stop());
+    spdlog::info(
+        "window: {} frames drawn in {} passes of its loop; the HUD ran ImGui {} times ({})",
+        framesDrawn, passes, hud->imguiFrames(),
+        hud->cached() ? "cached in a texture" : "drawn directly");
     link.sayBye();
     link.poll(0);
     glDeleteTextures(1, &tex);
