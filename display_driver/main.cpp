@@ -7,6 +7,7 @@
 #include "k10/net/endpoint.hpp"
 #include "k10/net/messaging.hpp"
 #include "k10/util/input_error.hpp"
+#include "k10/view/look_parse.hpp"
 #include "k10/view/view_parse.hpp"
 
 int main(int argc, char** argv) {
@@ -24,6 +25,15 @@ int main(int argc, char** argv) {
                                "frames/s held while the camera moves, choosing the level and "
                                "resolution (window default 30; headless: drive the orbit so)");
     app.add_option("--mode", mode, "blend or union")->capture_default_str();
+    auto* samples = app.add_option(
+        "--samples", opt.samples,
+        "jittered samples per pixel the still image converges to, one pass at a time (1.." +
+            std::to_string(k10::kMaxSamples) + "; 1: off; window default 8, headless 1)");
+    std::string colour = "clay", background, light = "camera";
+    app.add_option("--colour,--color", colour, "object colour: a name or #RRGGBB (clay)");
+    app.add_option("--background", background,
+                   "background: COLOUR or TOP:BOTTOM (vertical gradient)");
+    app.add_option("--light", light, "key light: camera, headlight or AZ,EL (degrees)");
     app.add_option("--view", view,
                    "first view AZ,EL,DIST[,PANX,PANY[,ROLL]], DIST in bounding-sphere radii or fit "
                    "(default 30,20,fit: the whole object in the picture)");
@@ -71,6 +81,14 @@ int main(int argc, char** argv) {
             opt.mode = k10::RenderMode::Union;
         else if (mode != "blend")
             throw k10::InputError("--mode", "expected blend or union");
+        if (samples->count())
+            k10::parseSamples(opt.samples);
+        else
+            opt.samples = opt.headless ? 1 : 8;
+        opt.look.albedo = k10::parseObjectColour(colour);
+        if (!background.empty())
+            k10::parseBackground(background, opt.look);
+        opt.look.light = k10::parseLight(light);
         if (!(opt.level >= 0) || !std::isfinite(opt.level))
             throw k10::InputError("--level", "must be a number >= 0");
         if (fps->count() && (!(opt.fps > 0) || !std::isfinite(opt.fps) || opt.fps > 1000))

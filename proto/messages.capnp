@@ -6,7 +6,7 @@
 
 $import "/capnp/c++.capnp".namespace("k10::proto");
 
-const protocolVersion :UInt32 = 6;
+const protocolVersion :UInt32 = 7;
 # 2: tile jobs and tile results travel in lists (TileJobs, TileResults), several per message.
 # 3: pixel encodings negotiated in the hellos (lz4 beside rgb8); FrameStats has wire bytes.
 # 4: model hashes are BLAKE2b (64 hex digits); FrameStats has the trust counters (liars, expired
@@ -15,6 +15,9 @@ const protocolVersion :UInt32 = 6;
 #    FrameStats has the tiles per client.
 # 6: a real level t (geomorphs) in FrameRequest, FrameStarted and TileJob (levelT; level is
 #    floor(t)); CancelJobs / JobsDropped: clients drop the unstarted jobs of superseded frames.
+# 7: progressive antialiasing and the look: FrameRequest asks for `samples` passes and a Look;
+#    the server runs passes 0..samples-1 of a still camera as successive frames (FrameStarted,
+#    TileJob and FrameStats say which pass); TileJob carries the Look.
 
 struct View {
   # Same meaning as --view AZ,EL,DIST,PANX,PANY (k10/render_types.hpp ViewSpec).
@@ -25,6 +28,19 @@ struct View {
   panY         @4 :Float64;
   up           @5 :UInt8;      # UpAxis code (k10/up_axis.hpp): 0 z, 1 y, 2 x, 3 -z, 4 -y, 5 -x
   rollDeg      @6 :Float64;
+}
+
+struct Look {
+  # How a shaded image looks (k10/view/render_types.hpp LookSpec; k10-render --colour,
+  # --background, --light). Masks ignore it.
+  albedoR          @0 :Float64;  # object colour, linear light, each in [0, 1]
+  albedoG          @1 :Float64;
+  albedoB          @2 :Float64;
+  backgroundTop    @3 :UInt32;   # gamma-encoded 0xRRGGBB of row 0
+  backgroundBottom @4 :UInt32;   # of the last row (equal to the top: a plain colour)
+  light            @5 :UInt8;    # LightKind: 0 camera, 1 headlight, 2 direction
+  lightAzimuthDeg  @6 :Float64;  # light 2: where the key light comes from
+  lightElevationDeg @7 :Float64;
 }
 
 enum RenderMode {
@@ -95,6 +111,8 @@ struct TileJob {
   encoding @9 :PixelEncoding;    # how to send the pixels back (one the client offered)
   levelT  @10 :Float64;          # the level t in [0, L] (level = floor(t)); between two stored
                                  # levels a geomorph (k10/model/level_morph.hpp)
+  samplePass @11 :UInt32;        # the jittered sample pass to trace (k10/view/sample_pass.hpp)
+  look    @12 :Look;
 }
 
 struct TileJobs {
@@ -155,6 +173,8 @@ struct FrameRequest {
   width     @5 :UInt32;
   height    @6 :UInt32;
   levelT    @7 :Float64;         # the level t in [0, L]; level is floor(t)
+  samples   @8 :UInt32;          # sample passes wanted while the camera stays (0 or 1: one)
+  look      @9 :Look;            # absent: the default look
 }
 
 struct FrameStarted {
@@ -165,6 +185,8 @@ struct FrameStarted {
   height    @4 :UInt32;
   level     @5 :UInt32;
   levelT    @6 :Float64;
+  samplePass @7 :UInt32;         # which pass of the request this frame is (0 first)
+  samples   @8 :UInt32;          # passes the request will get unless a new camera comes
 }
 
 struct FrameRejected {
@@ -192,6 +214,7 @@ struct FrameStats {
   clientNames   @14 :List(Text);   # the clients that rendered tiles of this frame (host:pid),
   clientTiles   @15 :List(UInt32); # and how many each (same order), for the HUD's load bars
   cancelledJobs @16 :UInt64;     # jobs of superseded frames clients dropped unrendered (total)
+  samplePass    @17 :UInt32;     # the pass this frame was
 }
 
 struct LevelInfo {

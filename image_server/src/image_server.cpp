@@ -176,14 +176,14 @@ void ImageServer::run(const std::atomic<bool>& stop) {
     }
     spdlog::info("stopped: {} frames completed, {} tiles, {} late tiles dropped, {} rejected "
                  "({} log lines and {} replies held back by the rate limits), {} jobs expired, "
-                 "{} jobs of superseded frames cancelled unrendered, {} tiles checked, {} liars dropped ({} of their tiles redone), {} displays "
+                 "{} jobs of superseded frames cancelled unrendered, {} tiles checked, {} liars "
+                 "dropped ({} of their tiles redone), {} displays "
                  "refused, {} connections refused",
                  counters_.framesCompleted, counters_.tilesCompleted, counters_.lateTilesDropped,
                  counters_.rejected, counters_.rejectLogsSuppressed,
                  counters_.rejectRepliesSuppressed, counters_.jobsExpired, counters_.jobsCancelled,
-                 counters_.tilesChecked,
-                 counters_.liarsDropped, counters_.tilesRedone, counters_.displaysRefused,
-                 zap_ ? zap_->refused() : 0);
+                 counters_.tilesChecked, counters_.liarsDropped, counters_.tilesRedone,
+                 counters_.displaysRefused, zap_ ? zap_->refused() : 0);
 }
 
 void ImageServer::reject(zmq::socket_t& socket, const std::string& peer, const std::string& port,
@@ -675,6 +675,17 @@ bool ImageServer::onCheckedCopy(Client& client, uint32_t tileId, const TileRect&
 void ImageServer::redoTilesOf(const std::string& liar) {
     if (!frame_.active)
         return;
+    if (frame_.settings.samplePass > 0) {
+        // The display has summed the liar's tiles of earlier passes: painting over one tile
+        // cannot take them out, so the request starts again from its first pass.
+        spdlog::warn("frame {}: a liar's tiles are in sample passes 0..{}: starting the passes "
+                     "again",
+                     frame_.id, frame_.settings.samplePass);
+        FrameSettings again = frame_.settings;
+        again.samplePass = 0;
+        beginFrame(frame_.display, frame_.requestId, again, frame_.samples);
+        return;
+    }
     size_t n = 0;
     for (uint32_t t = 0; t < frame_.state.size(); ++t) {
         TileState& st = frame_.state[t];
@@ -742,12 +753,20 @@ void ImageServer::finishFrame() {
         counts.set(k++, tiles);
     }
     s.setCancelledJobs(counters_.jobsCancelled);
+    s.setSamplePass(uint32_t(frame_.settings.samplePass));
     post(display_, frame_.display, out.toZmq());
     frame_.active = false;
     counters_.framesCompleted++;
-    spdlog::debug("frame {} complete: {} tiles from {} clients in {:.1f} ms (first tile {:.1f} ms)",
-                  frame_.id, frame_.tiles.size(), frame_.contributors.size(), ms,
-                  frame_.firstTileMs);
+    spdlog::debug("frame {} (pass {} of {}) complete: {} tiles from {} clients in {:.1f} ms "
+                  "(first tile {:.1f} ms)",
+                  frame_.id, frame_.settings.samplePass + 1, frame_.samples, frame_.tiles.size(),
+                  frame_.contributors.size(), ms, frame_.firstTileMs);
+    if (frame_.settings.samplePass + 1 < frame_.samples) {
+        // The camera is still (no newer request came): the next sample pass of the same view.
+        FrameSettings next = frame_.settings;
+        next.samplePass++;
+        beginFrame(frame_.display, frame_.requestId, next, frame_.samples);
+    }
 }
 
 void ImageServer::onDisplayMessage(Received& msg) {
@@ -845,6 +864,9 @@ bool ImageServer::handleFrameRequest(const std::string& peer, proto::FrameReques
     s.view = readView(request.getView());
     s.mode = fromProto(request.getMode());
     s.mask = request.getMask();
+    if (request.hasLook())
+        s.look = readLook(request.getLook());
+    const uint32_t samples = request.getSamples();
     uint32_t w = request.getWidth(), h = request.getHeight();
     const double level = request.getLevelT();
     const uint32_t whole = request.getLevel(); // floor(t), checked too
@@ -862,6 +884,8 @@ bool ImageServer::handleFrameRequest(const std::string& peer, proto::FrameReques
                               levels > 0 ? levels - 1 : 0);
     else if (double(whole) != std::floor(level))
         problem = fmt::format("level {} and t = {} disagree (level is floor(t))", whole, level);
+    else if (samples > uint32_t(kMaxSamples))
+        problem = fmt::format("{} samples out of range (1 to {})", samples, kMaxSamples);
     if (!problem.empty()) {
         ++counters_.rejected;
         spdlog::warn("rejected frame request {}: {}", request.getRequestId(), problem);
@@ -875,17 +899,29 @@ bool ImageServer::handleFrameRequest(const std::string& peer, proto::FrameReques
     s.width = int(w);
     s.height = int(h);
     s.level = level;
-    flushToDisplay(); // tiles of the old frame that are already validated go before its successor
     if (frame_.active) {
         spdlog::debug("frame {} superseded with {} of {} tiles done", frame_.id, frame_.doneCount,
                       frame_.tiles.size());
     }
+    counters_.framesRequested++;
+    beginFrame(peer, request.getRequestId(), s, std::max(1, int(samples)));
+    dispatch();
+    return true;
+}
+
+void ImageServer::beginFrame(const std::string& displayPeer, uint64_t requestId,
+                             const FrameSettings& settings, int samples) {
+    // Copies: the callers may pass the finished frame's own fields, reset below.
+    const std::string peer = displayPeer;
+    const FrameSettings s = settings;
+    flushToDisplay(); // tiles of the old frame that are already validated go before its successor
     frame_ = Frame{};
     frame_.id = nextFrameId_++;
-    frame_.requestId = request.getRequestId();
+    frame_.requestId = requestId;
     frame_.active = true;
     frame_.display = peer;
     frame_.settings = s;
+    frame_.samples = samples;
     frame_.tiles = planTiles(s.width, s.height, options_.tileSize);
     frame_.state.assign(frame_.tiles.size(), TileState{});
     if (s.width != costWidth_ || s.height != costHeight_ ||
@@ -907,20 +943,19 @@ bool ImageServer::handleFrameRequest(const std::string& peer, proto::FrameReques
         frame_.displayEncodings = helloEncodings_;
     for (auto& [p, c] : clientMap_)
         c.jobEncoding = chooseEncoding(c);
-    counters_.framesRequested++;
     OutgoingMessage out;
     auto st = out.body().initFrameStarted();
-    st.setRequestId(frame_.requestId);
+    st.setRequestId(requestId);
     st.setFrameId(frame_.id);
     st.setTiles(uint32_t(frame_.tiles.size()));
-    st.setWidth(w);
-    st.setHeight(h);
-    st.setLevel(uint32_t(level));
-    st.setLevelT(level);
+    st.setWidth(uint32_t(s.width));
+    st.setHeight(uint32_t(s.height));
+    st.setLevel(uint32_t(s.level));
+    st.setLevelT(s.level);
+    st.setSamplePass(uint32_t(s.samplePass));
+    st.setSamples(uint32_t(samples));
     post(display_, peer, out.toZmq());
     cancelStaleJobs();
-    dispatch();
-    return true;
 }
 
 TileEncoding ImageServer::chooseEncoding(const Client& client) const {
@@ -944,6 +979,8 @@ void ImageServer::fillJob(proto::TileJob::Builder job, uint32_t tileId,
     job.setHeight(uint32_t(frame_.settings.height));
     writeRect(job.initRect(), frame_.tiles[tileId]);
     job.setEncoding(toProto(encoding));
+    job.setSamplePass(uint32_t(frame_.settings.samplePass));
+    writeLook(job.initLook(), frame_.settings.look);
 }
 
 namespace {

@@ -379,6 +379,12 @@ class ClientLoop {
         s.width = int(std::min<uint32_t>(job.getWidth(), 1 << 16));
         s.height = int(std::min<uint32_t>(job.getHeight(), 1 << 16));
         s.level = job.getLevelT();
+        if (job.getSamplePass() >= uint32_t(k10::kMaxSamples))
+            throw k10::DecodeError("job sample pass " + std::to_string(job.getSamplePass()) +
+                                   " out of range");
+        s.samplePass = int(job.getSamplePass());
+        if (job.hasLook())
+            s.look = k10::readLook(job.getLook());
         k10::TileRect r = k10::readRect(job.getRect());
         if (!k10::levelProblem(model_, s.level).empty())
             throw k10::DecodeError("job level out of range");

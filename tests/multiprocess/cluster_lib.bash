@@ -127,25 +127,28 @@ PY=python3
 [ -x /usr/bin/python3 ] && PY=/usr/bin/python3
 json_get() { "$PY" -c "import json,sys; d=json.load(open(sys.argv[1])); print($2)" "$1"; }
 
-# check_identical MODEL OUTDIR: every frame of OUTDIR/frames.json equals k10-render's image of
-# the same view, level, mode and size, pixel for pixel.
+# check_identical MODEL OUTDIR [K10-RENDER ARGS...]: every frame of OUTDIR/frames.json equals
+# k10-render's image of the same view, level, mode, size and samples (and the extra arguments,
+# e.g. the look), pixel for pixel.
 check_identical() {
     local model=$1 out=$2 n=0 file ae
+    shift 2
+    local extra=("$@")
     local specs
     specs=$("$PY" - "$out/frames.json" <<'PYEOF'
 import json, sys
 for f in json.load(open(sys.argv[1]))["frames"]:
     view = ",".join(repr(float(v)) for v in f["view"])
     print(f["file"], "--view", view, "--up", f.get("up", "z"), "--level", f["level"], "--mode", f["mode"],
-          "--size", "%dx%d" % tuple(f["size"]))
+          "--size", "%dx%d" % tuple(f["size"]), "--samples", f.get("samples", 1))
 PYEOF
 ) || fail "cannot read $out/frames.json"
     while read -r file args; do
         [ -n "$file" ] || continue
-        "$BIN/k10-render" "$model" $args --out "$WORK/ref_$n.png" > "$LOGS/render.log" 2>&1 \
-            || fail "k10-render $args failed"
+        "$BIN/k10-render" "$model" $args "${extra[@]}" --out "$WORK/ref_$n.png" \
+            > "$LOGS/render.log" 2>&1 || fail "k10-render $args ${extra[*]} failed"
         ae=$(compare -metric AE "$out/$file" "$WORK/ref_$n.png" null: 2>&1)
-        [ "$ae" = "0" ] || fail "$file differs from k10-render $args in $ae pixels"
+        [ "$ae" = "0" ] || fail "$file differs from k10-render $args ${extra[*]} in $ae pixels"
         n=$((n + 1))
     done <<< "$specs"
     [ "$n" -ge 1 ] || fail "no frames in $out/frames.json"

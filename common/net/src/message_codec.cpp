@@ -210,6 +210,48 @@ ViewSpec readView(proto::View::Reader in) {
     return v;
 }
 
+namespace {
+uint32_t packRgb(const uint8_t* c) {
+    return uint32_t(c[0]) << 16 | uint32_t(c[1]) << 8 | uint32_t(c[2]);
+}
+void unpackRgb(uint32_t v, uint8_t* c) {
+    c[0] = uint8_t(v >> 16);
+    c[1] = uint8_t(v >> 8);
+    c[2] = uint8_t(v);
+}
+} // namespace
+
+void writeLook(proto::Look::Builder out, const LookSpec& look) {
+    out.setAlbedoR(look.albedo.r);
+    out.setAlbedoG(look.albedo.g);
+    out.setAlbedoB(look.albedo.b);
+    out.setBackgroundTop(packRgb(look.backgroundTop));
+    out.setBackgroundBottom(packRgb(look.backgroundBottom));
+    out.setLight(uint8_t(look.light.kind));
+    out.setLightAzimuthDeg(look.light.azimuthDeg);
+    out.setLightElevationDeg(look.light.elevationDeg);
+}
+
+LookSpec readLook(proto::Look::Reader in) {
+    LookSpec look;
+    look.albedo = {in.getAlbedoR(), in.getAlbedoG(), in.getAlbedoB()};
+    for (double c : {look.albedo.r, look.albedo.g, look.albedo.b})
+        if (!(c >= 0.0 && c <= 1.0)) // also false for NaN
+            throw DecodeError("look: object colour outside [0, 1]");
+    if (in.getBackgroundTop() > 0xFFFFFFu || in.getBackgroundBottom() > 0xFFFFFFu)
+        throw DecodeError("look: background is not an RGB colour");
+    unpackRgb(in.getBackgroundTop(), look.backgroundTop);
+    unpackRgb(in.getBackgroundBottom(), look.backgroundBottom);
+    if (in.getLight() > uint8_t(LightKind::Direction))
+        throw DecodeError("look: unknown light " + std::to_string(in.getLight()));
+    look.light.kind = LightKind(in.getLight());
+    look.light.azimuthDeg = in.getLightAzimuthDeg();
+    look.light.elevationDeg = in.getLightElevationDeg();
+    if (!std::isfinite(look.light.azimuthDeg) || !(std::fabs(look.light.elevationDeg) <= 90.0))
+        throw DecodeError("look: light direction out of range");
+    return look;
+}
+
 void writeRect(proto::Rect::Builder out, const TileRect& rect) {
     out.setX0(rect.x0);
     out.setY0(rect.y0);

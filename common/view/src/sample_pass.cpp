@@ -90,14 +90,21 @@ SampleSum::SampleSum(int width, int height)
     : width_(width), height_(height), sum_(size_t(width) * size_t(height) * 3, 0) {}
 
 void SampleSum::addTile(const TileRect& rect, const Pixels& tile) {
-    K10_CHECK(rect.fitsIn(width_, height_) &&
-                  tile.size() == size_t(rect.width) * size_t(rect.height) * 3,
+    K10_CHECK(tile.size() == size_t(rect.width) * size_t(rect.height) * 3,
+              "sample pass tile of {} bytes is not {}x{} pixels", tile.size(), rect.width,
+              rect.height);
+    addTile(rect, tile.data());
+}
+
+void SampleSum::addTile(const TileRect& rect, const uint8_t* rgb) {
+    K10_CHECK(rect.fitsIn(width_, height_),
               "sample pass tile {}x{} at {},{} does not fit the {}x{} frame", rect.width,
               rect.height, rect.x0, rect.y0, width_, height_);
+    const uint8_t* tile = rgb;
     const LinearTable& t = table();
     for (int y = 0; y < rect.height; ++y) {
         uint32_t* dst = sum_.data() + (size_t(rect.y0 + y) * size_t(width_) + size_t(rect.x0)) * 3;
-        const uint8_t* src = tile.data() + size_t(y) * size_t(rect.width) * 3;
+        const uint8_t* src = tile + size_t(y) * size_t(rect.width) * 3;
         for (size_t i = 0; i < size_t(rect.width) * 3; ++i)
             dst[i] += t.linear[src[i]];
     }
@@ -114,6 +121,18 @@ Pixels SampleSum::resolve(int passes) const {
     for (size_t i = 0; i < sum_.size(); ++i)
         out[i] = encodeMean(sum_[i], uint64_t(passes), t);
     return out;
+}
+
+void SampleSum::resolveInto(const TileRect& rect, int passes, uint8_t* frame) const {
+    K10_CHECK(passes >= 1 && passes <= kMaxSamples, "cannot resolve {} sample passes", passes);
+    K10_CHECK(rect.fitsIn(width_, height_), "resolved tile {}x{} at {},{} outside the {}x{} frame",
+              rect.width, rect.height, rect.x0, rect.y0, width_, height_);
+    const LinearTable& t = table();
+    for (int y = 0; y < rect.height; ++y) {
+        const size_t at = (size_t(rect.y0 + y) * size_t(width_) + size_t(rect.x0)) * 3;
+        for (size_t i = 0; i < size_t(rect.width) * 3; ++i)
+            frame[at + i] = encodeMean(sum_[at + i], uint64_t(passes), t);
+    }
 }
 
 void SampleSum::clear() {

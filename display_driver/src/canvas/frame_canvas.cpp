@@ -25,12 +25,36 @@ bool FrameCanvas::start(int width, int height, uint32_t tiles) {
     }
     expected_ = tiles;
     received_ = 0;
+    passes_ = 1;
+    return true;
+}
+
+bool FrameCanvas::startPass(int pass, uint32_t tiles) {
+    if (pass < 1 || pass >= kMaxSamples || pass != passes_ || !complete())
+        return false;
+    if (pass == 1) {
+        // Pass 0 is what the canvas shows now, every tile of it.
+        if (!sums_ || sums_->width() != width_ || sums_->height() != height_)
+            sums_.emplace(width_, height_);
+        else
+            sums_->clear();
+        sums_->addFrame(pixels_);
+    }
+    passes_ = pass + 1;
+    expected_ = tiles;
+    received_ = 0;
     return true;
 }
 
 bool FrameCanvas::paste(const TileRect& r, const uint8_t* rgb, size_t bytes) {
     if (!r.fitsIn(width_, height_) || bytes != size_t(3) * size_t(r.width) * size_t(r.height))
         return false;
+    if (passes_ > 1) {
+        sums_->addTile(r, rgb);
+        sums_->resolveInto(r, passes_, pixels_.data());
+        ++received_;
+        return true;
+    }
     for (int y = 0; y < r.height; ++y)
         std::memcpy(&pixels_[(size_t(r.y0 + y) * width_ + r.x0) * 3], rgb + size_t(3) * r.width * y,
                     size_t(3) * r.width);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <spdlog/spdlog.h>
 
+#include "k10/util/check.hpp"
 #include "k10/util/input_error.hpp"
 
 namespace k10 {
@@ -53,7 +54,8 @@ void DisplayLink::sayBye() {
     waiter_.touched(0);
 }
 
-uint64_t DisplayLink::request(const FrameSettings& s) {
+uint64_t DisplayLink::request(const FrameSettings& s, int samples) {
+    K10_CHECK(samples >= 1 && samples <= kMaxSamples, "{} samples", samples);
     OutgoingMessage m;
     auto r = m.body().initFrameRequest();
     uint64_t id = nextRequest_++;
@@ -65,10 +67,12 @@ uint64_t DisplayLink::request(const FrameSettings& s) {
     r.setMask(s.mask);
     r.setWidth(uint32_t(s.width));
     r.setHeight(uint32_t(s.height));
+    r.setSamples(uint32_t(samples));
+    writeLook(r.initLook(), s.look);
     sendMessage(socket_, m.toZmq());
     waiter_.touched(0);
     pendingRequest_ = id;
-    requested_.emplace_back(id, s);
+    requested_.push_back({id, s, samples});
     if (requested_.size() > 64)
         requested_.erase(requested_.begin());
     requestSentUs_ = steadyMicros();
@@ -152,25 +156,44 @@ void DisplayLink::handle(const Received& msg) {
                 throw DecodeError("frame ids must increase");
             // The frame must have the size this display asked for: a lying server could
             // otherwise make the canvas allocate without bound (100000^2 pixels is 30 GB).
-            const FrameSettings* asked = nullptr;
-            for (auto& [id, s] : requested_)
-                if (id == st.getRequestId())
-                    asked = &s;
-            if (!asked || st.getWidth() != uint32_t(asked->width) ||
-                st.getHeight() != uint32_t(asked->height))
+            const Requested* asked = nullptr;
+            for (const Requested& r : requested_)
+                if (r.id == st.getRequestId())
+                    asked = &r;
+            if (!asked || st.getWidth() != uint32_t(asked->settings.width) ||
+                st.getHeight() != uint32_t(asked->settings.height))
                 throw DecodeError("frame of " + std::to_string(st.getWidth()) + "x" +
                                   std::to_string(st.getHeight()) +
                                   " pixels is not the size requested");
+            const uint32_t pass = st.getSamplePass();
+            if (st.getSamples() != uint32_t(asked->samples) || pass >= uint32_t(asked->samples))
+                throw DecodeError("sample pass " + std::to_string(pass) + " of " +
+                                  std::to_string(st.getSamples()) + " when " +
+                                  std::to_string(asked->samples) + " were asked for");
+            if (pass == 0) {
+                if (!canvas_.start(int(st.getWidth()), int(st.getHeight()), st.getTiles()))
+                    throw DecodeError("frame size out of range");
+            } else {
+                // A later pass of the view on the canvas: it must follow the pass just completed.
+                if (currentFrame_ != last_.frameId || last_.requestId != st.getRequestId() ||
+                    !canvas_.startPass(int(pass), st.getTiles()))
+                    throw DecodeError("sample pass " + std::to_string(pass) +
+                                      " does not follow the pass on the canvas");
+                passTiles_.assign(st.getTiles(), 0);
+            }
             supersededFrame_ = currentFrame_;
             currentFrame_ = st.getFrameId();
-            currentSettings_ = *asked;
-            if (!canvas_.start(int(st.getWidth()), int(st.getHeight()), st.getTiles()))
-                throw DecodeError("frame size out of range");
+            currentSettings_ = asked->settings;
+            currentSettings_.samplePass = int(pass);
+            currentSamples_ = asked->samples;
             inProgress_ = FrameResult{};
             inProgress_.frameId = currentFrame_;
             inProgress_.requestId = st.getRequestId();
             inProgress_.settings = currentSettings_;
+            inProgress_.samples = currentSamples_;
             inProgress_.tiles = st.getTiles();
+            if (pass > 0)
+                inProgress_.firstPassDisplayMs = last_.firstPassDisplayMs;
             break;
         }
         case Body::TILE_RESULTS: {
@@ -198,6 +221,14 @@ void DisplayLink::handle(const Received& msg) {
                         rgb = decoded_.data();
                         bytes = decoded_.size();
                     }
+                }
+                if (problem.empty() && canvas_.pass() > 0) {
+                    // A later pass adds its tiles to sums: each once.
+                    const uint32_t id = t.getTileId();
+                    if (id >= passTiles_.size() || passTiles_[id])
+                        problem = "not a new tile of sample pass " + std::to_string(canvas_.pass());
+                    else
+                        passTiles_[id] = 1;
                 }
                 if (problem.empty() && !canvas_.paste(rect, rgb, bytes))
                     problem = "does not fit the frame";
@@ -241,7 +272,11 @@ void DisplayLink::handle(const Received& msg) {
                     inProgress_.clientTiles.emplace_back(s.getClientNames()[k].cStr(),
                                                          s.getClientTiles()[k]);
             inProgress_.cancelledJobsTotal = s.getCancelledJobs();
+            if (s.getSamplePass() != uint32_t(currentSettings_.samplePass))
+                throw DecodeError("frame stats of another sample pass");
             inProgress_.displayMs = (steadyMicros() - requestSentUs_) / 1000.0;
+            if (currentSettings_.samplePass == 0)
+                inProgress_.firstPassDisplayMs = inProgress_.displayMs;
             liveClients_ = s.getLiveClients();
             last_ = inProgress_;
             completedNow_ = true;
@@ -250,6 +285,8 @@ void DisplayLink::handle(const Received& msg) {
             completed_.height = canvas_.height();
             completed_.pixels = canvas_.pixels();
             completed_.requestId = last_.requestId;
+            completed_.samplePass = last_.settings.samplePass;
+            completed_.serial++;
             break;
         }
         case Body::FRAME_REJECTED:

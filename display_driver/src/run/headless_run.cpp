@@ -79,6 +79,7 @@ int runHeadless(const DisplayOptions& opt) {
         s.height = opt.height;
         s.level = opt.level;
         s.mode = opt.mode;
+        s.look = opt.look;
         s.view = home;
         s.view.azimuthDeg = home.azimuthDeg + 360.0 * std::min(i, opt.frames - 1) / opt.frames;
         if (budget && !refine) {
@@ -96,18 +97,30 @@ int runHeadless(const DisplayOptions& opt) {
             FrameSettings decoy = s;
             decoy.view.azimuthDeg += 180.0;
             decoy.view.elevationDeg = -s.view.elevationDeg;
-            uint64_t decoyId = link.request(decoy);
-            pollUntil(link, opt.frameTimeoutS, "the decoy's first tiles", [&] {
-                return link.currentRequest() == decoyId &&
-                       (link.tilesOfCurrentFrame() >= uint64_t(opt.supersedeAfter) ||
-                        link.canvas().complete());
+            // With --samples the decoy is replaced in its second pass: the new camera must
+            // cancel the passes, and none of the decoy's may reach the new view's sums.
+            const int decoyPass = opt.samples > 1 ? 1 : 0;
+            uint64_t decoyId = link.request(decoy, opt.samples);
+            pollUntil(link, opt.frameTimeoutS * (decoyPass + 1), "the decoy's first tiles", [&] {
+                const bool converged =
+                    link.lastCompleted().requestId == decoyId && link.lastCompleted().converged();
+                return converged ||
+                       (link.currentRequest() == decoyId && link.canvas().pass() >= decoyPass &&
+                        (link.tilesOfCurrentFrame() >= uint64_t(opt.supersedeAfter) ||
+                         (decoyPass == 0 && link.canvas().complete())));
             });
             if (!link.canvas().complete())
                 ++superseded;
         }
-        uint64_t id = link.request(s);
-        pollUntil(link, opt.frameTimeoutS, "frame " + std::to_string(i),
-                  [&] { return link.lastCompleted().requestId == id; });
+        // A moving frame of the driven orbit is one pass; a still one gets them all, and the
+        // frame written is the converged one (every pass the request asked for).
+        const bool moving = budget && !refine;
+        uint64_t id = link.request(s, moving ? 1 : opt.samples);
+        pollUntil(link, opt.frameTimeoutS * (moving ? 1 : opt.samples),
+                  "frame " + std::to_string(i), [&] {
+                      return link.lastCompleted().requestId == id &&
+                             link.lastCompleted().converged();
+                  });
         const FrameResult& r = link.lastCompleted();
         if (budget && !refine)
             budget->observe(choice, fullPixels, r.displayMs);

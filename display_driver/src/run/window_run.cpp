@@ -236,7 +236,7 @@ int runWindow(const DisplayOptions& opt) {
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
     int texW = 0, texH = 0;
-    uint64_t shownRequest = 0; // the complete frame on screen
+    uint64_t shownSerial = 0; // the complete frame (or sample pass) on screen
 
     bool coarseInFlight = false, requestDone = true;
     std::optional<LevelBudget> budget;
@@ -274,7 +274,8 @@ int runWindow(const DisplayOptions& opt) {
     while (!glfwWindowShouldClose(win)) {
         glfwPollEvents();
         if (link.poll(st.button >= 0 ? 1 : 4)) {
-            completions.push_back(Clock::now());
+            if (link.lastCompleted().settings.samplePass == 0) // later passes: the same frame
+                completions.push_back(Clock::now());
             requestDone = true;
             if (refineRequest != 0 && link.lastCompleted().requestId == refineRequest) {
                 const ViewSpec& v = st.trackball.view();
@@ -325,11 +326,13 @@ int runWindow(const DisplayOptions& opt) {
         s.level = level;
         s.mode = st.controls.mode == 1 ? RenderMode::Union : RenderMode::Blend;
         s.view = st.trackball.view();
+        s.look = opt.look;
         bool still = now - st.lastMotion > stillAfter;
         if (!st.homeSet) {
             // Nothing to ask for before the model's box is known.
         } else if (orbit) {
-            if (orbitRequest != 0 && link.lastCompleted().requestId == orbitRequest) {
+            if (orbitRequest != 0 && link.lastCompleted().requestId == orbitRequest &&
+                link.lastCompleted().converged()) {
                 orbit->add(orbitNext++, orbitSettings, link.lastCompleted(), link.completedImage());
                 orbitRequest = 0;
             }
@@ -353,7 +356,7 @@ int runWindow(const DisplayOptions& opt) {
                 orbitSettings.view = resolveView(opt.homeRequest, space.up, space.boundsMin,
                                                  space.boundsMax, opt.width, opt.height);
                 orbitSettings.view.azimuthDeg += 360.0 * orbitNext / opt.frames;
-                orbitRequest = lastRequest = link.request(orbitSettings);
+                orbitRequest = lastRequest = link.request(orbitSettings, opt.samples);
                 requestDone = false;
             }
         } else if (st.motion &&
@@ -379,7 +382,8 @@ int runWindow(const DisplayOptions& opt) {
                    ((coarseInFlight && still) || st.needFull ||
                     (requestDone && (texW != s.width || texH != s.height) && !coarseInFlight))) {
             bool refine = coarseInFlight && still;
-            lastRequest = link.request(s);
+            // Still: the server adds sample passes until a camera change supersedes them.
+            lastRequest = link.request(s, opt.samples);
             lastRequestTime = now;
             requestDone = false;
             coarseInFlight = false;
@@ -392,7 +396,7 @@ int runWindow(const DisplayOptions& opt) {
 
         // Only a complete frame reaches the screen: the last one stays until the next is whole.
         const CompletedImage& image = link.completedImage();
-        if (image.width > 0 && image.requestId != shownRequest) {
+        if (image.width > 0 && image.serial != shownSerial) {
             glBindTexture(GL_TEXTURE_2D, tex);
             if (image.width != texW || image.height != texH) {
                 texW = image.width;
@@ -403,7 +407,7 @@ int runWindow(const DisplayOptions& opt) {
                 glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, texW, texH, GL_RGB, GL_UNSIGNED_BYTE,
                                 image.pixels.data());
             }
-            shownRequest = image.requestId;
+            shownSerial = image.serial;
         }
         glViewport(0, 0, fbw, fbh);
         glClearColor(41 / 255.f, 44 / 255.f, 52 / 255.f, 1.f);
@@ -439,8 +443,8 @@ int runWindow(const DisplayOptions& opt) {
             figures.recording = recorder.path();
         const HudControls before = st.controls;
         if (hud->draw(figures, st.controls) &&
-            (before.level != st.controls.level ||
-             before.mode != st.controls.mode || before.autoLevel != st.controls.autoLevel))
+            (before.level != st.controls.level || before.mode != st.controls.mode ||
+             before.autoLevel != st.controls.autoLevel))
             st.needFull = true;
         if (hud->visible() && now - lastHudLog > std::chrono::seconds(5)) {
             lastHudLog = now;

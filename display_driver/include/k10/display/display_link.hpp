@@ -33,10 +33,13 @@ struct ModelFrame {
 
 struct FrameResult {
     uint64_t frameId = 0, requestId = 0;
-    FrameSettings settings;
+    FrameSettings settings; // settings.samplePass: the sample pass this frame was
+    int samples = 1;        // passes the request asked for: converged after samples - 1
+    bool converged() const { return settings.samplePass + 1 >= samples; }
     uint32_t tiles = 0, clients = 0, requeued = 0;
     double elapsedMs = 0, firstTileMs = 0; // server side: request received -> tiles forwarded
     double displayMs = 0, displayFirstTileMs = -1; // display side: request sent -> tiles arrived
+    double firstPassDisplayMs = 0; // displayMs of the request's pass 0 (the unsampled image)
     uint64_t droppedTotal = 0;
     uint64_t cancelledJobsTotal = 0; // jobs of superseded frames clients dropped unrendered
     uint64_t wireBytes = 0, pixelBytes = 0, clientBytes = 0; // FrameStats
@@ -49,6 +52,8 @@ struct FrameResult {
 struct CompletedImage {
     int width = 0, height = 0;
     uint64_t requestId = 0;
+    int samplePass = 0;          // the mean of passes 0..samplePass (sample_pass.hpp)
+    uint64_t serial = 0;         // counts completions: a new picture when it changes
     std::vector<uint8_t> pixels; // RGB8, rows top to bottom
 };
 
@@ -61,9 +66,12 @@ class DisplayLink {
     ~DisplayLink();
 
     // Sends a camera; returns its request id. Tiles of earlier frames are ignored from now on.
-    uint64_t request(const FrameSettings& settings);
+    // samples > 1: while no newer request comes the server sends sample passes 1..samples-1 of
+    // the same view, and the canvas shows their running mean (converging to k10-render
+    // --samples with the same settings).
+    uint64_t request(const FrameSettings& settings, int samples = 1);
     // Handles what arrived, waiting at most timeoutMs for the first message. Returns true when
-    // the frame of the latest request completed during this call.
+    // a frame (a sample pass) of the latest request completed during this call.
     bool poll(int timeoutMs);
 
     FrameCanvas& canvas() { return canvas_; }
@@ -94,7 +102,14 @@ class DisplayLink {
     uint64_t nextRequest_ = 1, pendingRequest_ = 0;
     uint64_t currentFrame_ = 0; // frame id of the latest request, once the server started it
     FrameSettings currentSettings_;
-    std::vector<std::pair<uint64_t, FrameSettings>> requested_;
+    struct Requested {
+        uint64_t id;
+        FrameSettings settings;
+        int samples;
+    };
+    std::vector<Requested> requested_;
+    int currentSamples_ = 1;
+    std::vector<uint8_t> passTiles_; // tiles of the current later pass received (no double sums)
     uint64_t requestSentUs_ = 0;
     bool completedNow_ = false;
     FrameCanvas canvas_;

@@ -19,6 +19,11 @@ struct DisplayOptions {
     // its orbit through the budget, as a moving camera, and refines at the end.
     double fps = 0;
     RenderMode mode = RenderMode::Blend;
+    // --samples: jittered sample passes the cluster adds while the camera is still (1: no
+    // antialiasing); the window uses 8 when it is not given, the headless run 1. Every headless
+    // frame (the refined one after a driven orbit) is written once all its passes arrived.
+    int samples = 0;
+    LookSpec look; // --colour, --background, --light (as k10-render)
     // The first view (and the orbit's start) as --view and --up gave it; framed (DIST fit, the
     // default) and given the model's up once the server has told its box and convention.
     ViewRequest homeRequest;

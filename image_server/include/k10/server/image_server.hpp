@@ -130,6 +130,7 @@ class ImageServer {
     struct Frame {
         uint64_t id = 0, requestId = 0;
         bool active = false;
+        int samples = 1; // passes of the request; settings.samplePass is this frame's
         std::string display;
         FrameSettings settings;
         std::vector<TileRect> tiles;
@@ -159,6 +160,10 @@ class ImageServer {
                             proto::ModelRequest::Reader request);
     // True when the request was valid and started a frame.
     bool handleFrameRequest(const std::string& peer, proto::FrameRequest::Reader request);
+    // Starts frame `s` (one sample pass of a request) for the display `peer`: tells it, cancels
+    // the jobs of older frames; dispatch() hands the tiles out.
+    void beginFrame(const std::string& peer, uint64_t requestId, const FrameSettings& s,
+                    int samples);
     void dispatch();
     void fillJob(proto::TileJob::Builder job, uint32_t tileId, TileEncoding encoding) const;
     // The display's most preferred encoding that the client can produce (rgb8 at worst).

@@ -95,6 +95,10 @@ const char* bodyName(proto::Envelope::Body::Which which);
 // Conversions between the render contract and the wire structs (validating on the way in).
 void writeView(proto::View::Builder out, const ViewSpec& view);
 ViewSpec readView(proto::View::Reader in); // DecodeError on non-finite or non-positive distance
+// The look (absent on the wire: the default look). DecodeError on a colour outside [0, 1], an
+// unknown light or a non-finite or out-of-range light direction.
+void writeLook(proto::Look::Builder out, const LookSpec& look);
+LookSpec readLook(proto::Look::Reader in);
 void writeRect(proto::Rect::Builder out, const TileRect& rect);
 TileRect readRect(proto::Rect::Reader in);
 proto::RenderMode toProto(RenderMode mode);

@@ -27,10 +27,13 @@ class SampleSum {
     // Adds one pass's pixels of tile `rect` (RGB8, rect.width per row). Tiles of one pass are
     // disjoint, so threads may add different tiles at once.
     void addTile(const TileRect& rect, const Pixels& tile);
-    void addFrame(const Pixels& frame); // one pass of the whole frame
+    void addTile(const TileRect& rect, const uint8_t* rgb); // 3 * rect.width * rect.height bytes
+    void addFrame(const Pixels& frame);                     // one pass of the whole frame
     // The mean of the `passes` passes added to every pixel, gamma-encoded RGB8. One pass gives
     // back its own bytes.
     Pixels resolve(int passes) const;
+    // resolve(passes) of tile `rect` only, written into `frame` (RGB8 of width x height).
+    void resolveInto(const TileRect& rect, int passes, uint8_t* frame) const;
     void clear();
 
   private:
