@@ -34,6 +34,10 @@ int main(int argc, char** argv) {
     app.add_option("--background", background,
                    "background: COLOUR or TOP:BOTTOM (vertical gradient)");
     app.add_option("--light", light, "key light: camera, headlight or AZ,EL (degrees)");
+    std::string colourBy = "none";
+    app.add_option("--colour-by,--color-by", colourBy,
+                   "none or level-error (each point tinted by its distance to the exact object; "
+                   "the model must store its reference field)");
     app.add_option("--view", view,
                    "first view AZ,EL,DIST[,PANX,PANY[,ROLL]], DIST in bounding-sphere radii or fit "
                    "(default 30,20,fit: the whole object in the picture)");
@@ -89,6 +93,10 @@ int main(int argc, char** argv) {
         if (!background.empty())
             k10::parseBackground(background, opt.look);
         opt.look.light = k10::parseLight(light);
+        if (colourBy == "level-error")
+            opt.look.colourBy = k10::ColourBy::LevelError;
+        else if (colourBy != "none")
+            throw k10::InputError("--colour-by " + colourBy, "expected none or level-error");
         if (!(opt.level >= 0) || !std::isfinite(opt.level))
             throw k10::InputError("--level", "must be a number >= 0");
         if (fps->count() && (!(opt.fps > 0) || !std::isfinite(opt.fps) || opt.fps > 1000))

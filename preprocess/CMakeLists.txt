@@ -52,6 +52,7 @@ set(K10_PREPROCESS_SOURCES
   src/export/iso_surface.cpp
   src/export/model_export.cpp
   src/export/pov_export.cpp
+  src/export/reference_field.cpp
   src/export/surface_mesh_io.cpp
   # pipeline and the command line
   src/pipeline/build_pipeline.cpp

@@ -41,6 +41,8 @@ struct Look {
   light            @5 :UInt8;    # LightKind: 0 camera, 1 headlight, 2 direction
   lightAzimuthDeg  @6 :Float64;  # light 2: where the key light comes from
   lightElevationDeg @7 :Float64;
+  colourBy         @8 :UInt8;    # ColourBy: 0 the albedo, 1 level error (the model's reference
+                                 # distance field; the server refuses it for a model without)
 }
 
 enum RenderMode {

@@ -6,9 +6,11 @@
 
 $import "/capnp/c++.capnp".namespace("k10::proto");
 
-const modelFormatVersion :UInt32 = 3;
+const modelFormatVersion :UInt32 = 4;
 # Version 1 (still read) stored every level's full edge list in edgeA/edgeB.
 # Version 3 adds upAxis (versions 1 and 2 read as z up).
+# Version 4 adds the optional referenceDistance (older files: none; --colour-by level-error
+# refuses them).
 
 struct Grid {
   dims    @0 :List(UInt32);    # x, y, z voxel counts
@@ -77,6 +79,17 @@ struct Topology {
   b2 @2 :Int32;
 }
 
+struct ReferenceDistance {
+  # The input object's signed distance (positive inside; k10/model/reference_distance.hpp) on a
+  # coarse grid aligned with the voxel grid, quantised to int8 codes of `step` physical units.
+  dims     @0 :List(UInt32);   # samples along x, y, z
+  origin   @1 :List(Float64);  # physical centre of sample (0,0,0)
+  spacing  @2 :List(Float64);  # physical distance between samples along x, y, z
+  step     @3 :Float64;        # physical distance of one code (codes saturate at +-127)
+  rawBytes @4 :UInt64;         # dims[0] * dims[1] * dims[2]
+  codes    @5 :Data;           # zlib (deflate) stream of the int8 codes, x fastest
+}
+
 struct Model {
   formatVersion @0 :UInt32;
   source        @1 :Text;       # input path or synth: name
@@ -90,4 +103,5 @@ struct Model {
                                 # files written before it: 16-digit XXH3-64
   createdBy     @9 :Text;
   upAxis        @10 :UInt8;     # the input's up: 0 z, 1 y, 2 x, 3 -z, 4 -y, 5 -x (k10/up_axis.hpp)
+  referenceDistance @11 :ReferenceDistance;  # absent: none (hashed with the levels when present)
 }

@@ -17,6 +17,7 @@
 #include "k10/util/logging.hpp"
 #include "k10/util/parallel_for.hpp"
 #include "k10/util/timer.hpp"
+#include "k10/view/error_ramp.hpp"
 #include "k10/view/look_parse.hpp"
 #include "k10/view/view_parse.hpp"
 
@@ -90,12 +91,18 @@ int render(const RenderArgs& args) {
     const double loadMs = loadTimer.elapsedMs();
     if (const std::string problem = levelProblem(model, level); !problem.empty())
         throw InputError(fmt::format("--level {}", level), problem);
-    if (colourBy == "level-error")
-        // The distance to the exact object needs the object itself (a mesh or a distance field);
-        // model files hold the balls and per-level error figures only.
-        throw InputError("--colour-by level-error",
-                         modelPath + " stores no reference surface of the exact object to "
-                                     "measure the distance to");
+    if (colourBy == "level-error") {
+        // The distance to the exact object: the preprocess stores the object's distance field
+        // (model format 4); older models have none.
+        if (model.reference.empty())
+            throw InputError("--colour-by level-error",
+                             modelPath + " stores no reference distance field of the exact object "
+                                         "(made before model format 4): rebuild it with "
+                                         "k10-preprocess build");
+        fs.look.colourBy = ColourBy::LevelError;
+        fs.reference = &model.reference;
+        spdlog::info("{}", levelErrorLegend(model.reference.step * 4));
+    }
     fs.view = resolveView(viewRequest, UpAxis(model.upAxis), model.grid.boundsMin(),
                           model.grid.boundsMax(), fs.width, fs.height);
     Timer prepTimer;
@@ -152,6 +159,7 @@ int render(const RenderArgs& args) {
         j["up"] = upAxisName(fs.view.up);
         j["threads"] = threadCount();
         j["samples"] = samples;
+        j["colour_by"] = colourBy;
         j["prepare_ms"] = prepareMs;
         j["load_ms"] = loadMs;
         std::printf("%s\n", j.dump().c_str());

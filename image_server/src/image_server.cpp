@@ -85,6 +85,7 @@ ImageServer::ImageServer(zmq::context_t& context, ImageServerOptions options)
         Model model = readModel(options_.modelPath);
         modelHash_ = model.contentHash;
         modelUp_ = model.upAxis;
+        modelHasReference_ = !model.reference.empty();
         boundsMin_ = model.grid.boundsMin();
         boundsMax_ = model.grid.boundsMax();
         for (const Level& l : model.levels)
@@ -886,6 +887,9 @@ bool ImageServer::handleFrameRequest(const std::string& peer, proto::FrameReques
         problem = fmt::format("level {} and t = {} disagree (level is floor(t))", whole, level);
     else if (samples > uint32_t(kMaxSamples))
         problem = fmt::format("{} samples out of range (1 to {})", samples, kMaxSamples);
+    else if (s.look.colourBy == ColourBy::LevelError && !modelBytes_.empty() && !modelHasReference_)
+        problem = "--colour-by level-error: the model stores no reference distance field of the "
+                  "exact object (made before model format 4)";
     if (!problem.empty()) {
         ++counters_.rejected;
         spdlog::warn("rejected frame request {}: {}", request.getRequestId(), problem);

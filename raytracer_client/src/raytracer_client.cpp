@@ -385,6 +385,17 @@ class ClientLoop {
         s.samplePass = int(job.getSamplePass());
         if (job.hasLook())
             s.look = k10::readLook(job.getLook());
+        if (s.look.colourBy == k10::ColourBy::LevelError) {
+            if (model_.reference.empty()) {
+                // A server without the model file cannot refuse the request: the tile is drawn
+                // in the plain colour rather than not at all.
+                if (!noReferenceWarned_)
+                    spdlog::warn("asked to colour by level error, but the model stores no "
+                                 "reference distance field: drawing the object colour");
+                noReferenceWarned_ = true;
+                s.look.colourBy = k10::ColourBy::Albedo;
+            }
+        }
         k10::TileRect r = k10::readRect(job.getRect());
         if (!k10::levelProblem(model_, s.level).empty())
             throw k10::DecodeError("job level out of range");
@@ -464,7 +475,13 @@ class ClientLoop {
     }
 
     void renderJob(const Job& job, k10::Pixels& pixels) {
-        const k10::FrameSettings& s = job.settings;
+        k10::FrameSettings s = job.settings;
+        if (s.look.colourBy == k10::ColourBy::LevelError) {
+            if (model_.reference.empty())
+                s.look.colourBy = k10::ColourBy::Albedo; // (readJob warned)
+            else
+                s.reference = &model_.reference;
+        }
         const k10::TileRect& r = job.rect;
         const k10::PreparedLevel& prep = level(s.level);
         pixels.resize(size_t(3) * r.width * r.height);
@@ -497,6 +514,7 @@ class ClientLoop {
     std::vector<Job> jobs_; // received, not rendered yet
     size_t nextJob_ = 0;    // jobs_[nextJob_..] are not started
     uint64_t jobsCancelled_ = 0;
+    bool noReferenceWarned_ = false;
     std::shared_ptr<const k10::PreparedLevel> morph_; // the last geomorph level prepared
     double morphLevel_ = -1;
     std::deque<k10::Pixels> buffers_; // pixels of the results not sent yet, one per tile

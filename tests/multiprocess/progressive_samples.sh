@@ -4,7 +4,8 @@
 # a light direction. The display sums the passes the server sends one after the other; every
 # frame written must equal k10-render --samples 4 with the same look, byte for byte. Each view is
 # first asked from a decoy camera that is replaced during its second pass: the change must cancel
-# the decoy's passes without any of its tiles reaching the new view's sums.
+# the decoy's passes without any of its tiles reaching the new view's sums. Then --colour-by
+# level-error through the cluster, and its refusal for a model without a reference field.
 source "$(dirname "$0")/cluster_lib.bash" "$1"
 make_model torus torus
 start_server --model "$WORK/torus.k10" --tile 32
@@ -32,6 +33,27 @@ ae=$(compare -metric AE "$WORK/plain.png" "$WORK/look.png" null: 2>&1)
     --out "$WORK/one.png" > "$LOGS/render-one.log" 2>&1 || fail "k10-render failed"
 ae=$(compare -metric AE "$WORK/one.png" "$WORK/look.png" null: 2>&1)
 [ "$ae" != 0 ] || fail "4 samples give the 1-sample image"
+# --colour-by level-error through the cluster: the clients tint each point by the model's
+# reference distance field, as k10-render does.
+headless "$WORK/err" --frames 1 --size 128x128 --level 2 --samples 2 --colour-by level-error
+check_identical "$WORK/torus.k10" "$WORK/err" --colour-by level-error
+"$BIN/k10-render" "$WORK/torus.k10" --size 128x128 --level 2 --out "$WORK/noerr.png" \
+    > "$LOGS/render-noerr.log" 2>&1 || fail "k10-render failed"
+ae=$(compare -metric AE "$WORK/noerr.png" "$WORK/err/frame_0000.png" null: 2>&1)
+[ "$ae" != 0 ] || fail "--colour-by level-error changed nothing"
+# A model without a reference field: the server refuses such a frame, the display says why in
+# one line and exits 2.
+[ -x "$BIN/k10-make-test-model" ] || fail "$BIN/k10-make-test-model is not built"
+"$BIN/k10-make-test-model" --shape ring --balls 16 -o "$WORK/ring.k10" > "$LOGS/ring.log" 2>&1 \
+    || fail "k10-make-test-model failed"
+start server2 "$BIN/k10-image-server" --clients "ipc://$WORK/clients2.sock" \
+    --display "ipc://$WORK/display2.sock" --model "$WORK/ring.k10"
+timeout 60 "$BIN/k10-display" --server "ipc://$WORK/display2.sock" --headless --out "$WORK/bad2" \
+    --colour-by level-error > "$LOGS/noref.log" 2>&1
+rc=$?
+[ "$rc" = 2 ] || fail "level-error on a model without a reference: exit $rc, expected 2"
+grep -q "no reference distance field" "$LOGS/noref.log" || fail "the refusal does not say why"
+[ "$(grep -c . "$LOGS/noref.log")" = 1 ] || fail "the refusal is not one line"
 # Bad input: one clear line, exit 2.
 for bad in "--samples 0" "--samples 257" "--colour nosuchcolour" "--light up"; do
     # shellcheck disable=SC2086

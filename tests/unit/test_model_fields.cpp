@@ -31,6 +31,8 @@ struct Flatten {
         } else if constexpr (std::is_same_v<T, std::vector<ChangedBall>>) {
             for (size_t i = 0; i < field.size(); ++i)
                 visitChangedBallFields(field[i], Flatten{out, fmt::format("{}[{}].", full, i)});
+        } else if constexpr (std::is_same_v<T, ReferenceDistance>) {
+            visitReferenceFields(field, Flatten{out, full + "."});
         } else if constexpr (std::is_same_v<T, std::string> || std::is_arithmetic_v<T>) {
             out.push_back(fmt::format("{}={}", full, field));
         } else {
@@ -58,6 +60,8 @@ struct Perturb {
         } else if constexpr (std::is_same_v<T, std::vector<ChangedBall>>) {
             if (!field.empty())
                 visitChangedBallFields(field.front(), *this);
+        } else if constexpr (std::is_same_v<T, ReferenceDistance>) {
+            visitReferenceFields(field, *this);
         } else if (seen++ == target) {
             name = fieldName;
             inHash = h;

@@ -71,6 +71,12 @@ template <class Digest> class Hasher {
                     if (inHash == InHash::Yes)
                         addField(f);
                 });
+        } else if constexpr (std::is_same_v<T, ReferenceDistance>) {
+            if (!field.empty()) // absent: no bytes, as in the files before the field existed
+                visitReferenceFields(field, [this](const char*, const auto& f, InHash inHash) {
+                    if (inHash == InHash::Yes)
+                        addField(f);
+                });
         } else if constexpr (std::is_same_v<T, std::vector<ChangedBall>>) {
             add(uint64_t(field.size()));
             for (const ChangedBall& c : field)

@@ -11,6 +11,7 @@
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include "k10/model/level_edges.hpp"
 #include "k10/model/model_hash.hpp"
@@ -171,6 +172,30 @@ Model readModel(const std::string& path) {
         auto topo = root.getTopology();
         m.topology = {topo.getB0(), topo.getB1(), topo.getB2()};
         m.voxelsInside = root.getVoxelsInside();
+        if (root.hasReferenceDistance()) {
+            auto ref = root.getReferenceDistance();
+            ReferenceDistance& r = m.reference;
+            r.dims = toVector<uint32_t>(ref.getDims());
+            r.origin = toVector<double>(ref.getOrigin());
+            r.spacing = toVector<double>(ref.getSpacing());
+            r.step = ref.getStep();
+            uint64_t count = r.dims.size() == 3 ? 1 : 0;
+            for (uint32_t d : r.dims)
+                count *= std::min<uint32_t>(d, 4096);
+            // The size is checked against the dims before anything is allocated.
+            if (count == 0 || ref.getRawBytes() != count || count > (uint64_t(1) << 27))
+                throw InputError(path,
+                                 "reference distance field: its size does not match its dims");
+            r.codes.resize(count);
+            uLongf size = uLongf(count);
+            auto packed = ref.getCodes();
+            if (uncompress(reinterpret_cast<Bytef*>(r.codes.data()), &size, packed.begin(),
+                           uLong(packed.size())) != Z_OK ||
+                size != count)
+                throw InputError(path, "reference distance field: corrupt compressed codes");
+            if (const char* why = referenceDistanceProblem(r); *why)
+                throw InputError(path, std::string("reference distance field: ") + why);
+        }
         m.contentHash = root.getContentHash();
     } catch (const kj::Exception& e) {
         // Cap'n Proto's own text names its source lines, not the problem: keep it for --verbose.

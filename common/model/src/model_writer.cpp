@@ -3,6 +3,7 @@
 #include <capnp/message.h>
 #include <capnp/serialize.h>
 #include <fmt/format.h>
+#include <zlib.h>
 
 #include "k10/model/level_edges.hpp"
 #include "k10/model/model_hash.hpp"
@@ -110,6 +111,22 @@ void writeModel(Model& m, const std::string& path) {
     topo.setB1(m.topology.b1);
     topo.setB2(m.topology.b2);
     root.setVoxelsInside(m.voxelsInside);
+    if (!m.reference.empty()) {
+        const ReferenceDistance& r = m.reference;
+        auto ref = root.initReferenceDistance();
+        fillList(ref.initDims(3), r.dims);
+        fillList(ref.initOrigin(3), r.origin);
+        fillList(ref.initSpacing(3), r.spacing);
+        ref.setStep(r.step);
+        ref.setRawBytes(r.codes.size());
+        // Deflate: the far field is saturated codes, so the stream is a few percent of the grid.
+        uLongf packed = compressBound(uLong(r.codes.size()));
+        std::vector<Bytef> out(packed);
+        if (compress2(out.data(), &packed, reinterpret_cast<const Bytef*>(r.codes.data()),
+                      uLong(r.codes.size()), 6) != Z_OK)
+            throw std::runtime_error("zlib cannot compress the reference distance field");
+        ref.setCodes(kj::arrayPtr(out.data(), packed));
+    }
     root.setContentHash(m.contentHash);
     writeFdAtomically(path, [&](int fd) {
         capnp::writeMessageToFd(fd, message);

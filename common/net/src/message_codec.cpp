@@ -230,6 +230,7 @@ void writeLook(proto::Look::Builder out, const LookSpec& look) {
     out.setLight(uint8_t(look.light.kind));
     out.setLightAzimuthDeg(look.light.azimuthDeg);
     out.setLightElevationDeg(look.light.elevationDeg);
+    out.setColourBy(uint8_t(look.colourBy));
 }
 
 LookSpec readLook(proto::Look::Reader in) {
@@ -249,6 +250,9 @@ LookSpec readLook(proto::Look::Reader in) {
     look.light.elevationDeg = in.getLightElevationDeg();
     if (!std::isfinite(look.light.azimuthDeg) || !(std::fabs(look.light.elevationDeg) <= 90.0))
         throw DecodeError("look: light direction out of range");
+    if (in.getColourBy() > uint8_t(ColourBy::LevelError))
+        throw DecodeError("look: unknown colour-by " + std::to_string(in.getColourBy()));
+    look.colourBy = ColourBy(in.getColourBy());
     return look;
 }
 

@@ -7,6 +7,9 @@
 #include <cstdint>
 #include <limits>
 
+#include "k10/util/check.hpp"
+#include "k10/view/error_ramp.hpp"
+
 namespace k10 {
 namespace {
 
@@ -85,7 +88,15 @@ uint8_t encodeGammaByPow(double linear) {
     return encodeByPow(linear);
 }
 
-Lighting::Lighting(const Camera& cam, const LookSpec& look) : look_(look) {
+Lighting::Lighting(const Camera& cam, const LookSpec& look, const ReferenceDistance* reference)
+    : look_(look) {
+    if (look.colourBy == ColourBy::LevelError) {
+        K10_CHECK(reference && !reference->empty(),
+                  "colouring by level error without a reference distance field");
+        reference_ = reference;
+        eye_ = cam.eye;
+        voxel_ = reference->step * 4; // codes are a quarter of the finest voxel spacing
+    }
     // Key light above-left of the camera, fill light low-right, both towards the scene.
     fill_ = normalize(-cam.forward * 1.0 - cam.up * 0.2 + cam.right * 0.9);
     switch (look.light.kind) {
@@ -117,12 +128,20 @@ Rgb8 Lighting::shade(const Vec3& dir, const RayHit& hit) const {
     const Vec3 key = headlight_ ? view : key_;
     const double ambient = 0.08;
     double rgb[3];
+    double albedo[3] = {albedo_[0], albedo_[1], albedo_[2]};
+    if (reference_) {
+        const Vec3 p = eye_ + dir * hit.t;
+        const LinearRgb c = levelErrorColour(reference_->absDistance(p.x, p.y, p.z) / voxel_);
+        albedo[0] = c.r;
+        albedo[1] = c.g;
+        albedo[2] = c.b;
+    }
     const double dk = std::max(0.0, dot(n, key)), df = std::max(0.0, dot(n, fill_));
     const Vec3 hk = normalize(key + view), hf = normalize(fill_ + view);
     const double sk = dk > 0 ? pow48(std::max(0.0, dot(n, hk))) : 0.0;
     const double sf = df > 0 ? pow48(std::max(0.0, dot(n, hf))) : 0.0;
     for (int c = 0; c < 3; ++c)
-        rgb[c] = albedo_[c] * (ambient + 0.85 * dk + 0.30 * df) + 0.35 * sk + 0.10 * sf;
+        rgb[c] = albedo[c] * (ambient + 0.85 * dk + 0.30 * df) + 0.35 * sk + 0.10 * sf;
     return {encode(rgb[0]), encode(rgb[1]), encode(rgb[2])};
 }
 

@@ -95,7 +95,7 @@ void renderTilePasses(const PreparedLevel& level, const FrameSettings& settings,
         const double sy = (1.0 - double(y) / cam.height * 2.0) * cam.tanHalfV;
         return cam.forward + cam.right * sx + cam.up * sy;
     };
-    const Lighting lighting(cam, settings.look);
+    const Lighting lighting(cam, settings.look, settings.reference);
     // Pass k > 0: the ray through the pass's sub-pixel point (sample_pass.hpp), computed as
     // Camera::rayDirection computes the centre's; pass 0 is exactly that ray.
     auto direction = [&](int pass, int x, int y, double& ox, double& oy) {

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "k10/preprocess/export/reference_field.hpp"
 #include "k10/preprocess/pyramid/level_figures.hpp"
 #include "k10/preprocess/pyramid/reference_surface.hpp"
 #include "k10/preprocess/pyramid/surface_measures.hpp"
@@ -90,6 +91,10 @@ BuildOutcome buildModel(const BuildRequest& request) {
                          t.elapsedMs() - referenceMs);
     }
     out.timingsMs["surface"] = t.elapsedMs();
+    // The object's distance field, for --colour-by level-error (in the content hash).
+    t.reset();
+    out.model.reference = referenceDistanceOf(object);
+    out.timingsMs["reference_field"] = t.elapsedMs();
     if (!request.pyramid.quiet)
         for (int l = 0; l < out.model.levelCount(); ++l) {
             const LevelStats& s = out.model.levels[size_t(l)].stats;

@@ -215,6 +215,7 @@ class ImageServer {
     Vec3 boundsMin_, boundsMax_; // the model grid's box, told to displays
     std::vector<char> modelBytes_;
     std::vector<LevelStats> levelStats_;
+    bool modelHasReference_ = false; // the model stores a reference distance field
     std::map<std::string, Client> clientMap_;
     std::vector<std::string> roundRobin_;
     size_t rrCursor_ = 0;

@@ -6,6 +6,7 @@
 
 #include "k10/model/ball_set.hpp"
 #include "k10/model/grid_geometry.hpp"
+#include "k10/model/reference_distance.hpp"
 
 namespace k10 {
 
@@ -54,6 +55,9 @@ struct Model {
     std::string contentHash; // filled by writeModel / checked by readModel
     std::string createdBy;
     uint8_t upAxis = 0; // UpAxis code of the input's convention (up_axis.hpp): meshes y, else z
+    // The input object's distance field, for --colour-by level-error (empty in files before
+    // format 4 and in models made without an input object).
+    ReferenceDistance reference;
 
     int levelCount() const { return int(levels.size()); }
     // The balls of one level with its relaxed values applied, and their indices in `balls`.

@@ -42,6 +42,17 @@ template <class C, class Visit> void visitChangedBallFields(C& c, Visit&& visit)
     visit("strength", c.strength, InHash::Yes);
 }
 
+// The reference distance field's members. The hash covers them when the field is present (it
+// changes the pixels of --colour-by level-error) and adds nothing for an absent field, so the
+// files written before it keep their hashes.
+template <class R, class Visit> void visitReferenceFields(R& r, Visit&& visit) {
+    visit("dims", r.dims, InHash::Yes);
+    visit("origin", r.origin, InHash::Yes);
+    visit("spacing", r.spacing, InHash::Yes);
+    visit("step", r.step, InHash::Yes);
+    visit("codes", r.codes, InHash::Yes);
+}
+
 template <class M, class Visit> void visitModelFields(M& m, Visit&& visit) {
     visit("source", m.source, InHash::Yes);
     for (int a = 0; a < 3; ++a) {
@@ -59,6 +70,7 @@ template <class M, class Visit> void visitModelFields(M& m, Visit&& visit) {
     visit("removedAtLevel", m.removedAtLevel, InHash::Yes);
     visit("parent", m.parent, InHash::Yes);
     visit("levels", m.levels, InHash::Yes);
+    visit("reference", m.reference, InHash::Yes); // nothing hashed when absent
     visit("kernel.fitted", m.kernel.fitted, InHash::No);
     visit("topology.b0", m.topology.b0, InHash::No);
     visit("topology.b1", m.topology.b1, InHash::No);

@@ -14,7 +14,8 @@ namespace k10 {
 // The lights and colours of one frame (LookSpec), set up once per tile.
 class Lighting {
   public:
-    Lighting(const Camera& cam, const LookSpec& look);
+    // reference: the field look.colourBy == LevelError colours by (else unused; may be null then).
+    Lighting(const Camera& cam, const LookSpec& look, const ReferenceDistance* reference = nullptr);
     // Colour of a hit seen along unit direction `dir`.
     Rgb8 shade(const Vec3& dir, const RayHit& hit) const;
     // Colour of a missed ray in row y of the frame (a plain colour or a vertical gradient).
@@ -26,6 +27,9 @@ class Lighting {
     bool headlight_ = false;
     double albedo_[3];
     int height_ = 1;
+    const ReferenceDistance* reference_ = nullptr; // colouring by level error when set
+    Vec3 eye_;
+    double voxel_ = 1; // the finest spacing of the model, the ramp's unit
 };
 
 // Colour of a hit seen along unit direction `dir` from camera `cam`, in the default look.

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "k10/model/reference_distance.hpp"
 #include "k10/model/up_axis.hpp"
 
 namespace k10 {
@@ -42,19 +43,24 @@ struct LightSpec {
     double azimuthDeg = 0, elevationDeg = 0; // LightKind::Direction: where the light comes from
 };
 
-// How a shaded image looks (k10-render --colour, --background, --light). The defaults give the
-// look every renderer had before these options, byte for byte.
+// What colours the object: its albedo, or (--colour-by level-error) the distance of each hit
+// point to the exact object's surface (error_ramp.hpp), which needs the model's reference field.
+enum class ColourBy : uint8_t { Albedo = 0, LevelError = 1 };
+
+// How a shaded image looks (k10-render --colour, --background, --light, --colour-by). The
+// defaults give the look every renderer had before these options, byte for byte.
 struct LookSpec {
     LinearRgb albedo{0.78, 0.60, 0.46};         // object colour ("clay")
     uint8_t backgroundTop[3] = {41, 44, 52};    // gamma-encoded, row 0
     uint8_t backgroundBottom[3] = {41, 44, 52}; // last row; equal to the top: a plain colour
     LightSpec light;
+    ColourBy colourBy = ColourBy::Albedo;
     bool operator==(const LookSpec& o) const {
         return albedo.r == o.albedo.r && albedo.g == o.albedo.g && albedo.b == o.albedo.b &&
                std::equal(backgroundTop, backgroundTop + 3, o.backgroundTop) &&
                std::equal(backgroundBottom, backgroundBottom + 3, o.backgroundBottom) &&
                light.kind == o.light.kind && light.azimuthDeg == o.light.azimuthDeg &&
-               light.elevationDeg == o.light.elevationDeg;
+               light.elevationDeg == o.light.elevationDeg && colourBy == o.colourBy;
     }
 };
 
@@ -73,6 +79,8 @@ struct FrameSettings {
     // (SampleSum) give the --samples N image.
     int samplePass = 0;
     LookSpec look; // ignored by masks
+    // look.colourBy == LevelError: the model's reference field (not owned; must be non-empty).
+    const ReferenceDistance* reference = nullptr;
 };
 
 struct TileRect {
