@@ -62,7 +62,7 @@ endforeach()
 list(REMOVE_DUPLICATES K10_INCLUDE_DIRS)
 
 k10_fuzz_sources(K10_FUZZ_CORE model model_reader model_hash model_validation level_edges atomic_file check
-                 message_codec camera frame_canvas build_preflight)
+                 message_codec camera frame_canvas build_preflight reference_distance sample_pass)
 file(GLOB_RECURSE K10_READERS ${K10_ROOT}/preprocess/*volume_reader*.cpp
      ${K10_ROOT}/preprocess/*mesh_reader*.cpp)
 add_library(k10_fuzz_core STATIC ${K10_FUZZ_CORE} ${K10_READERS})
