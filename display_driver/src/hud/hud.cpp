@@ -132,8 +132,6 @@ bool Hud::drawPanel(const HudFigures& f, HudControls& c) {
     ImGui::Text("%.1f frames/s  %.1f ms/frame", f.framesPerSecond, last ? last->displayMs : 0.0);
     ImGui::Text("first tile %.1f ms  (server %.1f ms)", last ? last->displayFirstTileMs : 0.0,
                 last ? last->firstTileMs : 0.0);
-    if (last && last->samples > 1)
-        ImGui::Text("antialiasing: %d of %d samples", last->settings.samplePass + 1, last->samples);
     if (f.serverSilent)
         ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "server not answering");
     ImGui::Separator();
@@ -188,6 +186,9 @@ bool Hud::drawPanel(const HudFigures& f, HudControls& c) {
     }
     ImGui::Separator();
 
+    // The sample passes of the picture so far (always a line: the panel keeps its layout).
+    ImGui::Text("antialiasing: %d of %d samples", last ? last->settings.samplePass + 1 : 0,
+                last ? last->samples : 0);
     ImGui::Text("%u live clients", f.liveClients);
     if (last && !last->clientTiles.empty()) {
         uint32_t most = 1;
