@@ -531,11 +531,13 @@ int runWindow(const DisplayOptions& opt) {
                     err = e;
                 }
             }
+            const FrameResult& shown = link.lastCompleted();
             std::snprintf(title, sizeof(title),
-                          "K10 | %d fps | level %g/%d | %u primitives | %u clients | %s%s",
+                          "K10 | %d fps | level %g/%d | %u primitives | %u clients | %s | "
+                          "samples %d/%d%s",
                           int(completions.size()), level, st.levelCount - 1, prims,
-                          link.liveClients(), err.c_str(),
-                          link.serverSilent() ? " | server not answering" : "");
+                          link.liveClients(), err.c_str(), shown.settings.samplePass + 1,
+                          shown.samples, link.serverSilent() ? " | server not answering" : "");
             glfwSetWindowTitle(win, title);
         }
     }
