@@ -87,7 +87,9 @@ struct ReferenceDistance {
   spacing  @2 :List(Float64);  # physical distance between samples along x, y, z
   step     @3 :Float64;        # physical distance of one code (codes saturate at +-127)
   rawBytes @4 :UInt64;         # dims[0] * dims[1] * dims[2]
-  codes    @5 :Data;           # zlib (deflate) stream of the int8 codes, x fastest
+  codes    @5 :Data;           # zlib (deflate) stream of the int8 codes, x fastest, each as its
+                               # difference to the previous code of its row (mod 256; the row's
+                               # first as itself)
 }
 
 struct Model {

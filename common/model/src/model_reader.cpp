@@ -193,6 +193,10 @@ Model readModel(const std::string& path) {
                            uLong(packed.size())) != Z_OK ||
                 size != count)
                 throw InputError(path, "reference distance field: corrupt compressed codes");
+            const size_t row = r.dims[0];
+            for (size_t i = 0; i < r.codes.size(); ++i) // undo the differences along x
+                if (i % row)
+                    r.codes[i] = int8_t(uint8_t(r.codes[i]) + uint8_t(r.codes[i - 1]));
             if (const char* why = referenceDistanceProblem(r); *why)
                 throw InputError(path, std::string("reference distance field: ") + why);
         }

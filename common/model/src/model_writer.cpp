@@ -119,11 +119,15 @@ void writeModel(Model& m, const std::string& path) {
         fillList(ref.initSpacing(3), r.spacing);
         ref.setStep(r.step);
         ref.setRawBytes(r.codes.size());
-        // Deflate: the far field is saturated codes, so the stream is a few percent of the grid.
-        uLongf packed = compressBound(uLong(r.codes.size()));
+        // A distance field changes slowly: the differences along x (each row from 0, modulo
+        // 256) are mostly a few small values, which deflate packs several times tighter.
+        std::vector<Bytef> deltas(r.codes.size());
+        const size_t row = r.dims[0];
+        for (size_t i = 0; i < r.codes.size(); ++i)
+            deltas[i] = Bytef(uint8_t(r.codes[i]) - (i % row ? uint8_t(r.codes[i - 1]) : 0));
+        uLongf packed = compressBound(uLong(deltas.size()));
         std::vector<Bytef> out(packed);
-        if (compress2(out.data(), &packed, reinterpret_cast<const Bytef*>(r.codes.data()),
-                      uLong(r.codes.size()), 6) != Z_OK)
+        if (compress2(out.data(), &packed, deltas.data(), uLong(deltas.size()), 9) != Z_OK)
             throw std::runtime_error("zlib cannot compress the reference distance field");
         ref.setCodes(kj::arrayPtr(out.data(), packed));
     }

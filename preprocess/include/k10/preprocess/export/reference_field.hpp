@@ -8,6 +8,6 @@
 
 namespace k10 {
 
-ReferenceDistance referenceDistanceOf(const BinaryVolume& object, int maxSide = 160);
+ReferenceDistance referenceDistanceOf(const BinaryVolume& object, int maxSide = 128);
 
 } // namespace k10
