@@ -165,6 +165,12 @@ void DisplayLink::handle(const Received& msg) {
                 throw DecodeError("frame of " + std::to_string(st.getWidth()) + "x" +
                                   std::to_string(st.getHeight()) +
                                   " pixels is not the size requested");
+            // Every tile holds a pixel at least: more tiles than pixels is a lying server (and
+            // a later pass keeps a flag per tile).
+            if (uint64_t(st.getTiles()) > uint64_t(st.getWidth()) * st.getHeight())
+                throw DecodeError(std::to_string(st.getTiles()) + " tiles in a frame of " +
+                                  std::to_string(st.getWidth()) + "x" +
+                                  std::to_string(st.getHeight()) + " pixels");
             const uint32_t pass = st.getSamplePass();
             if (st.getSamples() != uint32_t(asked->samples) || pass >= uint32_t(asked->samples))
                 throw DecodeError("sample pass " + std::to_string(pass) + " of " +
