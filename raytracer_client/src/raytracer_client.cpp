@@ -407,6 +407,23 @@ class ClientLoop {
         s.width = int(std::min<uint32_t>(job.getWidth(), 1 << 16));
         s.height = int(std::min<uint32_t>(job.getHeight(), 1 << 16));
         s.level = job.getLevelT();
+        if (job.getSamplePass() >= uint32_t(k10::kMaxSamples))
+            throw k10::DecodeError("job sample pass " + std::to_string(job.getSamplePass()) +
+                                   " out of range");
+        s.samplePass = int(job.getSamplePass());
+        if (job.hasLook())
+            s.look = k10::readLook(job.getLook());
+        if (s.look.colourBy == k10::ColourBy::LevelError) {
+            if (model_.reference.empty()) {
+                // A server without the model file cannot refuse the request: the tile is drawn
+                // in the plain colour rather than not at all.
+                if (!noReferenceWarned_)
+                    spdlog::warn("asked to colour by level error, but the model stores no "
+                                 "reference distance field: drawing the object colour");
+                noReferenceWarned_ = true;
+                s.look.colourBy = k10::ColourBy::Albedo;
+            }
+        }
         k10::TileRect r = k10::readRect(job.getRect());
         if (!k10::levelProblem(model_, s.level).empty())
             throw k10::DecodeError("job level out of range");
@@ -486,7 +503,13 @@ class ClientLoop {
     }
 
     void renderJob(const Job& job, k10::Pixels& pixels) {
-        const k10::FrameSettings& s = job.settings;
+        k10::FrameSettings s = job.settings;
+        if (s.look.colourBy == k10::ColourBy::LevelError) {
+            if (model_.reference.empty())
+                s.look.colourBy = k10::ColourBy::Albedo; // (readJob warned)
+            else
+                s.reference = &model_.reference;
+        }
         const k10::TileRect& r = job.rect;
         const k10::PreparedLevel& prep = level(s.level);
         pixels.resize(size_t(3) * r.width * r.height);
@@ -530,6 +553,7 @@ class ClientLoop {
     static constexpr uint64_t kMorphRecent = 100000;
     std::vector<Morph> morphs_;
     uint64_t morphUses_ = 0;
+    bool noReferenceWarned_ = false;
     std::deque<k10::Pixels> buffers_; // pixels of the results not sent yet, one per tile
     std::deque<k10::Pixels> encoded_; // the same, encoded, for jobs asking for an encoding
     k10::TileResultsBuilder results_;

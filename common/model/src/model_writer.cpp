@@ -3,6 +3,7 @@
 #include <capnp/message.h>
 #include <capnp/serialize.h>
 #include <fmt/format.h>
+#include <zlib.h>
 
 #include "k10/model/level_edges.hpp"
 #include "k10/model/model_hash.hpp"
@@ -110,6 +111,26 @@ void writeModel(Model& m, const std::string& path) {
     topo.setB1(m.topology.b1);
     topo.setB2(m.topology.b2);
     root.setVoxelsInside(m.voxelsInside);
+    if (!m.reference.empty()) {
+        const ReferenceDistance& r = m.reference;
+        auto ref = root.initReferenceDistance();
+        fillList(ref.initDims(3), r.dims);
+        fillList(ref.initOrigin(3), r.origin);
+        fillList(ref.initSpacing(3), r.spacing);
+        ref.setStep(r.step);
+        ref.setRawBytes(r.codes.size());
+        // A distance field changes slowly: the differences along x (each row from 0, modulo
+        // 256) are mostly a few small values, which deflate packs several times tighter.
+        std::vector<Bytef> deltas(r.codes.size());
+        const size_t row = r.dims[0];
+        for (size_t i = 0; i < r.codes.size(); ++i)
+            deltas[i] = Bytef(uint8_t(r.codes[i]) - (i % row ? uint8_t(r.codes[i - 1]) : 0));
+        uLongf packed = compressBound(uLong(deltas.size()));
+        std::vector<Bytef> out(packed);
+        if (compress2(out.data(), &packed, deltas.data(), uLong(deltas.size()), 9) != Z_OK)
+            throw std::runtime_error("zlib cannot compress the reference distance field");
+        ref.setCodes(kj::arrayPtr(out.data(), packed));
+    }
     root.setContentHash(m.contentHash);
     writeFdAtomically(path, [&](int fd) {
         capnp::writeMessageToFd(fd, message);

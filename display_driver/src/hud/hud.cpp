@@ -370,6 +370,9 @@ bool Hud::drawPanel(const HudFigures& f, HudControls& c) {
     }
     ImGui::Separator();
 
+    // The sample passes of the picture so far (always a line: the panel keeps its layout).
+    ImGui::Text("antialiasing: %d of %d samples", last ? last->settings.samplePass + 1 : 0,
+                last ? last->samples : 0);
     ImGui::Text("%u live clients", f.liveClients);
     if (last && !last->clientTiles.empty()) {
         uint32_t most = 1;
