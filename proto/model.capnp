@@ -6,9 +6,10 @@
 
 $import "/capnp/c++.capnp".namespace("k10::proto");
 
-const modelFormatVersion :UInt32 = 3;
+const modelFormatVersion :UInt32 = 4;
 # Version 1 (still read) stored every level's full edge list in edgeA/edgeB.
 # Version 3 adds upAxis (versions 1 and 2 read as z up).
+# Version 4 adds Level.kernel, a level's own blend kernel (older files: every level uses Model.kernel).
 
 struct Grid {
   dims    @0 :List(UInt32);    # x, y, z voxel counts
@@ -69,6 +70,7 @@ struct Level {
   changed @3 :List(ChangedBall);  # primitives whose relaxed values differ from the base arrays
   droppedA @4 :List(UInt32);   # levels >= 1: edges of that contraction this level does not have
   droppedB @5 :List(UInt32);
+  kernel   @6 :BlendKernel;    # this level's own (k, eps) when set; absent: Model.kernel
 }
 
 struct Topology {

@@ -71,4 +71,21 @@ BallSet morphBalls(const Model& model, double t) {
     return out;
 }
 
+BlendKernel morphKernel(const Model& model, double t) {
+    const std::string problem = levelProblem(model, t);
+    if (!problem.empty())
+        throw InputError(fmt::format("level {}", t), problem);
+    const double lower = std::floor(t);
+    const int l = int(lower);
+    const BlendKernel fine = model.levelKernel(l);
+    if (t == lower)
+        return fine;
+    const BlendKernel coarse = model.levelKernel(l + 1);
+    const double f = t - lower;
+    BlendKernel k = fine;
+    k.radiusFactor = fine.radiusFactor + (coarse.radiusFactor - fine.radiusFactor) * f;
+    k.threshold = fine.threshold + (coarse.threshold - fine.threshold) * f;
+    return k;
+}
+
 } // namespace k10

@@ -33,6 +33,13 @@ BallSet Model::levelBalls(int level, std::vector<uint32_t>* indices) const {
     return out;
 }
 
+BlendKernel Model::levelKernel(int level) const {
+    if (level < 0 || level >= levelCount() || levels[size_t(level)].kernel.size() != 2)
+        return kernel;
+    const std::vector<double>& k = levels[size_t(level)].kernel;
+    return BlendKernel{k[0], k[1], true};
+}
+
 Model Model::singleLevel(std::string source, const GridGeometry& grid, BallSet balls) {
     Model m;
     m.source = std::move(source);

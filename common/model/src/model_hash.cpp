@@ -68,6 +68,11 @@ template <class Digest> class Hasher {
             add(uint64_t(field.size()));
             for (const Level& level : field)
                 visitLevelFields(level, [this](const char*, const auto& f, InHash inHash) {
+                    // The optional per-level kernel adds nothing while absent, so a model
+                    // without one keeps the hash files written before the field had.
+                    if constexpr (std::is_same_v<std::decay_t<decltype(f)>, std::vector<double>>)
+                        if (f.empty())
+                            return;
                     if (inHash == InHash::Yes)
                         addField(f);
                 });

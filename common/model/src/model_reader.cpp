@@ -156,6 +156,8 @@ Model readModel(const std::string& path) {
             } else if (version >= 2 && !droppedA.empty()) {
                 throw InputError(path, "level 0 cannot drop edges");
             }
+            if (lr.hasKernel()) // version 4: the level's own kernel
+                l.kernel = {lr.getKernel().getRadiusFactor(), lr.getKernel().getThreshold()};
             for (auto c : lr.getChanged()) {
                 if (c.getIndex() >= n)
                     throw InputError(path, "changed ball index out of range");

@@ -50,6 +50,16 @@ void validateModel(const Model& m, const std::string& path) {
     if (!std::isfinite(m.kernel.threshold) || !(m.kernel.threshold > 0))
         throw InputError(path, fmt::format("kernel threshold {} is not finite and positive",
                                            m.kernel.threshold));
+    for (size_t l = 0; l < m.levels.size(); ++l) {
+        const std::vector<double>& k = m.levels[l].kernel;
+        if (k.empty())
+            continue;
+        if (k.size() != 2 || !std::isfinite(k[0]) || !(k[0] > 0) || !std::isfinite(k[1]) ||
+            !(k[1] > 0))
+            throw InputError(path, fmt::format("level {}: its kernel is not a finite positive "
+                                               "(k, eps)",
+                                               l));
+    }
     Bounds b{};
     const Vec3 lo = g.boundsMin(), hi = g.boundsMax();
     for (int a = 0; a < 3; ++a) {

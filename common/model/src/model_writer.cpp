@@ -95,6 +95,14 @@ void writeModel(Model& m, const std::string& path) {
             fillList(lb.initDroppedA(unsigned(dropped.size())), dropped.a);
             fillList(lb.initDroppedB(unsigned(dropped.size())), dropped.b);
         }
+        if (l.kernel.size() == 2) {
+            auto k = lb.initKernel();
+            k.setRadiusFactor(l.kernel[0]);
+            k.setThreshold(l.kernel[1]);
+            k.setFitted(true);
+        } else if (!l.kernel.empty()) {
+            throw InputError(path, "model to write has a level kernel that is not (k, eps)");
+        }
         auto ch = lb.initChanged(unsigned(l.changed.size()));
         for (unsigned c = 0; c < l.changed.size(); ++c) {
             ch[c].setIndex(l.changed[c].index);

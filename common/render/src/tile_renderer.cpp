@@ -65,7 +65,7 @@ std::shared_ptr<const PreparedLevel> prepareLevel(const Model& model, int level)
         throw InputError("level " + std::to_string(level),
                          "out of range: the model has levels 0.." +
                              std::to_string(model.levelCount() - 1));
-    return prepareBalls(model.levelBalls(level), model.kernel, model.grid, level);
+    return prepareBalls(model.levelBalls(level), model.levelKernel(level), model.grid, level);
 }
 
 void renderTilePasses(const PreparedLevel& level, const FrameSettings& settings,

@@ -55,6 +55,9 @@ int InfoCommand::run() const {
     for (int l = 0; l < m.levelCount(); ++l) {
         const LevelStats& s = m.levels[size_t(l)].stats;
         std::cout << fmt::format("  level {:3d}: {:7d} primitives", l, s.primitives);
+        if (!m.levels[size_t(l)].kernel.empty())
+            std::cout << fmt::format("  k={:.4g} eps={:.4g}", m.levelKernel(l).radiusFactor,
+                                     m.levelKernel(l).threshold);
         if (s.measured)
             std::cout << fmt::format("  iou {:.4f}  coverage {:.4f}  hausdorff {:.2f} vox "
                                      "({:.4f})  b0={} b1={}",

@@ -194,8 +194,8 @@ SurfaceMesh meshBlendSurface(const BlendField& field, const GridGeometry& grid,
 }
 
 SurfaceMesh meshBlendLevel(const Model& model, int level, const BlendMeshOptions& options) {
-    const BlendField field(model.levelBalls(level), model.kernel.radiusFactor,
-                           model.kernel.threshold);
+    const BlendKernel kernel = model.levelKernel(level);
+    const BlendField field(model.levelBalls(level), kernel.radiusFactor, kernel.threshold);
     return meshBlendSurface(field, model.grid, options,
                             fmt::format("{} level {}", model.source, level));
 }

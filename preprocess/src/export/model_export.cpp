@@ -62,8 +62,8 @@ void exportUnionNrrd(const Model& model, int level, const std::string& path) {
 BinaryVolume revoxelizeBlend(const Model& model, int level) {
     const GridGeometry& g = model.grid;
     BinaryVolume v(g);
-    const BlendField field(model.levelBalls(level), model.kernel.radiusFactor,
-                           model.kernel.threshold);
+    const BlendKernel kernel = model.levelKernel(level);
+    const BlendField field(model.levelBalls(level), kernel.radiusFactor, kernel.threshold);
     const double eps = field.threshold();
     const size_t slice = size_t(g.dims[0] * g.dims[1]);
     parallelFor(size_t(g.dims[2]), [&](size_t k0, size_t k1) {
@@ -83,7 +83,8 @@ BinaryVolume revoxelizeBlend(const Model& model, int level) {
 
 void exportBlendNrrd(const Model& model, int level, const std::string& path) {
     writeMaskNrrd(revoxelizeBlend(model, level),
-                  fmt::format("blend surface f >= {:.9g} of level {} of {}", model.kernel.threshold,
+                  fmt::format("blend surface f >= {:.9g} of level {} of {}",
+                              model.levelKernel(level).threshold,
                               level, model.source),
                   path);
 }

@@ -28,7 +28,8 @@ void writePovScene(const Model& model, int level, const FrameSettings& settings,
                              std::to_string(model.levelCount() - 1));
     const Camera cam = makeCamera(model.grid, settings.view, settings.width, settings.height);
     const BallSet balls = model.levelBalls(level);
-    const double k = model.kernel.radiusFactor, eps = model.kernel.threshold;
+    const BlendKernel kernel = model.levelKernel(level);
+    const double k = kernel.radiusFactor, eps = kernel.threshold;
     writeFileAtomically(path, [&](std::ostream& out) {
         out << "// K10 level " << level << " of " << model.source << ": " << balls.size()
             << " primitives, " << (settings.mode == RenderMode::Union ? "union" : "blend")

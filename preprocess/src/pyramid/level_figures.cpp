@@ -7,6 +7,10 @@ nlohmann::json levelFigures(const Model& model) {
     for (int l = 0; l < model.levelCount(); ++l) {
         const LevelStats& s = model.levels[size_t(l)].stats;
         nlohmann::json entry = {{"level", l}, {"primitives", s.primitives}};
+        if (!model.levels[size_t(l)].kernel.empty()) {
+            const BlendKernel k = model.levelKernel(l);
+            entry.update({{"k", k.radiusFactor}, {"eps", k.threshold}});
+        }
         if (s.measured)
             entry.update({{"coverage", s.coverage},
                           {"iou", s.iou},

@@ -176,8 +176,8 @@ SurfaceFigures measureSurfaceByProbes(const BlendField& field, const ReferenceSu
 
 void measureLevelSurfaces(Model& model, const ReferenceSurface& reference) {
     for (int l = 0; l < model.levelCount(); ++l) {
-        const BlendField field(model.levelBalls(l), model.kernel.radiusFactor,
-                               model.kernel.threshold);
+        const BlendKernel kernel = model.levelKernel(l);
+        const BlendField field(model.levelBalls(l), kernel.radiusFactor, kernel.threshold);
         const SurfaceFigures f = measureSurfaceByProbes(field, reference);
         LevelStats& s = model.levels[size_t(l)].stats;
         s.ndevMean = f.ndevMean;

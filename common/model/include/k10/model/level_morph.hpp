@@ -31,4 +31,9 @@ inline bool isStoredLevel(double t) {
 // InputError("level t", ...) when levelProblem(model, t) is not empty.
 BallSet morphBalls(const Model& model, double t);
 
+// The blend kernel of level t: between levels with their own kernels, (k, eps) move linearly
+// from level floor(t)'s to level floor(t) + 1's with the same f, so the surface stays continuous
+// in t; an integer t gives exactly Model::levelKernel(t). Throws as morphBalls does.
+BlendKernel morphKernel(const Model& model, double t);
+
 } // namespace k10

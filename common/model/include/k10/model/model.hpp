@@ -35,6 +35,9 @@ struct Level {
     LevelStats stats;
     std::vector<uint32_t> edgeA, edgeB; // overlap-graph edges among this level's balls
     std::vector<ChangedBall> changed;   // relaxed primitives that differ from the base arrays
+    // This level's own blend kernel {radiusFactor, threshold}, fitted for it; empty: the model's
+    // kernel. Optional so that files written before it keep their bytes and hash.
+    std::vector<double> kernel;
 };
 
 struct Topology {
@@ -58,6 +61,8 @@ struct Model {
     int levelCount() const { return int(levels.size()); }
     // The balls of one level with its relaxed values applied, and their indices in `balls`.
     BallSet levelBalls(int level, std::vector<uint32_t>* indices = nullptr) const;
+    // The blend kernel of one level: its own when it has one, else the model's.
+    BlendKernel levelKernel(int level) const;
     // A model with one level holding all balls (what the skeleton stage produces).
     static Model singleLevel(std::string source, const GridGeometry& grid, BallSet balls);
 };
