@@ -102,8 +102,8 @@ int render(const RenderArgs& args) {
     // A stored level goes through prepareLevel; a level in between through its geomorph.
     const auto prepared = isStoredLevel(level)
                               ? prepareLevel(model, int(level))
-                              : prepareBalls(morphBalls(model, level), morphKernel(model, level), model.grid,
-                                             int(std::floor(level)));
+                              : prepareBalls(morphBalls(model, level), morphKernel(model, level),
+                                             model.grid, int(std::floor(level)));
     const double prepareMs = prepTimer.elapsedMs();
     spdlog::info("{}: level {} with {} primitives prepared in {:.1f} ms", modelPath, level,
                  primitiveCount(*prepared), prepareMs);

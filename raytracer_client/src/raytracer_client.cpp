@@ -328,8 +328,8 @@ class ClientLoop {
         if (!k10::isStoredLevel(t)) {
             if (!morph_ || morphLevel_ != t) {
                 k10::Timer timer;
-                morph_ = k10::prepareBalls(k10::morphBalls(model_, t), k10::morphKernel(model_, t), model_.grid,
-                                           int(std::floor(t)));
+                morph_ = k10::prepareBalls(k10::morphBalls(model_, t), k10::morphKernel(model_, t),
+                                           model_.grid, int(std::floor(t)));
                 morphLevel_ = t;
                 spdlog::debug("prepared level {} ({} primitives) in {:.1f} ms", t,
                               k10::primitiveCount(*morph_), timer.elapsedMs());

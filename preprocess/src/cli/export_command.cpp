@@ -69,8 +69,7 @@ int ExportCommand::run() const {
         spdlog::info("level {}: {} vertices, {} triangles in {:.0f} ms", level,
                      mesh.vertices.size(), mesh.triangles.size(), t.elapsedMs());
         const std::string comment = fmt::format("K10 blend surface f = {:.9g} of level {} of {}",
-                                                m.levelKernel(level).threshold, level,
-                                                m.source);
+                                                m.levelKernel(level).threshold, level, m.source);
         if (format == "obj")
             writeMeshObj(mesh, comment, output);
         else if (format == "stl")

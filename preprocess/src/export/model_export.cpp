@@ -84,8 +84,7 @@ BinaryVolume revoxelizeBlend(const Model& model, int level) {
 void exportBlendNrrd(const Model& model, int level, const std::string& path) {
     writeMaskNrrd(revoxelizeBlend(model, level),
                   fmt::format("blend surface f >= {:.9g} of level {} of {}",
-                              model.levelKernel(level).threshold,
-                              level, model.source),
+                              model.levelKernel(level).threshold, level, model.source),
                   path);
 }
 
