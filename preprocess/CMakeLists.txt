@@ -37,12 +37,14 @@ set(K10_PREPROCESS_SOURCES
   src/pyramid/decimation_pyramid.cpp
   src/pyramid/level_error.cpp
   src/pyramid/level_figures.cpp
+  src/pyramid/level_kernel_fit.cpp
   src/pyramid/level_select.cpp
   src/pyramid/nearest_voxel_index.cpp
   src/pyramid/potential_grid.cpp
   src/pyramid/pyramid_builder.cpp
   src/pyramid/reference_surface.cpp
   src/pyramid/relaxation.cpp
+  src/pyramid/strength_fit.cpp
   src/pyramid/surface_measures.cpp
   src/pyramid/surface_probes.cpp
   # export

@@ -18,6 +18,7 @@
 #include "k10/preprocess/io/input_loader.hpp"
 #include "k10/preprocess/pyramid/blend_fit.hpp"
 #include "k10/preprocess/pyramid/level_error.hpp"
+#include "k10/preprocess/pyramid/level_kernel_fit.hpp"
 #include "k10/preprocess/pyramid/potential_grid.hpp"
 #include "k10/preprocess/pyramid/pyramid_builder.hpp"
 #include "k10/preprocess/pyramid/reference_surface.hpp"
@@ -152,6 +153,39 @@ int run(std::string input, int resolution, bool relax, double relaxWork, bool me
     std::printf("time: graph %.0f ms, pyramid+errors %.0f ms, relax %.0f ms, surface figures "
                 "%.0f ms (cpu %.0f ms), total %.0f ms, cpu %.0f ms\n",
                 t.graph, t.pyramid, t.relax, surfaceMs, surfaceCpuMs, totalMs, cpuMs);
+
+    // The per-level kernels (issue 14 item 2) on a copy, figures side by side with the single
+    // kernel's: the same balls, the same pyramid, the same reference and sampling.
+    Model fitted = model;
+    Timer fitTimer;
+    const double fitCpu0 = processCpuMs();
+    fitLevelKernels(fitted, object, reference);
+    measureLevelSurfaces(fitted, reference);
+    const double fitMs = fitTimer.elapsedMs(), fitCpuMs = processCpuMs() - fitCpu0;
+    std::printf("per-level kernels: fit and figures %.0f ms (cpu %.0f ms)\n", fitMs, fitCpuMs);
+    std::printf("%5s %6s | %-45s | %-59s\n", "", "", "single kernel", "per-level kernel");
+    std::printf("%5s %6s | %7s %6s %7s %7s %6s | %6s %6s %7s %6s %7s %7s %6s\n", "level", "prims",
+                "iou", "hd%", "ndev", "p95", "area", "k", "eps", "iou", "hd%", "ndev", "p95",
+                "area");
+    for (int l = 0; l < model.levelCount(); ++l) {
+        const LevelStats& a = model.levels[size_t(l)].stats;
+        const LevelStats& b = fitted.levels[size_t(l)].stats;
+        const BlendKernel kb = fitted.levelKernel(l);
+        std::printf("%5d %6u | %7.4f %6.3f %7.2f %7.2f %6.3f | %6.3f %6.3f %7.4f %6.3f %7.2f "
+                    "%7.2f %6.3f%s\n",
+                    l, a.primitives, a.iou, 100 * a.hausdorffRel, a.ndevMean, a.ndevP95,
+                    a.areaRatio, kb.radiusFactor, kb.threshold, b.iou, 100 * b.hausdorffRel,
+                    b.ndevMean, b.ndevP95, b.areaRatio,
+                    fitted.levels[size_t(l)].kernel.empty() ? "  (shared)" : "");
+    }
+    {
+        const std::string path =
+            (std::filesystem::temp_directory_path() / "k10_bench_fitted.k10").string();
+        writeModel(fitted, path);
+        std::printf("file with per-level kernels: %.0f bytes\n",
+                    double(std::filesystem::file_size(path)));
+        std::filesystem::remove(path);
+    }
 
     // File sizes: all levels vs level 0 alone.
     const auto dir = std::filesystem::temp_directory_path();

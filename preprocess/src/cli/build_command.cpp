@@ -81,6 +81,9 @@ void BuildCommand::add(CLI::App& app, int& threads) {
                      "boxes (0 = unlimited; the same value gives the same model on any machine)")
         ->check(CLI::Range(0.0, 1e15))
         ->capture_default_str();
+    command->add_flag("--one-kernel", oneKernel,
+                      "render every level with the kernel fitted at level 0 (no per-level fit "
+                      "against the surface figures)");
     command->add_option("--report", report, "write the build report as JSON ('-' = stdout)");
     command->add_option("--max-memory", maxMemory,
                         "refuse a build whose memory estimate exceeds this (MiB, or 8G; default "
@@ -117,6 +120,7 @@ int BuildCommand::run() const {
     request.pyramid.removalsPerStep = removalsPerStep;
     request.pyramid.floorFraction = floorFraction;
     request.pyramid.relaxWork = relaxWork;
+    request.pyramid.levelKernels = !oneKernel;
     request.showProgress = !quiet;
     request.createdBy = "k10-preprocess " K10_VERSION;
 

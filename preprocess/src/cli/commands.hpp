@@ -14,6 +14,7 @@ struct BuildCommand {
     std::optional<double> label, threshold;
     std::string rawDims, rawType, rawSpacing;
     bool relax = true;
+    bool oneKernel = false;
     bool quiet = false;
     int removalsPerStep = 0;
     double floorFraction = 0.01;

@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include "k10/preprocess/pyramid/level_figures.hpp"
+#include "k10/preprocess/pyramid/level_kernel_fit.hpp"
 #include "k10/preprocess/pyramid/reference_surface.hpp"
 #include "k10/preprocess/pyramid/surface_measures.hpp"
 #include "k10/preprocess/skeleton/skeleton.hpp"
@@ -82,6 +83,13 @@ BuildOutcome buildModel(const BuildRequest& request) {
                                                ? ReferenceSurface::fromMesh(loaded.mesh)
                                                : ReferenceSurface::fromVolume(object);
         const double referenceMs = t.elapsedMs();
+        if (request.pyramid.levelKernels) {
+            Timer fitTimer;
+            LevelKernelOptions ko;
+            ko.quiet = request.pyramid.quiet;
+            fitLevelKernels(out.model, object, reference, ko);
+            out.timingsMs["level_kernels"] = fitTimer.elapsedMs();
+        }
         measureLevelSurfaces(out.model, reference);
         if (!request.pyramid.quiet)
             spdlog::info("surface figures: reference surface of {} triangles in {:.0f} ms, {} "

@@ -215,6 +215,53 @@ double bestSampledThreshold(const FitSamples& s, const std::vector<float>& field
 
 } // namespace
 
+struct BlendSampler::Samples {
+    FitSamples s;
+};
+
+BlendSampler::BlendSampler(const BinaryVolume& object)
+    : object_(object), samples_(new Samples{chooseSamples(object)}) {}
+
+BlendSampler::~BlendSampler() {
+    delete samples_;
+}
+
+BlendSampler::Curve BlendSampler::sample(const BallSet& balls, double k) const {
+    std::vector<float> field;
+    sampleField(object_.grid, samples_->s, balls, k, field);
+    ThresholdHistogram total;
+    std::mutex m;
+    parallelFor(
+        field.size(),
+        [&](size_t b, size_t e) {
+            ThresholdHistogram h;
+            for (size_t t = b; t < e; ++t)
+                h.add(field[t], samples_->s.isObject[t], samples_->s.weight[t]);
+            std::lock_guard lock(m);
+            total.merge(h);
+        },
+        1 << 20);
+    // Merge order varies with the threads, but the weights are small integers held exactly in
+    // double: the sums do not depend on it.
+    Curve c;
+    c.objTotal = total.objTotal;
+    c.bestIou = total.best(&c.bestEps);
+    c.tp.assign(kBins + 2, 0.0);
+    c.fp.assign(kBins + 2, 0.0);
+    for (int b = kBins; b >= 0; --b) {
+        c.tp[size_t(b)] = c.tp[size_t(b) + 1] + total.obj[size_t(b)];
+        c.fp[size_t(b)] = c.fp[size_t(b) + 1] + total.bg[size_t(b)];
+    }
+    return c;
+}
+
+double BlendSampler::Curve::iouAt(double eps) const {
+    const double w = (kEpsHi - kEpsLo) / kBins;
+    const int b = std::clamp(int(std::lround((eps - kEpsLo) / w)), 0, kBins);
+    const double u = objTotal + fp[size_t(b)];
+    return u > 0 ? tp[size_t(b)] / u : 0.0;
+}
+
 double bestThreshold(const BinaryVolume& object, const std::vector<float>& field, double* eps) {
     ThresholdHistogram total;
     std::mutex m;

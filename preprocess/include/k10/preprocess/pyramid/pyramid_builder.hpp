@@ -18,6 +18,9 @@ struct PyramidOptions {
     // machine the benchmarks ran on (README); 3e8 left the mushroom's 50-ball floor level
     // behind the naive cover on the Hausdorff error.
     double relaxWork = 4e8;
+    // Fit each level's own blend kernel against the surface figures (level_kernel_fit.hpp);
+    // false: every level renders with the one kernel fitted at level 0 (the models before).
+    bool levelKernels = true;
 };
 
 struct PyramidTimings {
