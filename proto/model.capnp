@@ -9,7 +9,8 @@ $import "/capnp/c++.capnp".namespace("k10::proto");
 const modelFormatVersion :UInt32 = 4;
 # Version 1 (still read) stored every level's full edge list in edgeA/edgeB.
 # Version 3 adds upAxis (versions 1 and 2 read as z up).
-# Version 4 adds Level.kernel, a level's own blend kernel (older files: every level uses Model.kernel).
+# Version 4 adds Level.kernel and Level.strengths, a level's own blend kernel and ball strengths
+# (older files: every level uses Model.kernel and the inherited strengths).
 
 struct Grid {
   dims    @0 :List(UInt32);    # x, y, z voxel counts
@@ -71,6 +72,9 @@ struct Level {
   droppedA @4 :List(UInt32);   # levels >= 1: edges of that contraction this level does not have
   droppedB @5 :List(UInt32);
   kernel   @6 :BlendKernel;    # this level's own (k, eps) when set; absent: Model.kernel
+  strengths @7 :List(Float32); # this level's own ball strengths, one per ball of the level in
+                               # index order, replacing the inherited ones (not inherited by
+                               # coarser levels); absent: the inherited strengths
 }
 
 struct Topology {

@@ -63,6 +63,18 @@ TEST_CASE("level kernel: optional, stored, hashed only when present") {
     CHECK(r.levels[1].kernel[0] == 1.2);
     CHECK(r.levels[1].kernel[1] == 0.1);
     CHECK(r.contentHash == m.contentHash);
+    // A level's own strengths replace its balls' strengths for that level only.
+    const std::string withKernel = m.contentHash;
+    m.levels[0].strengths = {0.5f, 2.0f};
+    CHECK(computeContentHash(m) != withKernel);
+    writeModel(m, path);
+    const Model rs = readModel(path);
+    CHECK(rs.levelBalls(0).strength == std::vector<float>{0.5f, 2.0f});
+    CHECK(rs.levelBalls(1).strength == std::vector<float>{1.0f});
+    m.levels[0].strengths = {0.5f}; // not one per ball of the level
+    writeModel(m, path);
+    CHECK_THROWS_AS(readModel(path), InputError);
+    m.levels[0].strengths.clear();
     // A level kernel that is not finite and positive is refused on reading.
     m.levels[1].kernel = {1.2, -0.1};
     writeModel(m, path);

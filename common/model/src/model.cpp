@@ -30,6 +30,9 @@ BallSet Model::levelBalls(int level, std::vector<uint32_t>* indices) const {
             out.strength[s] = c.strength;
         }
     }
+    const std::vector<float>& own = levels[size_t(level)].strengths;
+    if (!own.empty() && own.size() == out.size())
+        out.strength = own;
     return out;
 }
 

@@ -70,7 +70,9 @@ template <class Digest> class Hasher {
                 visitLevelFields(level, [this](const char*, const auto& f, InHash inHash) {
                     // The optional per-level kernel adds nothing while absent, so a model
                     // without one keeps the hash files written before the field had.
-                    if constexpr (std::is_same_v<std::decay_t<decltype(f)>, std::vector<double>>)
+                    using F = std::decay_t<decltype(f)>;
+                    if constexpr (std::is_same_v<F, std::vector<double>> ||
+                                  std::is_same_v<F, std::vector<float>>)
                         if (f.empty())
                             return;
                     if (inHash == InHash::Yes)

@@ -158,6 +158,8 @@ Model readModel(const std::string& path) {
             }
             if (lr.hasKernel()) // version 4: the level's own kernel
                 l.kernel = {lr.getKernel().getRadiusFactor(), lr.getKernel().getThreshold()};
+            if (lr.hasStrengths())
+                l.strengths = toVector<float>(lr.getStrengths());
             for (auto c : lr.getChanged()) {
                 if (c.getIndex() >= n)
                     throw InputError(path, "changed ball index out of range");

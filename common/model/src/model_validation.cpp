@@ -60,6 +60,22 @@ void validateModel(const Model& m, const std::string& path) {
                                                "(k, eps)",
                                                l));
     }
+    for (size_t l = 0; l < m.levels.size(); ++l) {
+        const std::vector<float>& s = m.levels[l].strengths;
+        if (s.empty())
+            continue;
+        size_t alive = 0;
+        for (uint16_t r : m.removedAtLevel)
+            alive += r > l;
+        if (s.size() != alive)
+            throw InputError(path, fmt::format("level {}: {} own strengths for its {} balls", l,
+                                               s.size(), alive));
+        for (float v : s)
+            if (!std::isfinite(v) || !(v > 0))
+                throw InputError(path, fmt::format("level {}: own strength {} is not finite and "
+                                                   "positive",
+                                                   l, v));
+    }
     Bounds b{};
     const Vec3 lo = g.boundsMin(), hi = g.boundsMax();
     for (int a = 0; a < 3; ++a) {

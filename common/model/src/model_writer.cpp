@@ -103,6 +103,8 @@ void writeModel(Model& m, const std::string& path) {
         } else if (!l.kernel.empty()) {
             throw InputError(path, "model to write has a level kernel that is not (k, eps)");
         }
+        if (!l.strengths.empty())
+            fillList(lb.initStrengths(unsigned(l.strengths.size())), l.strengths);
         auto ch = lb.initChanged(unsigned(l.changed.size()));
         for (unsigned c = 0; c < l.changed.size(); ++c) {
             ch[c].setIndex(l.changed[c].index);

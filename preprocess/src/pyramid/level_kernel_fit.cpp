@@ -35,24 +35,6 @@ struct Candidate {
     BallSet balls;
 };
 
-// Rewrites every level's changed balls so that level l's balls are exactly desired[l]: a level
-// stores the values that differ from what it inherits from the base arrays and finer levels.
-void encodeLevelBalls(Model& model, const std::vector<BallSet>& desired) {
-    for (int l = 0; l < model.levelCount(); ++l) {
-        Level& level = model.levels[size_t(l)];
-        level.changed.clear();
-        std::vector<uint32_t> index;
-        const BallSet inherited = model.levelBalls(l, &index);
-        const BallSet& want = desired[size_t(l)];
-        for (size_t s = 0; s < index.size(); ++s)
-            if (inherited.x[s] != want.x[s] || inherited.y[s] != want.y[s] ||
-                inherited.z[s] != want.z[s] || inherited.radius[s] != want.radius[s] ||
-                inherited.strength[s] != want.strength[s])
-                level.changed.push_back(
-                    {index[s], want.x[s], want.y[s], want.z[s], want.radius[s], want.strength[s]});
-    }
-}
-
 } // namespace
 
 double levelKernelScore(const LevelScoreInputs& c, const LevelScoreInputs& s) {
@@ -73,16 +55,14 @@ std::vector<LevelKernelChoice> fitLevelKernels(Model& model, const BinaryVolume&
     const LevelErrorMeter meter(object);
     const BlendKernel shared = model.kernel;
     const SurfacePoints points = surfacePointsOf(reference, StrengthFitOptions{}.maxPoints);
-    std::vector<BallSet> desired(size_t(model.levelCount()));
-    bool anyStrengths = false;
     for (int l = 0; l < model.levelCount(); ++l) {
         Timer t;
         Level& level = model.levels[size_t(l)];
         level.kernel.clear();
+        level.strengths.clear();
         LevelKernelChoice& choice = choices[size_t(l)];
         choice.kernel = shared;
         const BallSet balls = model.levelBalls(l);
-        desired[size_t(l)] = balls;
         if (balls.empty())
             continue;
         auto figuresOf = [&](const BallSet& b, double k, double eps) {
@@ -198,10 +178,8 @@ std::vector<LevelKernelChoice> fitLevelKernels(Model& model, const BinaryVolume&
             st.iouBeforeRelax = before.iouBeforeRelax;
             level.stats = st;
             level.kernel = {c.k, c.eps};
-            if (c.strengths) {
-                desired[size_t(l)] = c.balls;
-                anyStrengths = true;
-            }
+            if (c.strengths)
+                level.strengths = c.balls.strength;
             choice.kernel = model.levelKernel(l);
             choice.score = c.score;
             choice.own = true;
@@ -224,8 +202,6 @@ std::vector<LevelKernelChoice> fitLevelKernels(Model& model, const BinaryVolume&
                              l, choice.candidates, choice.verified, t.elapsedMs());
         }
     }
-    if (anyStrengths)
-        encodeLevelBalls(model, desired);
     // Item 5: every level's blend against the object's topology, said once per run of levels.
     for (int l = 0; l < model.levelCount();) {
         const LevelStats& s = model.levels[size_t(l)].stats;

@@ -38,6 +38,9 @@ struct Level {
     // This level's own blend kernel {radiusFactor, threshold}, fitted for it; empty: the model's
     // kernel. Optional so that files written before it keep their bytes and hash.
     std::vector<double> kernel;
+    // This level's own ball strengths, one per ball of the level in index order (what
+    // levelBalls lists), replacing the inherited ones for this level only; empty: none.
+    std::vector<float> strengths;
 };
 
 struct Topology {

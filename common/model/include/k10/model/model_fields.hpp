@@ -19,7 +19,8 @@ template <class L, class Visit> void visitLevelFields(L& level, Visit&& visit) {
     visit("edgeA", level.edgeA, InHash::Yes);
     visit("edgeB", level.edgeB, InHash::Yes);
     visit("changed", level.changed, InHash::Yes);
-    visit("kernel", level.kernel, InHash::Yes); // hashed only when present (model_hash.cpp)
+    visit("kernel", level.kernel, InHash::Yes);       // hashed only when present (model_hash.cpp)
+    visit("strengths", level.strengths, InHash::Yes); // the same
     visit("stats.coverage", level.stats.coverage, InHash::No);
     visit("stats.iou", level.stats.iou, InHash::No);
     visit("stats.hausdorffVox", level.stats.hausdorffVox, InHash::No);
