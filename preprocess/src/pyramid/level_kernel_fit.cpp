@@ -19,7 +19,7 @@ namespace {
 
 // Radius factors tried, as multiples of the model's k: from the near-union the IoU fit picks to
 // a blend whose supports reach well past the balls (the smooth end).
-constexpr double kFactors[] = {1.0, 1.06, 1.13, 1.21, 1.3};
+constexpr double kFactors[] = {1.0, 1.1, 1.21};
 // Thresholds tried per k, as multiples of the one that maximises the IoU at that k.
 constexpr double kEpsFactors[] = {0.8, 1.0, 1.25};
 // Radius factors tried with fitted per-ball strengths (absolute: the fit makes them independent
@@ -34,6 +34,21 @@ struct Candidate {
     bool strengths = false; // balls holds fitted strengths
     BallSet balls;
 };
+
+constexpr size_t kPointsPerBall = 16, kMinPoints = 20000;
+
+// Every stride-th point, its weight multiplied by the stride, for about `count` points.
+SurfacePoints thinned(const SurfacePoints& all, size_t count) {
+    const size_t stride = std::max<size_t>(1, all.p.size() / std::max<size_t>(1, count));
+    if (stride == 1)
+        return all;
+    SurfacePoints out;
+    for (size_t j = 0; j < all.p.size(); j += stride) {
+        out.p.push_back(all.p[j]);
+        out.w.push_back(all.w[j] * double(stride));
+    }
+    return out;
+}
 
 } // namespace
 
@@ -68,6 +83,10 @@ std::vector<LevelKernelChoice> fitLevelKernels(Model& model, const BinaryVolume&
         auto figuresOf = [&](const BallSet& b, double k, double eps) {
             return measureSurfaceByProbes(BlendField(b, k, eps), reference, options.probeSamples);
         };
+        // About kPointsPerBall reference points a ball (at least kMinPoints): a coarse level
+        // needs fewer to fix its fewer strengths.
+        const SurfacePoints levelPoints = thinned(
+            points, std::max(kMinPoints, kPointsPerBall * balls.size()));
         const BlendSampler::Curve sharedCurve = sampler.sample(balls, shared.radiusFactor);
         const double sharedIou = sharedCurve.iouAt(shared.threshold);
         const SurfaceFigures sf = figuresOf(balls, shared.radiusFactor, shared.threshold);
@@ -102,7 +121,7 @@ std::vector<LevelKernelChoice> fitLevelKernels(Model& model, const BinaryVolume&
         }
         for (double k : kWideFactors) {
             const double eps = std::pow(1.0 - 1.0 / (k * k), 2.0);
-            BallSet fitted = fitStrengths(balls, k, eps, points);
+            BallSet fitted = fitStrengths(balls, k, eps, levelPoints);
             const double iou = sampler.sample(fitted, k).iouAt(eps);
             ++choice.candidates;
             if (iou < sharedIou - options.iouDrop) {
