@@ -85,8 +85,8 @@ std::vector<LevelKernelChoice> fitLevelKernels(Model& model, const BinaryVolume&
         };
         // About kPointsPerBall reference points a ball (at least kMinPoints): a coarse level
         // needs fewer to fix its fewer strengths.
-        const SurfacePoints levelPoints = thinned(
-            points, std::max(kMinPoints, kPointsPerBall * balls.size()));
+        const SurfacePoints levelPoints =
+            thinned(points, std::max(kMinPoints, kPointsPerBall * balls.size()));
         const BlendSampler::Curve sharedCurve = sampler.sample(balls, shared.radiusFactor);
         const double sharedIou = sharedCurve.iouAt(shared.threshold);
         const SurfaceFigures sf = figuresOf(balls, shared.radiusFactor, shared.threshold);
@@ -94,8 +94,21 @@ std::vector<LevelKernelChoice> fitLevelKernels(Model& model, const BinaryVolume&
             continue;
         const LevelScoreInputs sharedIn{sf.ndevMean, sf.ndevP95, sf.areaRatio, sharedIou};
         choice.sharedScore = choice.score = levelKernelScore(sharedIn, sharedIn);
+        // The next coarser level is much like this one: once a level took fitted strengths at
+        // some k, the next tries only k near it (and the shared k with other eps), unless its
+        // topology needs fixing.
+        const bool levelWrong = level.stats.measured && (level.stats.b0 != model.topology.b0 ||
+                                                         level.stats.b1 != model.topology.b1);
+        const LevelKernelChoice* prev = l > 0 ? &choices[size_t(l) - 1] : nullptr;
+        const bool warm = prev && prev->own && prev->strengths && !levelWrong;
+        std::vector<double> wide(std::begin(kWideFactors), std::end(kWideFactors));
+        if (warm)
+            wide = {prev->kernel.radiusFactor / 1.05, prev->kernel.radiusFactor,
+                    prev->kernel.radiusFactor * 1.05};
         std::vector<Candidate> candidates;
         for (double factor : kFactors) {
+            if (warm && factor != 1.0)
+                continue;
             const double k = shared.radiusFactor * factor;
             const BlendSampler::Curve curve =
                 factor == 1.0 ? sharedCurve : sampler.sample(balls, k);
@@ -119,7 +132,7 @@ std::vector<LevelKernelChoice> fitLevelKernels(Model& model, const BinaryVolume&
                 candidates.push_back({k, eps, iou, score, f, false, {}});
             }
         }
-        for (double k : kWideFactors) {
+        for (double k : wide) {
             const double eps = std::pow(1.0 - 1.0 / (k * k), 2.0);
             BallSet fitted = fitStrengths(balls, k, eps, levelPoints);
             const double iou = sampler.sample(fitted, k).iouAt(eps);
@@ -202,6 +215,7 @@ std::vector<LevelKernelChoice> fitLevelKernels(Model& model, const BinaryVolume&
             choice.kernel = model.levelKernel(l);
             choice.score = c.score;
             choice.own = true;
+            choice.strengths = c.strengths;
             if (wrong && st.b0 == want.b0 && st.b1 == want.b1 && !options.quiet)
                 spdlog::info("level {}: its own kernel fixes the blend's topology (b0 {}, b1 {} "
                              "was b0 {}, b1 {})",

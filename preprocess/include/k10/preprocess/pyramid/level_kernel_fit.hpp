@@ -25,6 +25,7 @@ struct LevelKernelChoice {
     BlendKernel kernel;                // the level's kernel (the model's when not changed)
     double score = 0, sharedScore = 0; // lower is better; the model's kernel scores sharedScore
     bool own = false;                  // the level stores its own kernel
+    bool strengths = false;            // and its own fitted strengths
     int candidates = 0, verified = 0;
 };
 
