@@ -335,7 +335,7 @@ class ClientLoop {
             if (it == morphs_.end()) {
                 k10::Timer timer;
                 morphs_.push_back({t,
-                                   k10::prepareBalls(k10::morphBalls(model_, t), model_.kernel,
+                                   k10::prepareBalls(k10::morphBalls(model_, t), k10::morphKernel(model_, t),
                                                      model_.grid, int(std::floor(t))),
                                    0});
                 it = std::prev(morphs_.end());

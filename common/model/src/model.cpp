@@ -30,7 +30,17 @@ BallSet Model::levelBalls(int level, std::vector<uint32_t>* indices) const {
             out.strength[s] = c.strength;
         }
     }
+    const std::vector<float>& own = levels[size_t(level)].strengths;
+    if (!own.empty() && own.size() == out.size())
+        out.strength = own;
     return out;
+}
+
+BlendKernel Model::levelKernel(int level) const {
+    if (level < 0 || level >= levelCount() || levels[size_t(level)].kernel.size() != 2)
+        return kernel;
+    const std::vector<double>& k = levels[size_t(level)].kernel;
+    return BlendKernel{k[0], k[1], true};
 }
 
 Model Model::singleLevel(std::string source, const GridGeometry& grid, BallSet balls) {

@@ -157,6 +157,10 @@ Model readModel(const std::string& path) {
             } else if (version >= 2 && !droppedA.empty()) {
                 throw InputError(path, "level 0 cannot drop edges");
             }
+            if (lr.hasKernel()) // version 5: the level's own kernel
+                l.kernel = {lr.getKernel().getRadiusFactor(), lr.getKernel().getThreshold()};
+            if (lr.hasStrengths())
+                l.strengths = toVector<float>(lr.getStrengths());
             for (auto c : lr.getChanged()) {
                 if (c.getIndex() >= n)
                     throw InputError(path, "changed ball index out of range");
