@@ -139,9 +139,14 @@ SurfaceMesh extractIsoSurface(const SampleLattice& L, const IsoSurfaceSource& so
                         const double g[8] = {lower[s],          lower[s + 1],     lower[s + nx],
                                              lower[s + nx + 1], upper[s],         upper[s + 1],
                                              upper[s + nx],     upper[s + nx + 1]};
+                        // Not `cubeMask |= (g[q] >= 0) << q`: GCC 12 with -fsanitize=undefined
+                        // (shift and bounds checks together) miscompiles that form on a local
+                        // floating-point array, reading the index from garbage, so every cube
+                        // came out uncrossed in the sanitized build.
                         int cubeMask = 0;
                         for (int q = 0; q < 8; ++q)
-                            cubeMask |= (g[q] >= 0) << q;
+                            if (g[q] >= 0)
+                                cubeMask |= 1 << q;
                         if (cubeMask == 0 || cubeMask == 255)
                             continue;
                         const uint64_t base =
