@@ -22,6 +22,7 @@
 #include "k10/model/model_reader.hpp"
 #include "k10/model/model_writer.hpp"
 #include "k10/render/frame_renderer.hpp"
+#include "k10/render/ray_tracer.hpp"
 #include "k10/util/input_error.hpp"
 #include "k10/util/logging.hpp"
 #include "k10/util/parallel_for.hpp"
@@ -122,6 +123,24 @@ void benchModel(const Model& model, int level, const std::vector<int>& sizes, in
                     mean, best, rays / (mean * 1000.0), 1000.0 / mean, 1000.0 / best, threadCount(),
                     cpuPerFrame, samples, loadAverage().c_str());
         gFigures.push_back({primitiveCount(*L), size, mean, cpuPerFrame});
+        if (mode == RenderMode::Blend) {
+            // What a ray does, from one more frame on this thread alone (the counters are per
+            // thread): this is what grows with the level when the frame time does.
+            const int threads = threadCount();
+            setThreadCount(1);
+            const BeamRayStats before = beamRayStats();
+            frame();
+            const BeamRayStats after = beamRayStats();
+            setThreadCount(threads);
+            const double rays = double(std::max<uint64_t>(1, after.rays - before.rays));
+            const double hits = double(std::max<uint64_t>(1, after.hits - before.hits));
+            std::printf("%-22s level %d  %4dx%-4d  per ray: candidates scanned %.1f, supports "
+                        "crossed %.1f; kernels active at a hit %.1f\n",
+                        model.source.c_str(), level, size, size,
+                        double(after.scanned - before.scanned) / rays,
+                        double(after.crossed - before.crossed) / rays,
+                        double(after.activeAtHits - before.activeAtHits) / hits);
+        }
         if (samples > 1) {
             // Side by side, frame by frame: one sample, the N passes traced together
             // (renderFrameSamples), and the N passes as separate frames summed (what the

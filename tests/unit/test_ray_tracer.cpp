@@ -484,3 +484,37 @@ TEST_CASE("beam tracing gives the same hits as single rays from outside and insi
     // The cull must actually cull: far fewer candidates per beam than balls.
     CHECK(double(candidates) / double(beams) < 0.5 * double(b.size()));
 }
+
+TEST_CASE("beam ray statistics count the candidates, crossings and kernels of each ray") {
+    // Two balls one behind the other on the z axis, seen from the eye at z = -5.
+    BallSet b;
+    b.push(0.0f, 0.0f, 0.0f, 1.0f, 1.0f);
+    b.push(0.0f, 0.0f, 3.0f, 1.0f, 1.0f);
+    const GridGeometry g = gridAround(-2, 5);
+    const auto L = prepareBalls(b, kernelOf(1.3, 0.5), g);
+    const Vec3 eye{0, 0, -5};
+    const Vec3 corners[4] = {{-0.5, -0.5, 1}, {0.5, -0.5, 1}, {0.5, 0.5, 1}, {-0.5, 0.5, 1}};
+    BeamCandidates beam;
+    gatherBeam(*L, RenderMode::Blend, eye, corners, beam);
+    REQUIRE(beam.size() == 2);
+    // Along the axis: both supports crossed, the first ball's kernel alone at the hit.
+    BeamRayStats before = beamRayStats();
+    const RayHit h = traceBeamRay(*L, RenderMode::Blend, beam, Vec3{0, 0, 1});
+    BeamRayStats after = beamRayStats();
+    REQUIRE(h.hit);
+    CHECK(after.rays - before.rays == 1);
+    CHECK(after.hits - before.hits == 1);
+    CHECK(after.activeAtHits - before.activeAtHits == 1);
+    CHECK(after.crossed - before.crossed >= 1);
+    CHECK(after.crossed - before.crossed <= after.scanned - before.scanned);
+    CHECK(after.scanned - before.scanned <= beam.size());
+    // 0.38 rad off the axis: both supports (radius 1.3 at distances 5 and 8) are missed.
+    before = beamRayStats();
+    const RayHit m = traceBeamRay(*L, RenderMode::Blend, beam, normalize(Vec3{0.4, 0, 1}));
+    after = beamRayStats();
+    CHECK_FALSE(m.hit);
+    CHECK(after.rays - before.rays == 1);
+    CHECK(after.hits - before.hits == 0);
+    CHECK(after.crossed - before.crossed == 0);
+    CHECK(after.activeAtHits - before.activeAtHits == 0);
+}

@@ -98,6 +98,7 @@ struct Scratch {
 };
 thread_local Scratch tlsScratch;
 thread_local SkipAheadStats tlsSkipStats;
+thread_local BeamRayStats tlsBeamStats;
 
 struct RaySetup {
     float org[3], invDir[3];
@@ -437,6 +438,7 @@ struct BeamSource {
         constexpr size_t kBlock = kBeamPad;
         double tc[kBlock], h2[kBlock];
         unsigned crossed = closestApproachBlock(B, j, d, tc, h2);
+        tlsBeamStats.crossed += unsigned(__builtin_popcount(crossed));
         while (crossed != 0) {
             const unsigned k = unsigned(__builtin_ctz(crossed));
             crossed &= crossed - 1;
@@ -505,6 +507,7 @@ struct BeamSource {
             lanes, j, dir, ts, std::max(S.deferUntil, ts),
             {S.ivals.begin() + firstEarly, S.spillLate.begin(), S.deferred.begin() + firstFar});
         S.deferred.resize(firstFar + n.far);
+        tlsBeamStats.crossed += n.early + n.late + n.far;
         j = n.next;
         const size_t early = firstEarly + n.early;
         S.ivals.resize(early);
@@ -592,7 +595,13 @@ RayHit traceBlendBeam(const PreparedLevel& L, const BeamCandidates& B, const Vec
             tlsSkipStats.shown += src.skipAhead(S, ts, bound, start);
         }
     }
-    return solveBlend(L, S, B.eye, d, src, bound, start);
+    const RayHit hit = solveBlend(L, S, B.eye, d, src, bound, start);
+    BeamRayStats& st = tlsBeamStats;
+    ++st.rays;
+    st.scanned += std::min(src.j, B.size()); // the packed scan may stop inside the padding
+    st.hits += hit.hit;
+    st.activeAtHits += hit.hit ? S.active.size() : 0;
+    return hit;
 }
 
 // Closest ball entry met so far along a union ray. Equal distances go to the lower slot, so the
@@ -743,6 +752,10 @@ std::shared_ptr<const PreparedLevel> prepareBalls(const BallSet& balls, const Bl
 
 SkipAheadStats skipAheadStats() {
     return tlsSkipStats;
+}
+
+BeamRayStats beamRayStats() {
+    return tlsBeamStats;
 }
 
 RayHit traceRay(const PreparedLevel& level, RenderMode mode, const Vec3& origin, const Vec3& dir) {

@@ -81,4 +81,12 @@ struct SkipAheadStats {
 };
 SkipAheadStats skipAheadStats();
 
+// The work of this thread's blend beam rays, summed (for benchmarks: how it grows with the
+// level): candidates read from the beam's list, supports among them the ray crosses, and the
+// kernels active at the hit point (every one enters the exact sum and the normal).
+struct BeamRayStats {
+    uint64_t rays = 0, hits = 0, scanned = 0, crossed = 0, activeAtHits = 0;
+};
+BeamRayStats beamRayStats();
+
 } // namespace k10
