@@ -438,10 +438,10 @@ struct BeamSource {
         constexpr size_t kBlock = kBeamPad;
         double tc[kBlock], h2[kBlock];
         unsigned crossed = closestApproachBlock(B, j, d, tc, h2);
-        tlsBeamStats.crossed += unsigned(__builtin_popcount(crossed));
         while (crossed != 0) {
             const unsigned k = unsigned(__builtin_ctz(crossed));
             crossed &= crossed - 1;
+            ++tlsBeamStats.crossed;
             const uint32_t slot = B.slot[j + k];
             const double half = std::sqrt(L.support2[slot] - h2[k]);
             if (tc[k] - half >= S.deferUntil) { // the entry, as acceptSupport computes it
