@@ -15,6 +15,7 @@ struct Double2 {
     __m128d v;
     static Double2 load(const double* p) { return {_mm_loadu_pd(p)}; }
     static Double2 splat(double x) { return {_mm_set1_pd(x)}; }
+    static Double2 pair(double a, double b) { return {_mm_set_pd(b, a)}; } // lanes a, b
     void store(double* p) const { _mm_storeu_pd(p, v); }
 };
 // Lanes of a comparison: all ones where it holds.
@@ -79,6 +80,7 @@ struct Double2 {
     double x[2];
     static Double2 load(const double* p) { return {{p[0], p[1]}}; }
     static Double2 splat(double v) { return {{v, v}}; }
+    static Double2 pair(double a, double b) { return {{a, b}}; }
     void store(double* p) const { p[0] = x[0], p[1] = x[1]; }
 };
 struct Mask2 {

@@ -9,6 +9,7 @@
 #include "k10/render/ray_beam.hpp"
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 namespace k10 {
@@ -236,6 +237,100 @@ inline double bernsteinMax(const Quartic& P, double eps, double w) {
     const double b1 = a0 + a1 * 0.25, b2 = a0 + a1 * 0.5 + a2 * (1.0 / 6.0),
                  b3 = a0 + 0.75 * a1 + 0.5 * a2 + 0.25 * a3, b4 = a0 + a1 + a2 + a3 + a4;
     return std::max(std::max(a0, b1), std::max(std::max(b2, b3), b4));
+}
+
+// What skipAhead learns from the supports starting before ts (ivals [first, end)): the sum of
+// the largest value each kernel takes on [0, ts] (where the ray comes closest to its centre),
+// the running quartic of the kernels active at ts (around ts, as addKernel would), the last
+// event before ts, and the cores entered (bounding the hit, as in acceptSupport).
+struct EarlySummary {
+    double reachSum = 0, lastEvent = 0;
+    Quartic P;
+};
+
+// The plain loop, kept for the side-by-side benchmark (K10_SWEEP_SCALAR=1).
+inline void summariseEarlyScalar(const PreparedLevel& L, const Scratch& S, size_t first, size_t end,
+                                 double ts, EarlySummary& out, double& bound) {
+    double reachSum = 0, lastEvent = 0;
+    Quartic P;
+    for (size_t k = first; k < end; ++k) {
+        const Interval& a = S.ivals[k];
+        const double invR2 = L.invSupport2[a.slot], strength = double(L.strength[a.slot]);
+        const double e = std::min(std::max(a.tc, a.t0), std::min(a.t1, ts)) - a.tc;
+        const double u = std::max(1.0 - (e * e + a.h2) * invR2, 0.0);
+        reachSum += strength * u * u;
+        addTerms(P, kernelTerms(a.t1 > ts ? strength : 0.0, ts - a.tc, a.h2, invR2));
+        lastEvent = std::max(lastEvent, a.t1 <= ts ? a.t1 : a.t0);
+        const double c2 = L.core2[a.slot];
+        const double tCore = std::max(a.tc - std::sqrt(std::max(c2 - a.h2, 0.0)), 0.0);
+        const double padded = tCore + 1e-9 * (tCore + L.sceneRadius);
+        bound = a.h2 < c2 ? std::min(bound, padded) : bound;
+    }
+    out = {reachSum, lastEvent, P};
+}
+
+// The same, operation for operation (same bits), with the per-support arithmetic two supports
+// at a time and without branches (as compiled, the clamps of the plain loop were branches on
+// whether the ray enters a core, which the predictor cannot learn); the sums still take their
+// terms one by one in support order.
+inline void summariseEarlyPairs(const PreparedLevel& L, const Scratch& S, size_t first, size_t end,
+                                double ts, EarlySummary& out, double& bound) {
+    const Double2 tsv = Double2::splat(ts), zero = Double2::splat(0.0), one = Double2::splat(1.0),
+                  two = Double2::splat(2.0), minusTwo = Double2::splat(-2.0),
+                  inf = Double2::splat(kInf), pad = Double2::splat(1e-9),
+                  radius = Double2::splat(L.sceneRadius);
+    double reachSum = 0, lastEvent = 0;
+    Quartic P;
+    for (size_t k = first; k < end; k += 2) {
+        const Interval& a = S.ivals[k];
+        const Interval& b = S.ivals[k + 1 < end ? k + 1 : k]; // an odd tail repeats a
+        const Double2 t0 = Double2::pair(a.t0, b.t0), t1 = Double2::pair(a.t1, b.t1),
+                      tc = Double2::pair(a.tc, b.tc), h2 = Double2::pair(a.h2, b.h2);
+        const Double2 invR2 = Double2::pair(L.invSupport2[a.slot], L.invSupport2[b.slot]);
+        const Double2 strength =
+            Double2::pair(double(L.strength[a.slot]), double(L.strength[b.slot]));
+        const Double2 c2 = Double2::pair(L.core2[a.slot], L.core2[b.slot]);
+        const Double2 e = min(max(tc, t0), min(t1, tsv)) - tc;
+        const Double2 u = max(one - (e * e + h2) * invR2, zero);
+        const Double2 reach = strength * u * u;
+        // kernelTerms(t1 > ts ? strength : 0, ts - tc, h2, invR2); 0 - invR2 is -invR2 exactly.
+        const Double2 s = select(t1 > tsv, strength, zero), ek = tsv - tc;
+        const Double2 al = one - (ek * ek + h2) * invR2, be = minusTwo * ek * invR2,
+                      ga = zero - invR2;
+        const Double2 k0 = s * al * al, k1 = s * two * al * be, k2 = s * (be * be + two * al * ga),
+                      k3 = s * two * be * ga, k4 = s * ga * ga;
+        const Double2 event = select(t1 <= tsv, t1, t0);
+        const Double2 tCore = max(tc - sqrt(max(c2 - h2, zero)), zero);
+        // min(bound, inf) is bound: the same as leaving bound alone where no core is entered.
+        const Double2 core = select(h2 < c2, tCore + pad * (tCore + radius), inf);
+        double v[9][2];
+        reach.store(v[0]);
+        k0.store(v[1]);
+        k1.store(v[2]);
+        k2.store(v[3]);
+        k3.store(v[4]);
+        k4.store(v[5]);
+        event.store(v[6]);
+        core.store(v[7]);
+        const unsigned lanes = k + 1 < end ? 2 : 1;
+        for (unsigned l = 0; l < lanes; ++l) {
+            reachSum += v[0][l];
+            addTerms(P, {v[1][l], v[2][l], v[3][l], v[4][l], v[5][l]});
+            lastEvent = std::max(lastEvent, v[6][l]);
+            bound = std::min(bound, v[7][l]);
+        }
+    }
+    out = {reachSum, lastEvent, P};
+}
+
+// K10_SWEEP_SCALAR=1 selects the plain loops the packed ones replaced (same bits), so
+// k10-bench-render can compare them in one build.
+inline bool scalarSweepPath() {
+    static const bool scalar = [] {
+        const char* v = std::getenv("K10_SWEEP_SCALAR");
+        return v != nullptr && v[0] == '1';
+    }();
+    return scalar;
 }
 
 // Closest approach of the ray to a centre: (ox, oy, oz) is the centre minus the ray origin; tc
@@ -511,25 +606,14 @@ struct BeamSource {
         j = n.next;
         const size_t early = firstEarly + n.early;
         S.ivals.resize(early);
-        // Over the early supports: the largest value each kernel takes on [0, ts] (where the ray
-        // comes closest to its centre), the running quartic of the kernels active at ts (around
-        // ts, as addKernel would), the last event before ts, and the cores entered (bounding the
-        // hit, as in acceptSupport).
-        double reachSum = 0, lastEvent = 0;
-        Quartic P;
-        for (size_t k = firstEarly; k < early; ++k) {
-            const Interval& a = S.ivals[k];
-            const double invR2 = L.invSupport2[a.slot], strength = double(L.strength[a.slot]);
-            const double e = std::min(std::max(a.tc, a.t0), std::min(a.t1, ts)) - a.tc;
-            const double u = std::max(1.0 - (e * e + a.h2) * invR2, 0.0);
-            reachSum += strength * u * u;
-            addTerms(P, kernelTerms(a.t1 > ts ? strength : 0.0, ts - a.tc, a.h2, invR2));
-            lastEvent = std::max(lastEvent, a.t1 <= ts ? a.t1 : a.t0);
-            const double c2 = L.core2[a.slot];
-            const double tCore = std::max(a.tc - std::sqrt(std::max(c2 - a.h2, 0.0)), 0.0);
-            const double padded = tCore + 1e-9 * (tCore + L.sceneRadius);
-            bound = a.h2 < c2 ? std::min(bound, padded) : bound;
-        }
+        // What the early supports tell (EarlySummary); bound shrinks by the cores entered.
+        EarlySummary sum;
+        if (scalarSweepPath())
+            summariseEarlyScalar(L, S, firstEarly, early, ts, sum, bound);
+        else
+            summariseEarlyPairs(L, S, firstEarly, early, ts, sum, bound);
+        const double reachSum = sum.reachSum, lastEvent = sum.lastEvent;
+        const Quartic& P = sum.P;
         // The other supports starting at or beyond ts: pending in entry order.
         for (size_t k = 0; k < n.late; ++k) {
             const Scratch::Deferred& e = S.spillLate[k];
