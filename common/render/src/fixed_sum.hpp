@@ -34,6 +34,9 @@ class FixedSum {
   public:
     explicit FixedSum(double scale) : scale_(scale) {}
     void add(double term) { sum_ += uint64_t(int64_t(term * scale_)); }
+    // Adds terms already truncated by scale() and summed modulo 2^64 (kernel_sums.hpp).
+    void addFixed(uint64_t fixedTerms) { sum_ += fixedTerms; }
+    double scale() const { return scale_; }
     double value() const { return double(int64_t(sum_)) / scale_; }
 
   private:

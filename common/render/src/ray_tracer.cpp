@@ -7,6 +7,7 @@
 #include "k10/render/detail/beam_scan.hpp"
 #include "k10/render/quartic_root.hpp"
 #include "k10/render/ray_beam.hpp"
+#include "kernel_sums.hpp"
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -28,10 +29,7 @@ using Interval = EarlySupport;
 // An event of the sweep: time and the interval it belongs to. Ties are broken by the ball's
 // slot, so the sweep is a pure function of the gathered set, whatever order the supports were
 // met in (single ray, beam or skip-ahead).
-struct Event {
-    double t;
-    uint32_t index, slot;
-};
+using Event = SweepEvent;
 
 // A list whose capacity the caller reserves up front, so appending in the hot loops checks
 // nothing (std::vector::push_back's capacity test was 8 % of a frame).
@@ -159,19 +157,26 @@ Vec3 blendNormal(const PreparedLevel& L, const Scratch& S, const Vec3& p, const 
     // Every kernel that is non-zero at p is active on the span that holds p.
     const double scale = fixedPointScale(L.gradientExponent, S.active.size());
     FixedSum gx(scale), gy(scale), gz(scale);
-    for (const Event& ev : S.active) {
-        const Interval& a = S.ivals[ev.index];
-        const uint32_t i = a.slot;
-        const Vec3 q{p.x - L.cx[i], p.y - L.cy[i], p.z - L.cz[i]};
-        const double invR2 = L.invSupport2[i];
-        const double u = 1.0 - dot(q, q) * invR2;
-        if (u <= 0)
-            continue;
-        const double w = -4.0 * double(L.strength[i]) * u * invR2;
-        gx.add(q.x * w);
-        gy.add(q.y * w);
-        gz.add(q.z * w);
-    }
+    if (packedKernelSums()) {
+        uint64_t sums[3] = {0, 0, 0};
+        addGradientSums(L, S.active.begin(), S.active.size(), S.ivals.begin(), p, scale, sums);
+        gx.addFixed(sums[0]);
+        gy.addFixed(sums[1]);
+        gz.addFixed(sums[2]);
+    } else
+        for (const Event& ev : S.active) {
+            const Interval& a = S.ivals[ev.index];
+            const uint32_t i = a.slot;
+            const Vec3 q{p.x - L.cx[i], p.y - L.cy[i], p.z - L.cz[i]};
+            const double invR2 = L.invSupport2[i];
+            const double u = 1.0 - dot(q, q) * invR2;
+            if (u <= 0)
+                continue;
+            const double w = -4.0 * double(L.strength[i]) * u * invR2;
+            gx.add(q.x * w);
+            gy.add(q.y * w);
+            gz.add(q.z * w);
+        }
     const Vec3 g{gx.value(), gy.value(), gz.value()};
     const double len = length(g);
     return len > 0 ? g * (-1.0 / len) : -dir;
@@ -440,16 +445,27 @@ RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3&
                 FixedSum s0(fixedPointScale(exponent[0], n)), s1(fixedPointScale(exponent[1], n)),
                     s2(fixedPointScale(exponent[2], n)), s3(fixedPointScale(exponent[3], n)),
                     s4(fixedPointScale(exponent[4], n));
-                for (const Event& ev : S.active) {
-                    const Interval& a = S.ivals[ev.index];
-                    const KernelTerms k = kernelTerms(double(L.strength[a.slot]), tcur - a.tc, a.h2,
-                                                      L.invSupport2[a.slot]);
-                    s0.add(k.t0);
-                    s1.add(k.t1);
-                    s2.add(k.t2);
-                    s3.add(k.t3);
-                    s4.add(k.t4);
-                }
+                if (packedKernelSums()) {
+                    const double scale[5] = {s0.scale(), s1.scale(), s2.scale(), s3.scale(),
+                                             s4.scale()};
+                    uint64_t sums[5] = {0, 0, 0, 0, 0};
+                    addQuarticSums(L, S.active.begin(), n, S.ivals.begin(), tcur, scale, sums);
+                    s0.addFixed(sums[0]);
+                    s1.addFixed(sums[1]);
+                    s2.addFixed(sums[2]);
+                    s3.addFixed(sums[3]);
+                    s4.addFixed(sums[4]);
+                } else
+                    for (const Event& ev : S.active) {
+                        const Interval& a = S.ivals[ev.index];
+                        const KernelTerms k = kernelTerms(double(L.strength[a.slot]), tcur - a.tc,
+                                                          a.h2, L.invSupport2[a.slot]);
+                        s0.add(k.t0);
+                        s1.add(k.t1);
+                        s2.add(k.t2);
+                        s3.add(k.t3);
+                        s4.add(k.t4);
+                    }
                 double c[5] = {s0.value() - eps, s1.value(), s2.value(), s3.value(), s4.value()};
                 double tau;
                 if (firstQuarticRoot(c, spanEnd - tcur, tol, tau)) {
