@@ -1,5 +1,7 @@
 #include "kernel_sums.hpp"
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdlib>
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #include <immintrin.h>
@@ -123,6 +125,107 @@ K10_SUMS_TARGET void gradientSumsAvx512(const PreparedLevel& L, const SweepEvent
     sums[2] += laneSum(gz);
 }
 
+#define K10_AVX2_TARGET __attribute__((target("avx2")))
+
+K10_AVX2_TARGET inline void transpose4(__m256d a, __m256d b, __m256d c, __m256d d, __m256d& r0,
+                                       __m256d& r1, __m256d& r2, __m256d& r3) {
+    const __m256d ab0 = _mm256_unpacklo_pd(a, b), ab1 = _mm256_unpackhi_pd(a, b);
+    const __m256d cd0 = _mm256_unpacklo_pd(c, d), cd1 = _mm256_unpackhi_pd(c, d);
+    r0 = _mm256_permute2f128_pd(ab0, cd0, 0x20);
+    r1 = _mm256_permute2f128_pd(ab1, cd1, 0x20);
+    r2 = _mm256_permute2f128_pd(ab0, cd0, 0x31);
+    r3 = _mm256_permute2f128_pd(ab1, cd1, 0x31);
+}
+
+K10_AVX2_TARGET inline double laneSum(__m256d v) {
+    const __m128d s = _mm_add_pd(_mm256_castpd256_pd128(v), _mm256_extractf128_pd(v, 1));
+    return _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)));
+}
+
+// std::max(a, b) and std::min(a, b) (the first argument on ties), as Double2 has them.
+K10_AVX2_TARGET inline __m256d stdMax(__m256d a, __m256d b) {
+    return _mm256_max_pd(b, a);
+}
+K10_AVX2_TARGET inline __m256d stdMin(__m256d a, __m256d b) {
+    return _mm256_min_pd(b, a);
+}
+
+K10_AVX2_TARGET void earlySumsAvx2(const PreparedLevel& L, const EarlySupport* iv, size_t n,
+                                   double ts, EarlySums& out) {
+    static_assert(offsetof(EarlySupport, t0) == 0 && offsetof(EarlySupport, h2) == 24);
+    const __m256d tsv = _mm256_set1_pd(ts), zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0),
+                  two = _mm256_set1_pd(2.0), minusTwo = _mm256_set1_pd(-2.0),
+                  sign = _mm256_set1_pd(-0.0), before = _mm256_set1_pd(out.bound),
+                  pad = _mm256_set1_pd(1e-9), radius = _mm256_set1_pd(L.sceneRadius);
+    __m256d reachSum = zero, lastEvent = zero, bound = before, p0 = zero, p1 = zero, p2 = zero,
+            p3 = zero, p4 = zero;
+    const __m256i laneIds = _mm256_setr_epi64x(0, 1, 2, 3);
+    for (size_t j = 0; j < n; j += 4) {
+        const size_t last = n - 1;
+        const EarlySupport& a = iv[j];
+        const EarlySupport& b = iv[j + 1 <= last ? j + 1 : last];
+        const EarlySupport& c = iv[j + 2 <= last ? j + 2 : last];
+        const EarlySupport& d = iv[j + 3 <= last ? j + 3 : last];
+        __m256d t0, t1, tc, h2;
+        transpose4(_mm256_loadu_pd(&a.t0), _mm256_loadu_pd(&b.t0), _mm256_loadu_pd(&c.t0),
+                   _mm256_loadu_pd(&d.t0), t0, t1, tc, h2);
+        const __m256d invR2 = _mm256_setr_pd(L.invSupport2[a.slot], L.invSupport2[b.slot],
+                                             L.invSupport2[c.slot], L.invSupport2[d.slot]);
+        const __m256d strength = _mm256_cvtps_pd(_mm_setr_ps(
+            L.strength[a.slot], L.strength[b.slot], L.strength[c.slot], L.strength[d.slot]));
+        const __m256d c2 =
+            _mm256_setr_pd(L.core2[a.slot], L.core2[b.slot], L.core2[c.slot], L.core2[d.slot]);
+        // Lanes past n (repeats of the last support) add nothing.
+        const __m256d valid =
+            _mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_set1_epi64x(int64_t(n - j)), laneIds));
+        // The tracer's reach, quartic terms (kernelTerms), event and core bound.
+        const __m256d e = _mm256_sub_pd(stdMin(stdMax(tc, t0), stdMin(t1, tsv)), tc);
+        const __m256d u = stdMax(
+            _mm256_sub_pd(one, _mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(e, e), h2), invR2)), zero);
+        const __m256d reach = _mm256_mul_pd(_mm256_mul_pd(strength, u), u);
+        const __m256d s =
+            _mm256_and_pd(_mm256_and_pd(_mm256_cmp_pd(t1, tsv, _CMP_GT_OQ), valid), strength);
+        const __m256d ek = _mm256_sub_pd(tsv, tc);
+        const __m256d al =
+            _mm256_sub_pd(one, _mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(ek, ek), h2), invR2));
+        const __m256d be = _mm256_mul_pd(_mm256_mul_pd(minusTwo, ek), invR2);
+        const __m256d ga = _mm256_xor_pd(invR2, sign);
+        const __m256d s2 = _mm256_mul_pd(s, two);
+        p0 = _mm256_add_pd(p0, _mm256_mul_pd(_mm256_mul_pd(s, al), al));
+        p1 = _mm256_add_pd(p1, _mm256_mul_pd(_mm256_mul_pd(s2, al), be));
+        p2 = _mm256_add_pd(
+            p2, _mm256_mul_pd(s, _mm256_add_pd(_mm256_mul_pd(be, be),
+                                               _mm256_mul_pd(_mm256_mul_pd(two, al), ga))));
+        p3 = _mm256_add_pd(p3, _mm256_mul_pd(_mm256_mul_pd(s2, be), ga));
+        p4 = _mm256_add_pd(p4, _mm256_mul_pd(_mm256_mul_pd(s, ga), ga));
+        reachSum = _mm256_add_pd(reachSum, _mm256_and_pd(valid, reach));
+        const __m256d event = _mm256_blendv_pd(t0, t1, _mm256_cmp_pd(t1, tsv, _CMP_LE_OQ));
+        lastEvent = stdMax(lastEvent, _mm256_and_pd(valid, event));
+        const __m256d tCore =
+            stdMax(_mm256_sub_pd(tc, _mm256_sqrt_pd(stdMax(_mm256_sub_pd(c2, h2), zero))), zero);
+        const __m256d padded =
+            _mm256_add_pd(tCore, _mm256_mul_pd(pad, _mm256_add_pd(tCore, radius)));
+        const __m256d entered = _mm256_and_pd(valid, _mm256_cmp_pd(h2, c2, _CMP_LT_OQ));
+        bound = stdMin(bound, _mm256_blendv_pd(before, padded, entered));
+    }
+    alignas(32) double ev[4], bd[4];
+    _mm256_store_pd(ev, lastEvent);
+    _mm256_store_pd(bd, bound);
+    out.reachSum = laneSum(reachSum);
+    out.lastEvent = std::max(std::max(ev[0], ev[1]), std::max(ev[2], ev[3]));
+    out.bound = std::min(std::min(bd[0], bd[1]), std::min(bd[2], bd[3]));
+    out.quartic[0] = laneSum(p0);
+    out.quartic[1] = laneSum(p1);
+    out.quartic[2] = laneSum(p2);
+    out.quartic[3] = laneSum(p3);
+    out.quartic[4] = laneSum(p4);
+}
+
+bool cpuHasAvx2() {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2");
+}
+
 bool cpuHasAvx512Sums() {
     __builtin_cpu_init();
     return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
@@ -144,6 +247,29 @@ bool packedKernelSums() {
 #endif
     }();
     return packed;
+}
+
+bool packedEarlySums() {
+    static const bool packed = [] {
+        const char* v = std::getenv("K10_SWEEP_SCALAR");
+        if (v != nullptr && v[0] == '1')
+            return false;
+#if K10_SUMS_AVX512
+        return cpuHasAvx2();
+#else
+        return false;
+#endif
+    }();
+    return packed;
+}
+
+void summariseEarlyPacked(const PreparedLevel& L, const EarlySupport* ivals, size_t n, double ts,
+                          EarlySums& out) {
+#if K10_SUMS_AVX512
+    earlySumsAvx2(L, ivals, n, ts, out);
+#else
+    (void)L, (void)ivals, (void)n, (void)ts, (void)out;
+#endif
 }
 
 void addQuarticSums(const PreparedLevel& L, const SweepEvent* active, size_t n,

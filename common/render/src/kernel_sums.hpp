@@ -33,4 +33,22 @@ void addQuarticSums(const PreparedLevel& L, const SweepEvent* active, size_t n,
 void addGradientSums(const PreparedLevel& L, const SweepEvent* active, size_t n,
                      const EarlySupport* ivals, const Vec3& p, double scale, uint64_t sums[3]);
 
+// What skipAhead learns from the supports that start before ts (ray_tracer.cpp): the sum of each
+// kernel's largest value on [0, ts], the running quartic (powers of t - ts) of the kernels
+// still active at ts, the last event before ts, and the smallest padded core entry (bound).
+// reachSum and quartic are sums of doubles taken in an order of their own here: both only
+// ever reject (reachSum against eps, the quartic through a Bernstein bound), with margins
+// far above their rounding, so their last bits change no hit. lastEvent and bound are exact.
+struct EarlySums {
+    double reachSum, lastEvent, bound;
+    double quartic[5];
+};
+
+// True when summariseEarlyPacked runs on this CPU (AVX2; not with K10_SWEEP_SCALAR=1).
+bool packedEarlySums();
+// For ivals[0 .. n): the same arithmetic as the tracer's loop, four supports at a time.
+// `out.bound` comes in as the bound so far and leaves lowered by the cores entered.
+void summariseEarlyPacked(const PreparedLevel& L, const EarlySupport* ivals, size_t n, double ts,
+                          EarlySums& out);
+
 } // namespace k10

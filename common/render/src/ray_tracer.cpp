@@ -624,7 +624,14 @@ struct BeamSource {
         S.ivals.resize(early);
         // What the early supports tell (EarlySummary); bound shrinks by the cores entered.
         EarlySummary sum;
-        if (scalarSweepPath())
+        if (packedEarlySums() && early > firstEarly) {
+            EarlySums packed;
+            packed.bound = bound;
+            summariseEarlyPacked(L, S.ivals.begin() + firstEarly, early - firstEarly, ts, packed);
+            bound = packed.bound;
+            const double* q = packed.quartic;
+            sum = {packed.reachSum, packed.lastEvent, Quartic{q[0], q[1], q[2], q[3], q[4]}};
+        } else if (scalarSweepPath())
             summariseEarlyScalar(L, S, firstEarly, early, ts, sum, bound);
         else
             summariseEarlyPairs(L, S, firstEarly, early, ts, sum, bound);
