@@ -22,6 +22,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // (traceBlendBeam). Flat optimum on the bunny at 512x512 (instruction and misprediction
 // counts): 0.003-0.005 and 0.0003-0.0007; the predicted depth is within 1e-4 for 4 pixels in 5.
 constexpr double kDeferSlack = 0.003, kSkipSlack = 0.0005;
+// The packed sums over kernels (kernel_sums.hpp) pay from one whole block of four: below, their
+// setup costs more than the scalar loops (generated blobs, about 2 kernels a ray: 2 % slower).
+constexpr size_t kPackedFrom = 4;
 
 // A kernel's support crossed by the ray: [t0, t1], closest approach tc at squared distance h2
 // (the kernel's 1/R^2 and strength are read from the level by slot).
@@ -157,7 +160,7 @@ Vec3 blendNormal(const PreparedLevel& L, const Scratch& S, const Vec3& p, const 
     // Every kernel that is non-zero at p is active on the span that holds p.
     const double scale = fixedPointScale(L.gradientExponent, S.active.size());
     FixedSum gx(scale), gy(scale), gz(scale);
-    if (packedKernelSums()) {
+    if (S.active.size() >= kPackedFrom && packedKernelSums()) {
         uint64_t sums[3] = {0, 0, 0};
         addGradientSums(L, S.active.begin(), S.active.size(), S.ivals.begin(), p, scale, sums);
         gx.addFixed(sums[0]);
@@ -445,7 +448,7 @@ RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3&
                 FixedSum s0(fixedPointScale(exponent[0], n)), s1(fixedPointScale(exponent[1], n)),
                     s2(fixedPointScale(exponent[2], n)), s3(fixedPointScale(exponent[3], n)),
                     s4(fixedPointScale(exponent[4], n));
-                if (packedKernelSums()) {
+                if (n >= kPackedFrom && packedKernelSums()) {
                     const double scale[5] = {s0.scale(), s1.scale(), s2.scale(), s3.scale(),
                                              s4.scale()};
                     uint64_t sums[5] = {0, 0, 0, 0, 0};
@@ -624,7 +627,7 @@ struct BeamSource {
         S.ivals.resize(early);
         // What the early supports tell (EarlySummary); bound shrinks by the cores entered.
         EarlySummary sum;
-        if (packedEarlySums() && early > firstEarly) {
+        if (early - firstEarly >= kPackedFrom && packedEarlySums()) {
             EarlySums packed;
             packed.bound = bound;
             summariseEarlyPacked(L, S.ivals.begin() + firstEarly, early - firstEarly, ts, packed);
