@@ -7,8 +7,10 @@
 #include "k10/render/detail/beam_scan.hpp"
 #include "k10/render/quartic_root.hpp"
 #include "k10/render/ray_beam.hpp"
+#include "kernel_sums.hpp"
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 namespace k10 {
@@ -20,6 +22,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // (traceBlendBeam). Flat optimum on the bunny at 512x512 (instruction and misprediction
 // counts): 0.003-0.005 and 0.0003-0.0007; the predicted depth is within 1e-4 for 4 pixels in 5.
 constexpr double kDeferSlack = 0.003, kSkipSlack = 0.0005;
+// The packed sums over kernels (kernel_sums.hpp) pay from one whole block of four: below, their
+// setup costs more than the scalar loops (generated blobs, about 2 kernels a ray: 2 % slower).
+constexpr size_t kPackedFrom = 4;
 
 // A kernel's support crossed by the ray: [t0, t1], closest approach tc at squared distance h2
 // (the kernel's 1/R^2 and strength are read from the level by slot).
@@ -27,10 +32,7 @@ using Interval = EarlySupport;
 // An event of the sweep: time and the interval it belongs to. Ties are broken by the ball's
 // slot, so the sweep is a pure function of the gathered set, whatever order the supports were
 // met in (single ray, beam or skip-ahead).
-struct Event {
-    double t;
-    uint32_t index, slot;
-};
+using Event = SweepEvent;
 
 // A list whose capacity the caller reserves up front, so appending in the hot loops checks
 // nothing (std::vector::push_back's capacity test was 8 % of a frame).
@@ -98,6 +100,7 @@ struct Scratch {
 };
 thread_local Scratch tlsScratch;
 thread_local SkipAheadStats tlsSkipStats;
+thread_local BeamRayStats tlsBeamStats;
 
 struct RaySetup {
     float org[3], invDir[3];
@@ -157,19 +160,26 @@ Vec3 blendNormal(const PreparedLevel& L, const Scratch& S, const Vec3& p, const 
     // Every kernel that is non-zero at p is active on the span that holds p.
     const double scale = fixedPointScale(L.gradientExponent, S.active.size());
     FixedSum gx(scale), gy(scale), gz(scale);
-    for (const Event& ev : S.active) {
-        const Interval& a = S.ivals[ev.index];
-        const uint32_t i = a.slot;
-        const Vec3 q{p.x - L.cx[i], p.y - L.cy[i], p.z - L.cz[i]};
-        const double invR2 = L.invSupport2[i];
-        const double u = 1.0 - dot(q, q) * invR2;
-        if (u <= 0)
-            continue;
-        const double w = -4.0 * double(L.strength[i]) * u * invR2;
-        gx.add(q.x * w);
-        gy.add(q.y * w);
-        gz.add(q.z * w);
-    }
+    if (S.active.size() >= kPackedFrom && packedKernelSums()) {
+        uint64_t sums[3] = {0, 0, 0};
+        addGradientSums(L, S.active.begin(), S.active.size(), S.ivals.begin(), p, scale, sums);
+        gx.addFixed(sums[0]);
+        gy.addFixed(sums[1]);
+        gz.addFixed(sums[2]);
+    } else
+        for (const Event& ev : S.active) {
+            const Interval& a = S.ivals[ev.index];
+            const uint32_t i = a.slot;
+            const Vec3 q{p.x - L.cx[i], p.y - L.cy[i], p.z - L.cz[i]};
+            const double invR2 = L.invSupport2[i];
+            const double u = 1.0 - dot(q, q) * invR2;
+            if (u <= 0)
+                continue;
+            const double w = -4.0 * double(L.strength[i]) * u * invR2;
+            gx.add(q.x * w);
+            gy.add(q.y * w);
+            gz.add(q.z * w);
+        }
     const Vec3 g{gx.value(), gy.value(), gz.value()};
     const double len = length(g);
     return len > 0 ? g * (-1.0 / len) : -dir;
@@ -235,6 +245,100 @@ inline double bernsteinMax(const Quartic& P, double eps, double w) {
     const double b1 = a0 + a1 * 0.25, b2 = a0 + a1 * 0.5 + a2 * (1.0 / 6.0),
                  b3 = a0 + 0.75 * a1 + 0.5 * a2 + 0.25 * a3, b4 = a0 + a1 + a2 + a3 + a4;
     return std::max(std::max(a0, b1), std::max(std::max(b2, b3), b4));
+}
+
+// What skipAhead learns from the supports starting before ts (ivals [first, end)): the sum of
+// the largest value each kernel takes on [0, ts] (where the ray comes closest to its centre),
+// the running quartic of the kernels active at ts (around ts, as addKernel would), the last
+// event before ts, and the cores entered (bounding the hit, as in acceptSupport).
+struct EarlySummary {
+    double reachSum = 0, lastEvent = 0;
+    Quartic P;
+};
+
+// The plain loop, kept for the side-by-side benchmark (K10_SWEEP_SCALAR=1).
+inline void summariseEarlyScalar(const PreparedLevel& L, const Scratch& S, size_t first, size_t end,
+                                 double ts, EarlySummary& out, double& bound) {
+    double reachSum = 0, lastEvent = 0;
+    Quartic P;
+    for (size_t k = first; k < end; ++k) {
+        const Interval& a = S.ivals[k];
+        const double invR2 = L.invSupport2[a.slot], strength = double(L.strength[a.slot]);
+        const double e = std::min(std::max(a.tc, a.t0), std::min(a.t1, ts)) - a.tc;
+        const double u = std::max(1.0 - (e * e + a.h2) * invR2, 0.0);
+        reachSum += strength * u * u;
+        addTerms(P, kernelTerms(a.t1 > ts ? strength : 0.0, ts - a.tc, a.h2, invR2));
+        lastEvent = std::max(lastEvent, a.t1 <= ts ? a.t1 : a.t0);
+        const double c2 = L.core2[a.slot];
+        const double tCore = std::max(a.tc - std::sqrt(std::max(c2 - a.h2, 0.0)), 0.0);
+        const double padded = tCore + 1e-9 * (tCore + L.sceneRadius);
+        bound = a.h2 < c2 ? std::min(bound, padded) : bound;
+    }
+    out = {reachSum, lastEvent, P};
+}
+
+// The same, operation for operation (same bits), with the per-support arithmetic two supports
+// at a time and without branches (as compiled, the clamps of the plain loop were branches on
+// whether the ray enters a core, which the predictor cannot learn); the sums still take their
+// terms one by one in support order.
+inline void summariseEarlyPairs(const PreparedLevel& L, const Scratch& S, size_t first, size_t end,
+                                double ts, EarlySummary& out, double& bound) {
+    const Double2 tsv = Double2::splat(ts), zero = Double2::splat(0.0), one = Double2::splat(1.0),
+                  two = Double2::splat(2.0), minusTwo = Double2::splat(-2.0),
+                  inf = Double2::splat(kInf), pad = Double2::splat(1e-9),
+                  radius = Double2::splat(L.sceneRadius);
+    double reachSum = 0, lastEvent = 0;
+    Quartic P;
+    for (size_t k = first; k < end; k += 2) {
+        const Interval& a = S.ivals[k];
+        const Interval& b = S.ivals[k + 1 < end ? k + 1 : k]; // an odd tail repeats a
+        const Double2 t0 = Double2::pair(a.t0, b.t0), t1 = Double2::pair(a.t1, b.t1),
+                      tc = Double2::pair(a.tc, b.tc), h2 = Double2::pair(a.h2, b.h2);
+        const Double2 invR2 = Double2::pair(L.invSupport2[a.slot], L.invSupport2[b.slot]);
+        const Double2 strength =
+            Double2::pair(double(L.strength[a.slot]), double(L.strength[b.slot]));
+        const Double2 c2 = Double2::pair(L.core2[a.slot], L.core2[b.slot]);
+        const Double2 e = min(max(tc, t0), min(t1, tsv)) - tc;
+        const Double2 u = max(one - (e * e + h2) * invR2, zero);
+        const Double2 reach = strength * u * u;
+        // kernelTerms(t1 > ts ? strength : 0, ts - tc, h2, invR2); 0 - invR2 is -invR2 exactly.
+        const Double2 s = select(t1 > tsv, strength, zero), ek = tsv - tc;
+        const Double2 al = one - (ek * ek + h2) * invR2, be = minusTwo * ek * invR2,
+                      ga = zero - invR2;
+        const Double2 k0 = s * al * al, k1 = s * two * al * be, k2 = s * (be * be + two * al * ga),
+                      k3 = s * two * be * ga, k4 = s * ga * ga;
+        const Double2 event = select(t1 <= tsv, t1, t0);
+        const Double2 tCore = max(tc - sqrt(max(c2 - h2, zero)), zero);
+        // min(bound, inf) is bound: the same as leaving bound alone where no core is entered.
+        const Double2 core = select(h2 < c2, tCore + pad * (tCore + radius), inf);
+        double v[9][2];
+        reach.store(v[0]);
+        k0.store(v[1]);
+        k1.store(v[2]);
+        k2.store(v[3]);
+        k3.store(v[4]);
+        k4.store(v[5]);
+        event.store(v[6]);
+        core.store(v[7]);
+        const unsigned lanes = k + 1 < end ? 2 : 1;
+        for (unsigned l = 0; l < lanes; ++l) {
+            reachSum += v[0][l];
+            addTerms(P, {v[1][l], v[2][l], v[3][l], v[4][l], v[5][l]});
+            lastEvent = std::max(lastEvent, v[6][l]);
+            bound = std::min(bound, v[7][l]);
+        }
+    }
+    out = {reachSum, lastEvent, P};
+}
+
+// K10_SWEEP_SCALAR=1 selects the plain loops the packed ones replaced (same bits), so
+// k10-bench-render can compare them in one build.
+inline bool scalarSweepPath() {
+    static const bool scalar = [] {
+        const char* v = std::getenv("K10_SWEEP_SCALAR");
+        return v != nullptr && v[0] == '1';
+    }();
+    return scalar;
 }
 
 // Closest approach of the ray to a centre: (ox, oy, oz) is the centre minus the ray origin; tc
@@ -344,16 +448,27 @@ RayHit solveBlend(const PreparedLevel& L, Scratch& S, const Vec3& o, const Vec3&
                 FixedSum s0(fixedPointScale(exponent[0], n)), s1(fixedPointScale(exponent[1], n)),
                     s2(fixedPointScale(exponent[2], n)), s3(fixedPointScale(exponent[3], n)),
                     s4(fixedPointScale(exponent[4], n));
-                for (const Event& ev : S.active) {
-                    const Interval& a = S.ivals[ev.index];
-                    const KernelTerms k = kernelTerms(double(L.strength[a.slot]), tcur - a.tc, a.h2,
-                                                      L.invSupport2[a.slot]);
-                    s0.add(k.t0);
-                    s1.add(k.t1);
-                    s2.add(k.t2);
-                    s3.add(k.t3);
-                    s4.add(k.t4);
-                }
+                if (n >= kPackedFrom && packedKernelSums()) {
+                    const double scale[5] = {s0.scale(), s1.scale(), s2.scale(), s3.scale(),
+                                             s4.scale()};
+                    uint64_t sums[5] = {0, 0, 0, 0, 0};
+                    addQuarticSums(L, S.active.begin(), n, S.ivals.begin(), tcur, scale, sums);
+                    s0.addFixed(sums[0]);
+                    s1.addFixed(sums[1]);
+                    s2.addFixed(sums[2]);
+                    s3.addFixed(sums[3]);
+                    s4.addFixed(sums[4]);
+                } else
+                    for (const Event& ev : S.active) {
+                        const Interval& a = S.ivals[ev.index];
+                        const KernelTerms k = kernelTerms(double(L.strength[a.slot]), tcur - a.tc,
+                                                          a.h2, L.invSupport2[a.slot]);
+                        s0.add(k.t0);
+                        s1.add(k.t1);
+                        s2.add(k.t2);
+                        s3.add(k.t3);
+                        s4.add(k.t4);
+                    }
                 double c[5] = {s0.value() - eps, s1.value(), s2.value(), s3.value(), s4.value()};
                 double tau;
                 if (firstQuarticRoot(c, spanEnd - tcur, tol, tau)) {
@@ -440,6 +555,7 @@ struct BeamSource {
         while (crossed != 0) {
             const unsigned k = unsigned(__builtin_ctz(crossed));
             crossed &= crossed - 1;
+            ++tlsBeamStats.crossed;
             const uint32_t slot = B.slot[j + k];
             const double half = std::sqrt(L.support2[slot] - h2[k]);
             if (tc[k] - half >= S.deferUntil) { // the entry, as acceptSupport computes it
@@ -505,28 +621,25 @@ struct BeamSource {
             lanes, j, dir, ts, std::max(S.deferUntil, ts),
             {S.ivals.begin() + firstEarly, S.spillLate.begin(), S.deferred.begin() + firstFar});
         S.deferred.resize(firstFar + n.far);
+        tlsBeamStats.crossed += n.early + n.late + n.far;
         j = n.next;
         const size_t early = firstEarly + n.early;
         S.ivals.resize(early);
-        // Over the early supports: the largest value each kernel takes on [0, ts] (where the ray
-        // comes closest to its centre), the running quartic of the kernels active at ts (around
-        // ts, as addKernel would), the last event before ts, and the cores entered (bounding the
-        // hit, as in acceptSupport).
-        double reachSum = 0, lastEvent = 0;
-        Quartic P;
-        for (size_t k = firstEarly; k < early; ++k) {
-            const Interval& a = S.ivals[k];
-            const double invR2 = L.invSupport2[a.slot], strength = double(L.strength[a.slot]);
-            const double e = std::min(std::max(a.tc, a.t0), std::min(a.t1, ts)) - a.tc;
-            const double u = std::max(1.0 - (e * e + a.h2) * invR2, 0.0);
-            reachSum += strength * u * u;
-            addTerms(P, kernelTerms(a.t1 > ts ? strength : 0.0, ts - a.tc, a.h2, invR2));
-            lastEvent = std::max(lastEvent, a.t1 <= ts ? a.t1 : a.t0);
-            const double c2 = L.core2[a.slot];
-            const double tCore = std::max(a.tc - std::sqrt(std::max(c2 - a.h2, 0.0)), 0.0);
-            const double padded = tCore + 1e-9 * (tCore + L.sceneRadius);
-            bound = a.h2 < c2 ? std::min(bound, padded) : bound;
-        }
+        // What the early supports tell (EarlySummary); bound shrinks by the cores entered.
+        EarlySummary sum;
+        if (early - firstEarly >= kPackedFrom && packedEarlySums()) {
+            EarlySums packed;
+            packed.bound = bound;
+            summariseEarlyPacked(L, S.ivals.begin() + firstEarly, early - firstEarly, ts, packed);
+            bound = packed.bound;
+            const double* q = packed.quartic;
+            sum = {packed.reachSum, packed.lastEvent, Quartic{q[0], q[1], q[2], q[3], q[4]}};
+        } else if (scalarSweepPath())
+            summariseEarlyScalar(L, S, firstEarly, early, ts, sum, bound);
+        else
+            summariseEarlyPairs(L, S, firstEarly, early, ts, sum, bound);
+        const double reachSum = sum.reachSum, lastEvent = sum.lastEvent;
+        const Quartic& P = sum.P;
         // The other supports starting at or beyond ts: pending in entry order.
         for (size_t k = 0; k < n.late; ++k) {
             const Scratch::Deferred& e = S.spillLate[k];
@@ -592,7 +705,13 @@ RayHit traceBlendBeam(const PreparedLevel& L, const BeamCandidates& B, const Vec
             tlsSkipStats.shown += src.skipAhead(S, ts, bound, start);
         }
     }
-    return solveBlend(L, S, B.eye, d, src, bound, start);
+    const RayHit hit = solveBlend(L, S, B.eye, d, src, bound, start);
+    BeamRayStats& st = tlsBeamStats;
+    ++st.rays;
+    st.scanned += std::min(src.j, B.size()); // the packed scan may stop inside the padding
+    st.hits += hit.hit;
+    st.activeAtHits += hit.hit ? S.active.size() : 0;
+    return hit;
 }
 
 // Closest ball entry met so far along a union ray. Equal distances go to the lower slot, so the
@@ -743,6 +862,10 @@ std::shared_ptr<const PreparedLevel> prepareBalls(const BallSet& balls, const Bl
 
 SkipAheadStats skipAheadStats() {
     return tlsSkipStats;
+}
+
+BeamRayStats beamRayStats() {
+    return tlsBeamStats;
 }
 
 RayHit traceRay(const PreparedLevel& level, RenderMode mode, const Vec3& origin, const Vec3& dir) {
