@@ -183,7 +183,8 @@ TEST_CASE("fit: the whole bounding box is in the picture, touching the margin") 
                 v.distance = fitDistance(lo, hi, v, w, h);
                 CAPTURE(az);
                 CAPTURE(el);
-                CAPTURE(w);
+                const int width = w; // CAPTURE is a lambda: clang 14 takes no binding
+                CAPTURE(width);
                 const Camera c = makeCamera(g, v, w, h);
                 double minX = 1e9, maxX = -1e9, minY = 1e9, maxY = -1e9;
                 for (int k = 0; k < 8; ++k) {

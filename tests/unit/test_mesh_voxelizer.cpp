@@ -302,7 +302,8 @@ TEST_CASE("real open meshes voxelize to one solid (K10_DATA)") {
     }
     for (auto [file, res] :
          {std::pair{"mushroom.off", 105}, std::pair{"double-torus-3-holes.off", 128}}) {
-        CAPTURE(file);
+        const std::string meshFile = file; // CAPTURE is a lambda: clang 14 takes no binding
+        CAPTURE(meshFile);
         const BinaryVolume v = voxelizeMesh(readMesh(dir + "/" + file), res, file);
         CHECK(objectComponents(v) == 1);
         CHECK(backgroundComponents(v) == 1);

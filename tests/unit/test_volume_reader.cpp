@@ -668,7 +668,8 @@ TEST_CASE("bad input: every prefix of a valid file is refused, corrupt bytes nev
     uint32_t rng = 12345;
     for (const auto& [name, bytes] : files) {
         const std::string path = tmpPath(name);
-        CAPTURE(name);
+        const std::string fileName = name; // CAPTURE is a lambda: clang 14 takes no binding
+        CAPTURE(fileName);
         writeFile(path, bytes);
         CHECK_NOTHROW(readVolume(path, {}));
         size_t refused = 0;

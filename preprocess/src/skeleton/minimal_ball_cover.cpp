@@ -135,7 +135,9 @@ class BallSpans {
     // returns false when span does.
     template <class Span> bool each(uint32_t b, int64_t kLo, int64_t kHi, Span&& span) const {
         const BallRows& t = tables_[tableOf_[b]];
-        const auto [cx, cy, cz] = centre_[b];
+        // Named copies, not a structured binding: lambdas capture those only from C++20 compilers
+        // newer than clang 14 (the sanitizer build).
+        const auto cx = centre_[b][0], cy = centre_[b][1], cz = centre_[b][2];
         auto slice = [&](int64_t k, int32_t dk) {
             const uint32_t r0 = t.dkBegin[size_t(dk)], r1 = t.dkBegin[size_t(dk) + 1];
             auto row = [&](int64_t j, int32_t hw) {
@@ -193,7 +195,9 @@ class BallSpans {
     void eachGrouped(uint32_t b, int64_t kLo, int64_t kHi, int64_t group, Skip&& skip,
                      Span&& span) const {
         const BallRows& t = tables_[tableOf_[b]];
-        const auto [cx, cy, cz] = centre_[b];
+        // Named copies, not a structured binding: lambdas capture those only from C++20 compilers
+        // newer than clang 14 (the sanitizer build).
+        const auto cx = centre_[b][0], cy = centre_[b][1], cz = centre_[b][2];
         const int64_t maxDk = t.maxDk();
         const int64_t d0 = std::max<int64_t>(kLo, int64_t(cz) - maxDk);
         const int64_t d1 = std::min<int64_t>(kHi, int64_t(cz) + maxDk + 1);
