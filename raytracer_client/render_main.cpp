@@ -117,14 +117,15 @@ int render(const RenderArgs& args) {
 
     double traceMs = 0;
     size_t rays = 0;
+    const int samplesPerPixel = samples; // a named copy: clang 14 lambdas take no bindings
     auto render = [&](bool mask) {
         FrameSettings s = fs;
         s.mask = mask;
         Timer t;
         // Masks stay one sample per pixel: they are compared with POV-Ray's.
-        Pixels px = mask ? renderFrame(*prepared, s) : renderFrameSamples(*prepared, s, samples);
+        Pixels px = mask ? renderFrame(*prepared, s) : renderFrameSamples(*prepared, s, samplesPerPixel);
         traceMs += t.elapsedMs();
-        rays += size_t(fs.width) * size_t(fs.height) * size_t(mask ? 1 : samples);
+        rays += size_t(fs.width) * size_t(fs.height) * size_t(mask ? 1 : samplesPerPixel);
         return px;
     };
     if (!maskPath.empty()) {
